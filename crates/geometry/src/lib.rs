@@ -1,0 +1,39 @@
+//! STL walls and procedural shapes for polydem: reading and writing STL, an MFiX-style hopper
+//! and a box, and [`WallMesh`], a cleaned triangle mesh with adjacency and BVH-backed queries
+//! (closest point with feature, triangles within a radius, distance, inside/outside, volume).
+//!
+//! Data flow: an STL file ([`read_stl`]) or a procedural shape ([`hopper`], [`box_mesh`]) gives
+//! a plain [`MeshData`]; [`WallMesh::new`] merges duplicate vertices, builds edge and vertex
+//! adjacency, a parry3d-f64 `TriMesh` and caps over open boundary loops, and reports topology
+//! problems in [`MeshDiagnostics`] rather than failing.
+//!
+//! Units: metres throughout.
+//!
+//! ```
+//! use polydem_geometry::{hopper, HopperParams, Point3, WallMesh};
+//!
+//! let wall = WallMesh::new(&hopper(&HopperParams::mfix_tutorial())).unwrap();
+//! // Open at the inlet (y = 0.16 m) and outlet (y = −0.013 m): two capped loops.
+//! assert_eq!(wall.diagnostics().boundary_loops.len(), 2);
+//! assert!(wall.is_inside(&Point3::new(0.0625, 0.1, 0.0625)));
+//! assert!(!wall.is_inside(&Point3::new(0.0625, 0.17, 0.0625)));
+//! // The axis is 62.5 mm from the cylinder's vertex lines, a bit less from its flat facets.
+//! assert!((wall.distance(&Point3::new(0.0625, 0.1, 0.0625)) - 0.0625).abs() < 2e-4);
+//! assert!((wall.enclosed_volume() - 1.713e-3).abs() < 1e-5);
+//! ```
+
+mod error;
+mod shapes;
+mod stl;
+mod wall;
+
+pub use error::GeometryError;
+pub use polydem_core::{MeshData, Point3, Vec3};
+pub use shapes::{HopperParams, HopperSpec, box_mesh, hopper};
+pub use stl::{
+    StlData, StlFormat, parse_stl_bytes, read_stl, read_stl_data, write_stl_ascii,
+    write_stl_ascii_to, write_stl_binary, write_stl_binary_to,
+};
+pub use wall::{
+    BoundaryLoop, MERGE_TOLERANCE_REL, MeshDiagnostics, Orientation, TriFeature, WallMesh,
+};
