@@ -29,7 +29,7 @@ mod wall;
 
 pub use error::GeometryError;
 pub use polydem_core::{MeshData, Point3, Vec3};
-pub use shapes::{HopperParams, HopperSpec, box_mesh, hopper};
+pub use shapes::{HopperParams, HopperSpec, MFIX_HOPPER_STL_NAME, box_mesh, hopper};
 pub use stl::{
     StlData, StlFormat, parse_stl_bytes, read_stl, read_stl_data, write_stl_ascii,
     write_stl_ascii_to, write_stl_binary, write_stl_binary_to,

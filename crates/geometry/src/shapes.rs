@@ -47,6 +47,10 @@ pub fn box_mesh(lo: [f64; 3], hi: [f64; 3], inward_normals: bool) -> MeshData {
     }
 }
 
+/// Solid name written into `data/geometry/hopper.stl` (see `examples/gen_hopper.rs`).
+pub const MFIX_HOPPER_STL_NAME: &str =
+    "polydem hopper, MFiX hopper_massinflow_psd dimensions, 52-gon, inward normals";
+
 /// The plain parameters of a hopper: a vertical cylinder on top of a cone (frustum) on top of an
 /// outlet tube, all coaxial along `y`, each a prism or frustum of the same regular polygon.
 /// Units: metres and radians. Check and freeze them with [`HopperParams::new`].

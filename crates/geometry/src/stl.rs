@@ -192,7 +192,7 @@ pub fn parse_stl_bytes(bytes: &[u8], source_name: &str) -> Result<StlData, Geome
             .iter()
             .position(|b| !b.is_ascii_whitespace())
             .unwrap_or(bytes.len());
-        bytes[start..].starts_with(b"solid")
+        bytes.len() >= start + 5 && bytes[start..start + 5].eq_ignore_ascii_case(b"solid")
     };
     if starts_solid {
         match parse_ascii(bytes, source_name) {
@@ -553,7 +553,7 @@ fn binary_bytes(mesh: &MeshData, src: &str) -> Result<Vec<u8>, GeometryError> {
             });
         }
         tris.push(stl_io::Triangle {
-            normal: stl_io::Normal::new(unit_normal(mesh, *t).map(|x| x as f32)),
+            normal: stl_io::Normal::new(unit_normal(mesh, *t).map(|x| x as f32 + 0.0)),
             vertices: v.map(stl_io::Vertex::new),
         });
     }
