@@ -497,6 +497,52 @@ impl WallMesh {
             .map_or(f64::INFINITY, |(_, q, _)| (q - p).norm())
     }
 
+    /// The distance (m) from `p` to the mesh if it is at most `max`, else `None`. Faster than
+    /// [`distance`](Self::distance) when `max` is small: BVH nodes farther than `max` are
+    /// never opened.
+    pub fn distance_up_to(&self, p: &Point3, max: f64) -> Option<f64> {
+        if max.is_nan() || max < 0.0 {
+            return None;
+        }
+        // find_best keeps only costs strictly below its bound, and max² may round below the
+        // squared distance whose root is max: widen by a few ulps, then check `d <= max`.
+        let bound = (max * max * (1.0 + 8.0 * f64::EPSILON)).next_up();
+        let (_, d2) = self.trimesh.bvh().find_best(
+            bound,
+            |node: &BvhNode, _| aabb_dist2(node, p),
+            |i, _| {
+                let (q, _) = self.closest_point_on_triangle(i, p);
+                Some((q - p).norm_squared())
+            },
+        )?;
+        let d = d2.sqrt();
+        (d <= max).then_some(d)
+    }
+
+    /// Whether some triangle has its closest point within `r` (inclusive) of `p`: the
+    /// early-exit form of `distance(p) <= r`, for clearance checks while seeding.
+    pub fn is_within(&self, p: &Point3, r: f64) -> bool {
+        if r.is_nan() || r < 0.0 {
+            return false;
+        }
+        let r2 = r * r;
+        let mut found = false;
+        self.trimesh.bvh().traverse(|node: &BvhNode| {
+            if aabb_dist2(node, p) > r2 {
+                return TraversalAction::Prune;
+            }
+            if let Some(i) = node.leaf_data() {
+                let (q, _) = self.closest_point_on_triangle(i, p);
+                if (q - p).norm_squared() <= r2 {
+                    found = true;
+                    return TraversalAction::EarlyExit;
+                }
+            }
+            TraversalAction::Continue
+        });
+        found
+    }
+
     /// The closest point of the mesh to `p`: `(triangle, point, feature)`; ties go to the
     /// triangle the BVH visits first. `None` only for a non-finite `p`.
     pub fn closest_point(&self, p: &Point3) -> Option<(u32, Point3, TriFeature)> {

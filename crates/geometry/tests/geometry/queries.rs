@@ -261,6 +261,10 @@ fn bvh_distance_and_triangles_within_match_brute_force() {
             w.triangles_within(&p, rad, &mut out);
             assert_eq!(out, brute, "{p:?} r = {rad}");
             let best = dists.iter().copied().fold(f64::INFINITY, f64::min);
+            // Early-exit and bounded forms agree with the full distance.
+            assert_eq!(w.is_within(&p, rad), best <= rad);
+            assert_eq!(w.distance_up_to(&p, rad), (best <= rad).then_some(best));
+            assert_eq!(w.distance_up_to(&p, best), Some(best));
             // Same arithmetic, so the minimum is found exactly.
             assert_eq!(w.distance(&p), best);
             let (i, q, f) = w.closest_point(&p).unwrap();
