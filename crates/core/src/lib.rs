@@ -9,11 +9,13 @@
 //!   not depend on the geometry crate.
 
 pub mod csv_schema;
+pub mod histogram;
 pub mod mesh;
 pub mod observer;
 pub mod particles;
 pub mod rng;
 
+pub use histogram::Histogram;
 pub use mesh::MeshData;
 pub use nalgebra;
 pub use particles::ParticleTable;
