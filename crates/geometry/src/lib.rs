@@ -22,6 +22,8 @@
 //! assert!((wall.enclosed_volume() - 1.713e-3).abs() < 1e-5);
 //! ```
 
+#![warn(missing_docs)]
+
 mod error;
 mod shapes;
 mod stl;

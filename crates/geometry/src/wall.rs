@@ -418,6 +418,10 @@ impl WallMesh {
     /// # Panics
     /// If `i >= num_triangles()` (a caller bug, not user input).
     pub fn triangle(&self, i: u32) -> [Point3; 3] {
+        assert!(
+            (i as usize) < self.mesh.triangles.len(),
+            "triangle {i} out of range"
+        );
         self.closure[i as usize]
     }
 
@@ -460,6 +464,10 @@ impl WallMesh {
     /// # Panics
     /// If `i >= num_triangles()`.
     pub fn closest_point_on_triangle(&self, i: u32, p: &Point3) -> (Point3, TriFeature) {
+        assert!(
+            (i as usize) < self.mesh.triangles.len(),
+            "triangle {i} out of range"
+        );
         let [a, b, c] = self.closure[i as usize];
         closest_point_triangle(p, &a, &b, &c)
     }

@@ -245,3 +245,25 @@ fn parry_trimesh_keeps_our_numbering() {
         assert_eq!([t.a, t.b, t.c], w.triangle(i));
     }
 }
+
+#[test]
+fn wall_mesh_can_be_shared_between_threads() {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<WallMesh>();
+    let w = WallMesh::new(&unit_box()).unwrap();
+    let inside = std::thread::scope(|s| {
+        let h = s.spawn(|| w.is_inside(&Point3::new(0.5, 0.5, 0.5)));
+        h.join().unwrap()
+    });
+    assert!(inside);
+}
+
+#[test]
+#[should_panic(expected = "out of range")]
+fn cap_triangles_are_not_addressable_as_mesh_triangles() {
+    let mut m = unit_box();
+    m.triangles.pop();
+    let w = WallMesh::new(&m).unwrap();
+    assert_eq!(w.cap_triangles().len(), 3);
+    let _ = w.triangle(11);
+}
