@@ -109,7 +109,8 @@ impl HopperSpec {
     /// 52-gon for the cylinder and cone but a 10-gon for the tube (with a 52→10 fan band in the
     /// cone); we keep one polygon so that every part is an exact prism or frustum of a regular
     /// n-gon (closed-form volume, planar quads). The tube's cross-section is then 6.6 % larger
-    /// than MFiX's (area factor 0.9976 vs 0.9355 of the circle), i.e. +1.7e-7 m³ on 1.713e-3 m³.
+    /// than MFiX's (area factor 0.9976 vs 0.9355 of the circle; +4.0e-7 m³), and with MFiX's fan
+    /// band that makes our capped volume 1.71372e-3 m³, 0.031 % above MFiX's 1.71319e-3 m³.
     /// Bands: 8 on the cylinder and 4 on the cone (MFiX's ring heights), 1 on the tube.
     pub fn mfix_tutorial() -> Self {
         Self {

@@ -482,6 +482,37 @@ impl WallMesh {
         self.neighbors[i as usize]
     }
 
+    /// Signed bend angle (rad) across edge `k` of triangle `i`, seen from the side the normals
+    /// point to (the fluid side for MFiX walls): the angle between the two unit normals, positive
+    /// for a **ridge** (the neighbour falls away behind the normal side: convex towards the
+    /// particles, where edge contacts are real) and negative for a **valley** (concave: a sphere
+    /// touching both faces gets two face contacts, never an edge contact). About 0 for coplanar
+    /// neighbours. `None` for an open or non-manifold edge, or when the two triangles traverse the
+    /// edge in the same direction (inconsistent winding), or for `k > 2`.
+    ///
+    /// # Panics
+    /// If `i >= num_triangles()`.
+    pub fn edge_bend_angle(&self, i: u32, k: u8) -> Option<f64> {
+        if k > 2 {
+            return None;
+        }
+        let j = self.neighbors[i as usize][k as usize]?;
+        let ti = self.mesh.triangles[i as usize];
+        let (a, b) = (ti[k as usize], ti[(k as usize + 1) % 3]);
+        let tj = self.mesh.triangles[j as usize];
+        // In a consistently wound pair, j traverses the edge as b → a.
+        let reversed = (0..3).any(|m| tj[m] == b && tj[(m + 1) % 3] == a);
+        if !reversed {
+            return None;
+        }
+        let opposite = tj.into_iter().find(|&v| v != a && v != b)?;
+        let (n1, n2) = (self.normals[i as usize], self.normals[j as usize]);
+        let theta = n1.cross(&n2).norm().atan2(n1.dot(&n2));
+        let w = Point3::from(self.mesh.vertices[opposite as usize])
+            - Point3::from(self.mesh.vertices[a as usize]);
+        Some(if n1.dot(&w) < 0.0 { theta } else { -theta })
+    }
+
     /// Merged vertex ids of triangle `i`.
     ///
     /// # Panics

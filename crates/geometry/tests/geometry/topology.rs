@@ -267,3 +267,71 @@ fn cap_triangles_are_not_addressable_as_mesh_triangles() {
     assert_eq!(w.cap_triangles().len(), 3);
     let _ = w.triangle(11);
 }
+
+#[test]
+fn bend_angles_sort_ridges_from_valleys() {
+    let quarter = std::f64::consts::FRAC_PI_2;
+    for (inward, sign) in [(false, 1.0), (true, -1.0)] {
+        let w = WallMesh::new(&box_mesh([0.0; 3], [1.0; 3], inward)).unwrap();
+        let (mut folds, mut flat) = (0, 0);
+        for i in 0..12u32 {
+            for k in 0..3u8 {
+                let a = w.edge_bend_angle(i, k).unwrap();
+                // Box edges are right angles (ridges outside, valleys inside); diagonals are flat.
+                // atan2 of exact unit axis normals: exact to an ulp.
+                if a.abs() > 1e-12 {
+                    assert!((a - sign * quarter).abs() < 1e-15, "{a}");
+                    folds += 1;
+                } else {
+                    flat += 1;
+                }
+            }
+        }
+        // 12 box edges × 2 sides, 6 diagonals × 2 sides.
+        assert_eq!((folds, flat), (24, 12));
+        assert_eq!(w.edge_bend_angle(0, 3), None);
+    }
+    // The MFiX hopper seen from inside: cylinder neighbours are valleys of 360°/52 = 6.92°
+    // (as mfix-semantics §6.2). Both folds turn the wall by the cone's angle from the axis,
+    // atan(Δapothem / Δy) = atan(0.05·cos(π/52) / 0.035) = 54.96°: a valley at the cone–cylinder
+    // fold, a ridge at the orifice rim. (§6.2 quotes "about 35°" for the upper fold, which is
+    // 90° minus this angle: the angle between the walls' directions, not between the normals.)
+    let w = WallMesh::new(&hopper(&HopperParams::mfix_tutorial())).unwrap();
+    let cone = (0.05 * (std::f64::consts::PI / 52.0).cos() / 0.035f64).atan();
+    let mut seen = [0usize; 4];
+    for i in 0..w.num_triangles() as u32 {
+        for k in 0..3u8 {
+            let Some(a) = w.edge_bend_angle(i, k) else {
+                continue;
+            };
+            let [p, q] = [
+                w.vertex_index(i)[k as usize],
+                w.vertex_index(i)[(k as usize + 1) % 3],
+            ];
+            let (yp, yq) = (
+                w.mesh_data().vertices[p as usize][1],
+                w.mesh_data().vertices[q as usize][1],
+            );
+            if yp == yq && (yp == 0.035) {
+                assert!((a + cone).abs() < 1e-12, "fold {a}");
+                seen[0] += 1;
+            } else if yp == yq && yp == 0.0 {
+                assert!((a - cone).abs() < 1e-12, "rim {a}");
+                seen[1] += 1;
+            } else if yp != yq && yp.min(yq) >= 0.035 {
+                // Vertical edges between cylinder quads, or the quads' own diagonals.
+                if a.abs() > 1e-12 {
+                    assert!(
+                        (a + std::f64::consts::TAU / 52.0).abs() < 1e-12,
+                        "cylinder {a}"
+                    );
+                    seen[2] += 1;
+                } else {
+                    seen[3] += 1;
+                }
+            }
+        }
+    }
+    // 52 fold and 52 rim edges, each seen from both sides; 8 bands × 52 vertical edges × 2.
+    assert_eq!(seen, [104, 104, 832, 832]);
+}
