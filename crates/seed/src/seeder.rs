@@ -203,8 +203,12 @@ impl Seeder {
                             .enumerate(&lat, &frame, region, c, None, jitter_rng)
                             .0
                             .len();
+                        let requested = match spec.quantity {
+                            Quantity::Count(n) => n,
+                            _ => ds.len() as u64,
+                        };
                         return Err(too_small(
-                            ds.len() as u64,
+                            requested,
                             cap as u64,
                             &ds,
                             None,
