@@ -335,3 +335,40 @@ fn bend_angles_sort_ridges_from_valleys() {
     // 52 fold and 52 rim edges, each seen from both sides; 8 bands × 52 vertical edges × 2.
     assert_eq!(seen, [104, 104, 832, 832]);
 }
+
+#[test]
+fn a_hole_across_a_box_edge_is_a_non_planar_loop() {
+    // Remove one triangle of the x = 0 face and the triangle of the y = 0 face that shares its
+    // edge (0, 4): the hole's rim is a skew quadrilateral.
+    let mut m = unit_box();
+    let shared = |t: &[u32; 3]| t.contains(&0) && t.contains(&4);
+    let removed: Vec<usize> = (0..m.triangles.len())
+        .filter(|&i| shared(&m.triangles[i]))
+        .collect();
+    assert_eq!(removed.len(), 2);
+    for &i in removed.iter().rev() {
+        m.triangles.remove(i);
+    }
+    let w = WallMesh::new(&m).unwrap();
+    let d = w.diagnostics();
+    assert_eq!(d.boundary_loops.len(), 1);
+    let l = &d.boundary_loops[0];
+    assert_eq!(l.vertices.len(), 4);
+    // Corners (0,0,0), (0,0,1) and the two far corners (0,1,·)/(1,0,·) of the removed
+    // triangles: not coplanar, so the deviation from the best-fit plane is clearly non-zero.
+    assert!(l.max_plane_deviation > 0.1, "{}", l.max_plane_deviation);
+    assert!(d.is_clean());
+    // The fan cap from the loop centroid c = (0.25, 0.25, 0.75) closes the surface. The
+    // capped solid is the box minus the pyramid from c over the two removed faces, each a
+    // right triangle of area 1/2 at height 1/4 from c: 2 · (1/2 · 1/4 / 3) = 1/12.
+    assert!(w.is_inside(&Point3::new(0.5, 0.5, 0.5)));
+    assert!(
+        !w.is_inside(&Point3::new(0.05, 0.05, 0.5)),
+        "cut off by the cap"
+    );
+    assert!(
+        (w.enclosed_volume() - 11.0 / 12.0).abs() < 1e-15,
+        "{}",
+        w.enclosed_volume()
+    );
+}
