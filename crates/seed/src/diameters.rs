@@ -116,10 +116,10 @@ pub(crate) fn take_stream(
         if !(d.is_finite() && d > 0.0) {
             return Err(SeedError::BadDiameter { index, value: d });
         }
-        if let Some(m) = given_max {
-            if d > m {
-                return Err(SeedError::DiameterAboveMax { index, d, d_max: m });
-            }
+        if let Some(m) = given_max
+            && d > m
+        {
+            return Err(SeedError::DiameterAboveMax { index, d, d_max: m });
         }
         running_max = running_max.max(d);
         acc += per_volume * sphere_volume(d);

@@ -155,8 +155,8 @@ mod tests {
         }
         let g = [1.0, -2.0, 0.5];
         let gn = (1.0f64 + 4.0 + 0.25).sqrt();
-        for k in 0..3 {
-            assert!((f.axes[1][k] + g[k] / gn).abs() < 1e-15);
+        for (h, g) in f.axes[1].iter().zip(g) {
+            assert!((h + g / gn).abs() < 1e-15);
         }
         let p = [0.3, -0.2, 0.7];
         let q = f.to_world(f.to_local(p));

@@ -173,8 +173,8 @@ impl<'a> Region<'a> {
     /// wall (box faces and solid facets).
     #[inline]
     pub fn accepts(&self, p: [f64; 3], clearance: f64) -> bool {
-        for k in 0..3 {
-            if !(p[k] >= self.lo[k] + clearance && p[k] <= self.hi[k] - clearance) {
+        for ((&x, &lo), &hi) in p.iter().zip(&self.lo).zip(&self.hi) {
+            if !(x >= lo + clearance && x <= hi - clearance) {
                 return false;
             }
         }

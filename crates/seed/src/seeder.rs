@@ -136,10 +136,10 @@ impl Seeder {
         jitter_rng: &mut StreamRng,
     ) -> Result<SeedReport, SeedError> {
         spec.quantity.validate()?;
-        if let Some(rho) = spec.density {
-            if !(rho.is_finite() && rho > 0.0) {
-                return Err(SeedError::BadDensity { value: rho });
-            }
+        if let Some(rho) = spec.density
+            && !(rho.is_finite() && rho > 0.0)
+        {
+            return Err(SeedError::BadDensity { value: rho });
         }
         let density = spec.quantity.density().or(spec.density);
         let frame = Frame::from_gravity(spec.gravity)?;
@@ -183,10 +183,10 @@ impl Seeder {
                 )
             }
             Diameters::Stream { iter, d_max: given } => {
-                if let Some(m) = given {
-                    if !(m.is_finite() && m > 0.0) {
-                        return Err(SeedError::BadDiameter { index: 0, value: m });
-                    }
+                if let Some(m) = given
+                    && !(m.is_finite() && m > 0.0)
+                {
+                    return Err(SeedError::BadDiameter { index: 0, value: m });
                 }
                 let limit = |d: f64| {
                     let lat = make_lattice(d);
@@ -207,14 +207,7 @@ impl Seeder {
                             Quantity::Count(n) => n,
                             _ => ds.len() as u64,
                         };
-                        return Err(too_small(
-                            requested,
-                            cap as u64,
-                            &ds,
-                            None,
-                            volume,
-                            density,
-                        ));
+                        return Err(too_small(requested, cap as u64, &ds, None, volume, density));
                     }
                 }
             }
@@ -405,8 +398,8 @@ impl Seeder {
                     stats.visited += 1;
                     let mut local = [a, h, b];
                     if jitter {
-                        for c in 0..3 {
-                            local[c] += (2.0 * rng.random::<f64>() - 1.0) * lat.jitter[c];
+                        for (x, w) in local.iter_mut().zip(lat.jitter) {
+                            *x += (2.0 * rng.random::<f64>() - 1.0) * w;
                         }
                     }
                     let p = frame.to_world(local);
@@ -451,14 +444,13 @@ pub(crate) struct Stats {
 
 /// An upper bound on the number of sites of a layout (before acceptance).
 fn site_bound(lat: &Lattice, l: &Layout) -> u64 {
-    let p = lat.periods();
     let mut b = 1u64;
-    for k in 0..3 {
-        let span = l.top[k] - l.origin[k];
+    for ((p, top), origin) in lat.periods().iter().zip(l.top).zip(l.origin) {
+        let span = top - origin;
         let n = if span < 0.0 {
             0.0
         } else {
-            (span / p[k]).floor() + 1.0
+            (span / p).floor() + 1.0
         };
         b = b.saturating_mul(n.min(u64::MAX as f64) as u64);
     }

@@ -30,7 +30,15 @@ fn seed_given(
     seed: u64,
 ) -> Result<SeedReport, SeedError> {
     let mut it = ds.iter().map(|&d| Ok::<f64, CsvError>(d));
-    seeder.seed(spec, region, Diameters::Stream { iter: &mut it, d_max }, &mut jit(seed))
+    seeder.seed(
+        spec,
+        region,
+        Diameters::Stream {
+            iter: &mut it,
+            d_max,
+        },
+        &mut jit(seed),
+    )
 }
 
 /// Smallest `|x_i − x_j| − (d_i + d_j)/2` over all pairs closer than the largest diameter
@@ -104,13 +112,28 @@ fn cubic_zero_clearance_packs_pi_over_six() {
     let mut s = Seeder::new();
     let rep = seed_given(&mut s, &spec, &region, &ds, None, 1).unwrap();
     let exact = CUBIC_FRACTION / (1.0f64 + 1e-9).powi(3);
-    assert!((rep.solids_fraction / exact - 1.0).abs() < 1e-12, "{}", rep.solids_fraction);
-    assert!((CUBIC_FRACTION - 0.5236).abs() < 1e-4);
+    assert!(
+        (rep.solids_fraction / exact - 1.0).abs() < 1e-12,
+        "{}",
+        rep.solids_fraction
+    );
+    assert_eq!(format!("{CUBIC_FRACTION:.4}"), "0.5236");
     assert_eq!(rep.layout_dims, [30, 40, 20]);
     // One more does not fit, and the error says the exact capacity.
     spec.quantity = Quantity::Count(total + 1);
-    let e = seed_given(&mut Seeder::new(), &spec, &region, &vec![d; total as usize + 1], None, 1).unwrap_err();
-    assert!(matches!(e, SeedError::RegionTooSmall { capacity, .. } if capacity == total), "{e}");
+    let e = seed_given(
+        &mut Seeder::new(),
+        &spec,
+        &region,
+        &vec![d; total as usize + 1],
+        None,
+        1,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, SeedError::RegionTooSmall { capacity, .. } if capacity == total),
+        "{e}"
+    );
     // Touching spheres: gaps are 0 up to round-off (1e-15 m on 1e-3 m pitches).
     assert!(min_gap(s.particles()).abs() < 1e-15);
 }
@@ -149,15 +172,31 @@ fn hcp_packs_pi_over_three_root_two_with_finite_size_correction() {
         let l = [la, lh, lb].map(|l| l * (1.0 + 1e-9));
         let corr: f64 = (0..3).map(|k| n[k] as f64 * p[k] / l[k]).product();
         let closed = HCP_FRACTION / (1.0 + spacing).powi(3) * corr;
-        assert!((rep.solids_fraction / closed - 1.0).abs() < 1e-12, "{} vs {closed}", rep.solids_fraction);
+        assert!(
+            (rep.solids_fraction / closed - 1.0).abs() < 1e-12,
+            "{} vs {closed}",
+            rep.solids_fraction
+        );
         // Per site: volume of a sphere over 4√2 R³ is exactly the lattice fraction.
         let per_site = sphere_volume(d) / (p[0] * p[1] * p[2]);
         assert!((per_site / (HCP_FRACTION / (1.0 + spacing).powi(3)) - 1.0).abs() < 1e-14);
-        assert!((HCP_FRACTION - 0.7405).abs() < 1e-4);
+        assert_eq!(format!("{HCP_FRACTION:.4}"), "0.7405");
+        assert!((HCP_FRACTION - std::f64::consts::PI / (3.0 * 2f64.sqrt())).abs() < 1e-15);
         // Region too small by one: the capacity is exact.
         spec.quantity = Quantity::Count(total + 1);
-        let e = seed_given(&mut Seeder::new(), &spec, &region, &vec![d; total as usize + 1], None, 1).unwrap_err();
-        assert!(matches!(e, SeedError::RegionTooSmall { capacity, .. } if capacity == total), "{e}");
+        let e = seed_given(
+            &mut Seeder::new(),
+            &spec,
+            &region,
+            &vec![d; total as usize + 1],
+            None,
+            1,
+        )
+        .unwrap_err();
+        assert!(
+            matches!(e, SeedError::RegionTooSmall { capacity, .. } if capacity == total),
+            "{e}"
+        );
         if spacing == 0.0 {
             assert!(min_gap(s.particles()).abs() < 1e-15);
             // The correction for this box: 48/49 · 0.9926 · 0.9762 (a, h, b) = 0.9492.
@@ -187,10 +226,24 @@ fn property_no_overlap_inside_clear_of_walls() {
     let mut cases = 0;
     let mut too_small = 0;
     for case in 0..80 {
-        let kind = if rng.random::<f64>() < 0.5 { LatticeKind::Cubic } else { LatticeKind::Hex };
-        let spacing = if rng.random::<f64>() < 0.2 { 0.0 } else { 0.5 * rng.random::<f64>() };
+        let kind = if rng.random::<f64>() < 0.5 {
+            LatticeKind::Cubic
+        } else {
+            LatticeKind::Hex
+        };
+        let spacing = if rng.random::<f64>() < 0.2 {
+            0.0
+        } else {
+            0.5 * rng.random::<f64>()
+        };
         let tilted = rng.random::<f64>() < 0.25;
-        let f = |r: &mut StreamRng| if r.random::<f64>() < 0.15 { 0.0 } else { 2.0 * r.random::<f64>() };
+        let f = |r: &mut StreamRng| {
+            if r.random::<f64>() < 0.15 {
+                0.0
+            } else {
+                2.0 * r.random::<f64>()
+            }
+        };
         let g = |r: &mut StreamRng| r.random::<f64>();
         let (space, randf, gravity) = if tilted {
             let (a, b) = (f(&mut rng), g(&mut rng));
@@ -200,26 +253,47 @@ fn property_no_overlap_inside_clear_of_walls() {
             let axis = rng.random_range(0..3usize);
             let mut gv = [0.0; 3];
             gv[axis] = if rng.random::<f64>() < 0.5 { -9.8 } else { 9.8 };
-            ([f(&mut rng), f(&mut rng), f(&mut rng)], [g(&mut rng), g(&mut rng), g(&mut rng)], gv)
+            (
+                [f(&mut rng), f(&mut rng), f(&mut rng)],
+                [g(&mut rng), g(&mut rng), g(&mut rng)],
+                gv,
+            )
         };
-        let randomness = if rng.random::<f64>() < 0.2 { 0.0 } else { rng.random::<f64>() };
+        let randomness = if rng.random::<f64>() < 0.2 {
+            0.0
+        } else {
+            rng.random::<f64>()
+        };
         let lat = LatticeParams::new(kind, spacing, space, randomness, randf).unwrap();
         let d_max = 1e-3 * (1.0 + 3.0 * rng.random::<f64>());
         let ratio = 1.0 + 9.0 * rng.random::<f64>(); // up to 10
         let use_wall = rng.random::<f64>() < 0.3;
         let (lo, hi) = if use_wall {
-            ([0.0, -0.013, 0.0], [0.125, 0.03 + 0.05 * rng.random::<f64>(), 0.125])
+            (
+                [0.0, -0.013, 0.0],
+                [0.125, 0.03 + 0.05 * rng.random::<f64>(), 0.125],
+            )
         } else {
             let lo = [rng.random::<f64>() - 0.5, 0.1 * rng.random::<f64>(), -0.2];
             let hi = [0, 1, 2].map(|k| lo[k] + d_max * (4.0 + 16.0 * rng.random::<f64>()));
             (lo, hi)
         };
-        let region = if use_wall { Region::in_wall(lo, hi, &wall).unwrap() } else { Region::new_box(lo, hi).unwrap() };
+        let region = if use_wall {
+            Region::in_wall(lo, hi, &wall).unwrap()
+        } else {
+            Region::new_box(lo, hi).unwrap()
+        };
         let n = rng.random_range(1..1500u64);
-        let ds: Vec<f64> = (0..n).map(|_| d_max / ratio + (d_max - d_max / ratio) * rng.random::<f64>()).collect();
+        let ds: Vec<f64> = (0..n)
+            .map(|_| d_max / ratio + (d_max - d_max / ratio) * rng.random::<f64>())
+            .collect();
         let mut spec = PhaseSpec::new(1, lat, Quantity::Count(n));
         spec.gravity = gravity;
-        spec.fill = if rng.random::<f64>() < 0.3 { Fill::Spread } else { Fill::BottomUp };
+        spec.fill = if rng.random::<f64>() < 0.3 {
+            Fill::Spread
+        } else {
+            Fill::BottomUp
+        };
         if rng.random::<f64>() < 0.3 {
             spec.wall_clearance = Some(0.5 * d_max * (1.0 + rng.random::<f64>()));
         }
@@ -227,13 +301,25 @@ fn property_no_overlap_inside_clear_of_walls() {
         let mut reports = Vec::new();
         match seed_given(&mut seeder, &spec, &region, &ds, Some(d_max), case) {
             Ok(r) => reports.push(r),
-            Err(SeedError::RegionTooSmall { capacity, requested, .. }) => {
+            Err(SeedError::RegionTooSmall {
+                capacity,
+                requested,
+                ..
+            }) => {
                 assert_eq!(requested, n);
                 assert!(capacity < n);
                 too_small += 1;
                 assert_eq!(seeder.particles().len(), 0, "a failed seed changes nothing");
                 spec.quantity = Quantity::Count(capacity);
-                let r = seed_given(&mut seeder, &spec, &region, &ds[..capacity as usize], Some(d_max), case).unwrap();
+                let r = seed_given(
+                    &mut seeder,
+                    &spec,
+                    &region,
+                    &ds[..capacity as usize],
+                    Some(d_max),
+                    case,
+                )
+                .unwrap();
                 reports.push(r);
             }
             Err(e) => panic!("case {case}: {e}"),
@@ -242,7 +328,9 @@ fn property_no_overlap_inside_clear_of_walls() {
         if rng.random::<f64>() < 0.4 {
             let d2 = 1e-3 * (1.0 + 3.0 * rng.random::<f64>());
             let n2 = rng.random_range(1..400u64);
-            let ds2: Vec<f64> = (0..n2).map(|_| d2 * (0.5 + 0.5 * rng.random::<f64>())).collect();
+            let ds2: Vec<f64> = (0..n2)
+                .map(|_| d2 * (0.5 + 0.5 * rng.random::<f64>()))
+                .collect();
             let mut spec2 = spec;
             spec2.phase = 2;
             spec2.quantity = Quantity::Count(n2);
@@ -250,7 +338,9 @@ fn property_no_overlap_inside_clear_of_walls() {
             let before = seeder.particles().len();
             match seed_given(&mut seeder, &spec2, &region, &ds2, Some(d2), case + 1000) {
                 Ok(r) => reports.push(r),
-                Err(SeedError::RegionTooSmall { .. }) => assert_eq!(seeder.particles().len(), before),
+                Err(SeedError::RegionTooSmall { .. }) => {
+                    assert_eq!(seeder.particles().len(), before)
+                }
                 Err(e) => panic!("case {case} phase 2: {e}"),
             }
         }
@@ -258,7 +348,10 @@ fn property_no_overlap_inside_clear_of_walls() {
         let gap = min_gap(t);
         assert!(gap >= -1e-15, "case {case}: overlap {gap} ({spec:?})");
         if t.len() < 600 {
-            assert!(min_gap_brute(t) >= -1e-15, "case {case}: brute-force check finds an overlap");
+            assert!(
+                min_gap_brute(t) >= -1e-15,
+                "case {case}: brute-force check finds an overlap"
+            );
         }
         for r in &reports {
             let c = r.wall_clearance;
@@ -267,12 +360,18 @@ fn property_no_overlap_inside_clear_of_walls() {
                 let p = t.pos(i);
                 assert!(t.d[i] <= r.d_max);
                 for k in 0..3 {
-                    assert!(p[k] >= lo[k] + c - 1e-15 && p[k] <= hi[k] - c + 1e-15, "case {case}: outside box");
+                    assert!(
+                        p[k] >= lo[k] + c - 1e-15 && p[k] <= hi[k] - c + 1e-15,
+                        "case {case}: outside box"
+                    );
                 }
                 if use_wall {
                     let q = Point3::from(p);
                     assert!(wall.is_inside(&q), "case {case}: outside the hopper");
-                    assert!(wall.distance(&q) >= c - 1e-15, "case {case}: within clearance of a facet");
+                    assert!(
+                        wall.distance(&q) >= c - 1e-15,
+                        "case {case}: within clearance of a facet"
+                    );
                 }
             }
         }
@@ -305,13 +404,29 @@ fn sampled_quantities_are_exact_and_deterministic() {
         let spec = PhaseSpec::new(1, lat, q);
         let mut s = Seeder::new();
         let mut prng = stream(seed, "seed/psd/1");
-        let rep = s.seed(&spec, &region, Diameters::Sampled { dist: &sampler, rng: &mut prng }, &mut jit(seed)).unwrap();
+        let rep = s
+            .seed(
+                &spec,
+                &region,
+                Diameters::Sampled {
+                    dist: &sampler,
+                    rng: &mut prng,
+                },
+                &mut jit(seed),
+            )
+            .unwrap();
         (rep, s.into_particles())
     };
     let (r, t) = run(Quantity::SolidsFraction(0.1), 7);
     assert_eq!(r.count, (0.1 * region.volume() / vbar).floor() as u64);
     assert_eq!(t.len() as u64, r.count);
-    let (r, _) = run(Quantity::Mass { total: 0.05, density: 2500.0 }, 7);
+    let (r, _) = run(
+        Quantity::Mass {
+            total: 0.05,
+            density: 2500.0,
+        },
+        7,
+    );
     assert_eq!(r.count, (0.05 / (2500.0 * vbar)).floor() as u64);
     assert!((r.mass.unwrap() - 2500.0 * r.particle_volume).abs() < 1e-18);
     let (r, _) = run(Quantity::Count(1234), 7);
@@ -320,7 +435,14 @@ fn sampled_quantities_are_exact_and_deterministic() {
     let (_, a) = run(Quantity::SolidsFraction(0.1), 7);
     let (_, b) = run(Quantity::SolidsFraction(0.1), 7);
     let (_, c) = run(Quantity::SolidsFraction(0.1), 8);
-    let bits = |t: &ParticleTable| -> Vec<u64> { t.x.iter().chain(&t.y).chain(&t.z).chain(&t.d).map(|v| v.to_bits()).collect() };
+    let bits = |t: &ParticleTable| -> Vec<u64> {
+        t.x.iter()
+            .chain(&t.y)
+            .chain(&t.z)
+            .chain(&t.d)
+            .map(|v| v.to_bits())
+            .collect()
+    };
     assert_eq!(bits(&a), bits(&b));
     assert_ne!(bits(&a), bits(&c));
     assert!(a.d.iter().all(|&d| (1e-3..=3e-3).contains(&d)));
@@ -336,7 +458,13 @@ fn stream_quantities_are_exact_to_one_particle() {
     let ds: Vec<f64> = (0..20000).map(|_| sampler.sample(&mut prng)).collect();
     let region = Region::new_box([0.0; 3], [0.05, 0.1, 0.05]).unwrap();
     let lat = LatticeParams::default();
-    for q in [Quantity::SolidsFraction(0.1), Quantity::Mass { total: 0.05, density: 2500.0 }] {
+    for q in [
+        Quantity::SolidsFraction(0.1),
+        Quantity::Mass {
+            total: 0.05,
+            density: 2500.0,
+        },
+    ] {
         let spec = PhaseSpec::new(1, lat, q);
         for d_max in [None, Some(3e-3)] {
             let r = seed_given(&mut Seeder::new(), &spec, &region, &ds, d_max, 1).unwrap();
@@ -358,10 +486,23 @@ fn stream_quantities_are_exact_to_one_particle() {
         let short = &ds[..100];
         let e = seed_given(&mut Seeder::new(), &spec, &region, short, None, 1).unwrap_err();
         match e {
-            SeedError::StreamExhausted { taken, more_diameters, more_amount, .. } => {
+            SeedError::StreamExhausted {
+                taken,
+                more_diameters,
+                more_amount,
+                ..
+            } => {
                 assert_eq!(taken, 100);
-                let per = if matches!(q, Quantity::Mass { .. }) { 2500.0 } else { 1.0 };
-                let target = if per == 1.0 { 0.1 * region.volume() } else { 0.05 };
+                let per = if matches!(q, Quantity::Mass { .. }) {
+                    2500.0
+                } else {
+                    1.0
+                };
+                let target = if per == 1.0 {
+                    0.1 * region.volume()
+                } else {
+                    0.05
+                };
                 let have: f64 = short.iter().map(|&d| per * sphere_volume(d)).sum();
                 assert!((more_amount - (target - have)).abs() < 1e-12 * target);
                 let est = ((target - have) / (have / 100.0)).ceil() as u64;
@@ -374,7 +515,17 @@ fn stream_quantities_are_exact_to_one_particle() {
     // Count: exactly how many more diameters.
     let spec = PhaseSpec::new(1, lat, Quantity::Count(150));
     let e = seed_given(&mut Seeder::new(), &spec, &region, &ds[..100], None, 1).unwrap_err();
-    assert!(matches!(e, SeedError::StreamExhausted { taken: 100, more_diameters: 50, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            SeedError::StreamExhausted {
+                taken: 100,
+                more_diameters: 50,
+                ..
+            }
+        ),
+        "{e}"
+    );
     assert!(e.to_string().contains("50 more"), "{e}");
     // A diameter above the given maximum is an error naming it.
     let e = seed_given(&mut Seeder::new(), &spec, &region, &ds, Some(2e-3), 1).unwrap_err();
@@ -392,12 +543,20 @@ fn phases_stack_without_overlap() {
     let region = Region::new_box([0.0; 3], [0.03, 0.06, 0.03]).unwrap();
     let mut s = Seeder::new();
     let spec1 = PhaseSpec::new(1, LatticeParams::default(), Quantity::Count(1000));
-    let ds1: Vec<f64> = (0..1000).map(|i| 1e-3 + 1e-3 * (i % 7) as f64 / 7.0).collect();
+    let ds1: Vec<f64> = (0..1000)
+        .map(|i| 1e-3 + 1e-3 * (i % 7) as f64 / 7.0)
+        .collect();
     let r1 = seed_given(&mut s, &spec1, &region, &ds1, Some(2e-3), 1).unwrap();
-    let spec2 = PhaseSpec::new(2, LatticeParams::of_kind(LatticeKind::Cubic), Quantity::Count(200));
+    let spec2 = PhaseSpec::new(
+        2,
+        LatticeParams::of_kind(LatticeKind::Cubic),
+        Quantity::Count(200),
+    );
     let r2 = seed_given(&mut s, &spec2, &region, &vec![4e-3; 200], None, 2).unwrap();
     let t = s.particles();
-    let top1 = (0..1000).map(|i| t.y[i] + 0.5 * t.d[i]).fold(f64::MIN, f64::max);
+    let top1 = (0..1000)
+        .map(|i| t.y[i] + 0.5 * t.d[i])
+        .fold(f64::MIN, f64::max);
     let low2 = (1000..1200).map(|i| t.y[i]).fold(f64::MAX, f64::min);
     assert!(low2 >= top1 + 0.5 * 4e-3, "{low2} vs {top1}");
     assert!(min_gap(t) > 0.0);
@@ -417,14 +576,20 @@ fn phases_stack_without_overlap() {
 #[test]
 fn bottom_up_is_against_gravity() {
     let region = Region::new_box([0.0; 3], [0.05, 0.02, 0.02]).unwrap();
-    for (g, axis, high) in [([9.8, 0.0, 0.0], 0, true), ([0.0, -9.8, 0.0], 1, false), ([0.0, 0.0, -1.0], 2, false)] {
+    for (g, axis, high) in [
+        ([9.8, 0.0, 0.0], 0, true),
+        ([0.0, -9.8, 0.0], 1, false),
+        ([0.0, 0.0, -1.0], 2, false),
+    ] {
         let mut spec = PhaseSpec::new(1, LatticeParams::default(), Quantity::Count(500));
         spec.gravity = g;
         let mut s = Seeder::new();
         seed_given(&mut s, &spec, &region, &vec![1e-3; 500], None, 1).unwrap();
         let t = s.particles();
         let c: Vec<f64> = (0..t.len()).map(|i| t.pos(i)[axis]).collect();
-        let (mn, mx) = c.iter().fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+        let (mn, mx) = c
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
         let (lo, hi) = region.bounds();
         if high {
             assert!(mx > hi[axis] - 2e-3 && mn > lo[axis] + 0.5 * (hi[axis] - lo[axis]));
@@ -464,7 +629,11 @@ fn mfix_tutorial_initial_bed() {
     let region = Region::in_wall(lo, hi, &wall).unwrap();
     // Box ⊇ mesh: the clipped volume equals the enclosed volume (round-off, 1e-12).
     assert!((region.volume() / wall.enclosed_volume() - 1.0).abs() < 1e-12);
-    assert!((region.volume() - 1.713190e-3).abs() < 1e-9, "{}", region.volume());
+    assert!(
+        (region.volume() - 1.713190e-3).abs() < 1e-9,
+        "{}",
+        region.volume()
+    );
     let psd = tutorial_psd();
     let vbar = psd.mean_volume();
     assert!((vbar / 4.3145e-9 - 1.0).abs() < 1e-4, "{vbar}");
@@ -474,7 +643,17 @@ fn mfix_tutorial_initial_bed() {
     spec.density = Some(2500.0);
     let mut s = Seeder::new();
     let mut prng = stream(7, "seed/psd/1");
-    let r = s.seed(&spec, &region, Diameters::Sampled { dist: &sampler, rng: &mut prng }, &mut jit(7)).unwrap();
+    let r = s
+        .seed(
+            &spec,
+            &region,
+            Diameters::Sampled {
+                dist: &sampler,
+                rng: &mut prng,
+            },
+            &mut jit(7),
+        )
+        .unwrap();
     assert_eq!(r.count, 3970);
     let t = s.particles();
     for i in 0..t.len() {
@@ -484,16 +663,27 @@ fn mfix_tutorial_initial_bed() {
         assert!(t.y[i] >= -0.013 + 4.2e-3);
     }
     assert!(min_gap(t) >= 0.05 * 3e-3 - 1e-15);
-    // The bed rests in the tube, the cone (top at y = 0.035) and the lower cylinder.
+    // The bed rests in the tube and the cone: bulk volume ≈ N · 4√2 R³ = 8.8e-5 m³ of
+    // lattice plus the 4.2 mm wall shell, far below the cone's 1.8e-4 m³, so no centre
+    // reaches the cone top at y = 0.035 (measured: 0.0298; the sites do not depend on the
+    // drawn diameters, so this is deterministic). All 16 layers are used.
     let ymax = t.y.iter().fold(f64::MIN, |a, &b| a.max(b));
-    assert!(ymax < 0.035 + 0.015625, "ymax {ymax}");
-    assert!((r.solids_fraction - 0.01).abs() < 3e-5, "{}", r.solids_fraction);
+    assert!(ymax > 0.02 && ymax < 0.035, "ymax {ymax}");
+    assert_eq!(r.layers_used, 16);
+    assert!(
+        (r.solids_fraction - 0.01).abs() < 3e-5,
+        "{}",
+        r.solids_fraction
+    );
     // MFiX's IC_VOL instead gives its 3981.
     let r2 = Seeder::new()
         .seed(
             &spec,
             &region.with_volume(1.7178e-3).unwrap(),
-            Diameters::Sampled { dist: &sampler, rng: &mut stream(7, "seed/psd/1") },
+            Diameters::Sampled {
+                dist: &sampler,
+                rng: &mut stream(7, "seed/psd/1"),
+            },
             &mut jit(7),
         )
         .unwrap();
@@ -506,7 +696,10 @@ fn mfix_tutorial_initial_bed() {
 
 #[test]
 fn bad_input_is_a_typed_error() {
-    assert!(matches!("fcc".parse::<LatticeKind>(), Err(SeedError::UnknownLattice { .. })));
+    assert!(matches!(
+        "fcc".parse::<LatticeKind>(),
+        Err(SeedError::UnknownLattice { .. })
+    ));
     assert!(matches!(
         LatticeParams::new(LatticeKind::Hex, -0.1, [1.0; 3], 0.0, [1.0; 3]),
         Err(SeedError::SpacingOutOfRange { .. })
@@ -527,7 +720,10 @@ fn bad_input_is_a_typed_error() {
         Quantity::from_options(Some(0.1), None, Some(1.0), Some(2500.0)),
         Err(SeedError::SeveralQuantities { .. })
     ));
-    assert!(matches!(Region::new_box([0.0; 3], [1.0, 0.0, 1.0]), Err(SeedError::BadBox { .. })));
+    assert!(matches!(
+        Region::new_box([0.0; 3], [1.0, 0.0, 1.0]),
+        Err(SeedError::BadBox { .. })
+    ));
     let region = Region::new_box([0.0; 3], [0.01; 3]).unwrap();
     let mut spec = PhaseSpec::new(1, LatticeParams::default(), Quantity::Count(1));
     spec.wall_clearance = Some(1e-4);
@@ -537,9 +733,13 @@ fn bad_input_is_a_typed_error() {
     ));
     spec.wall_clearance = None;
     spec.gravity = [0.0; 3];
-    assert!(matches!(seed_given(&mut Seeder::new(), &spec, &region, &[1e-3], None, 1), Err(SeedError::BadGravity { .. })));
+    assert!(matches!(
+        seed_given(&mut Seeder::new(), &spec, &region, &[1e-3], None, 1),
+        Err(SeedError::BadGravity { .. })
+    ));
     spec.gravity = [1.0, -1.0, 0.0];
-    spec.lattice = LatticeParams::new(LatticeKind::Hex, 0.05, [1.0, 2.0, 1.0], 0.0, [1.0; 3]).unwrap();
+    spec.lattice =
+        LatticeParams::new(LatticeKind::Hex, 0.05, [1.0, 2.0, 1.0], 0.0, [1.0; 3]).unwrap();
     assert!(matches!(
         seed_given(&mut Seeder::new(), &spec, &region, &[1e-3], None, 1),
         Err(SeedError::AnisotropicFactorsWithTiltedGravity { .. })
@@ -559,7 +759,8 @@ fn stl_with_a_hole_is_rejected_where_closure_matters() {
     let before = mesh.triangles.len();
     let c = [0.125, 0.035, 0.0625];
     mesh.triangles.retain(|t| {
-        let m = [0, 1, 2].map(|k| t.iter().map(|&v| mesh.vertices[v as usize][k]).sum::<f64>() / 3.0);
+        let m =
+            [0, 1, 2].map(|k| t.iter().map(|&v| mesh.vertices[v as usize][k]).sum::<f64>() / 3.0);
         ((m[0] - c[0]).powi(2) + (m[1] - c[1]).powi(2) + (m[2] - c[2]).powi(2)).sqrt() > 0.012
     });
     assert!(mesh.triangles.len() < before);
