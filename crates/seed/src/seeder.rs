@@ -108,6 +108,17 @@ impl Seeder {
         }
     }
 
+    /// A seeder that starts from earlier particles (e.g. read from a particles CSV): later
+    /// phases stack above and never overlap them; new ids continue after the largest id.
+    pub fn from_particles(particles: ParticleTable) -> Self {
+        let next_id = particles
+            .id
+            .iter()
+            .max()
+            .map_or(0, |&m| m.saturating_add(1));
+        Seeder { particles, next_id }
+    }
+
     /// The particles seeded so far, in seeding order (ids ascending).
     pub fn particles(&self) -> &ParticleTable {
         &self.particles

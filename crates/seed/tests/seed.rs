@@ -570,6 +570,13 @@ fn phases_stack_without_overlap() {
     assert!(matches!(e, SeedError::RegionTooSmall { .. }));
     assert_eq!(s.particles().len(), 1200);
     assert!(e.to_string().starts_with("region holds at most"), "{e}");
+    // Restarting from the written particles stacks exactly as continuing would.
+    let mut again = Seeder::from_particles(s.particles().clone());
+    let spec4 = PhaseSpec::new(4, LatticeParams::default(), Quantity::Count(50));
+    seed_given(&mut again, &spec4, &region, &vec![2e-3; 50], None, 4).unwrap();
+    seed_given(&mut s, &spec4, &region, &vec![2e-3; 50], None, 4).unwrap();
+    assert_eq!(again.particles(), s.particles());
+    assert_eq!(s.particles().id[1249], 1249);
 }
 
 /// Bottom-up means against gravity: with gravity +x a partial fill occupies the high-x end.
