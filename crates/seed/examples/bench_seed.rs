@@ -50,6 +50,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         1e6 / best
     );
 
+    // The same 10⁶ from a stream of given diameters (the `psd-sample | seed-lattice` path,
+    // without CSV parsing), pitch from the largest diameter taken.
+    let mut prng = stream(1, "psd-sample");
+    let ds: Vec<f64> = (0..1_000_000).map(|_| sampler.sample(&mut prng)).collect();
+    let mut best = f64::INFINITY;
+    for _ in 0..repeats {
+        let t0 = Instant::now();
+        let mut s = Seeder::new();
+        let mut it = ds.iter().map(|&d| Ok(d));
+        let r = s.seed(
+            &spec,
+            &region,
+            Diameters::Stream {
+                iter: &mut it,
+                d_max: None,
+            },
+            &mut stream(1, "seed/jitter/1"),
+        )?;
+        let dt = t0.elapsed().as_secs_f64();
+        assert_eq!(r.count, 1_000_000);
+        best = best.min(dt);
+    }
+    println!(
+        "stream: 1e6 particles, best of {repeats}: {best:.3} s = {:.3e} particles/s",
+        1e6 / best
+    );
+
     // 10⁵ inside the hopper STL (same PSD, MFiX's default wall clearance 1.05 d_max/2).
     let stl = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/mfix/hopper.stl");
     let mesh = if stl.exists() {

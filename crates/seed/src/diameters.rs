@@ -77,6 +77,7 @@ pub(crate) fn take_stream(
         Quantity::Count(_) => (0.0, 0.0),
     };
     let mut acc = 0.0;
+    let mut cached = (f64::NAN, 0u64);
     loop {
         let done = match *quantity {
             Quantity::Count(n) => ds.len() as u64 >= n,
@@ -125,7 +126,11 @@ pub(crate) fn take_stream(
         acc += per_volume * sphere_volume(d);
         ds.push(d);
         let bound_d = given_max.unwrap_or(running_max);
-        if ds.len() as u64 > limit(bound_d) {
+        // The bound changes only with the running maximum (rarely): cache it.
+        if bound_d != cached.0 {
+            cached = (bound_d, limit(bound_d));
+        }
+        if ds.len() as u64 > cached.1 {
             return Ok(Err((ds, bound_d)));
         }
     }

@@ -22,7 +22,13 @@ impl Solid for WallMesh {
         self.is_inside(&Point3::from(p))
     }
     fn clear_of_walls(&self, p: [f64; 3], clearance: f64) -> bool {
-        self.distance(&Point3::from(p)) >= clearance
+        // A BVH walk pruned at the clearance is much cheaper than the nearest-facet search
+        // for sites far from walls, and allocates nothing when no facet is that close.
+        // `triangles_within` is inclusive, so a facet at exactly `clearance` rejects: the
+        // particle then cannot touch it.
+        let mut near = Vec::new();
+        self.triangles_within(&Point3::from(p), clearance, &mut near);
+        near.is_empty()
     }
     fn bounds(&self) -> ([f64; 3], [f64; 3]) {
         WallMesh::bounds(self)
