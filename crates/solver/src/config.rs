@@ -1,0 +1,275 @@
+//! What a solver is built from: materials, contact parameters, run control.
+//!
+//! Phases are numbered from 1 as in the particle table: `phases[k]` describes phase `k + 1`.
+//! Contact parameters are given per phase pair and per phase–wall, with a default for each,
+//! and are resolved once at setup into a table the hot loop reads (no mixing while stepping).
+
+use polydem_core::{MeshData, Vec3};
+
+/// One solids phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PhaseMaterial {
+    /// Particle density, kg/m³.
+    pub density: f64,
+    /// Young's modulus, Pa (Hertz–Mindlin only).
+    pub young_modulus: Option<f64>,
+    /// Poisson ratio, in (−1, 0.5] (Hertz–Mindlin only).
+    pub poisson_ratio: Option<f64>,
+    /// MFiX's `D_P0`, m: the nominal diameter whose mass MFiX uses for damping. Needed only
+    /// with `damping = "mfix"`.
+    pub reference_diameter: Option<f64>,
+    /// Smallest diameter this phase may bring later (an inlet's PSD minimum), m. The time
+    /// step is sized for it from the start, so it never has to shrink mid-run.
+    pub min_diameter: Option<f64>,
+}
+
+impl PhaseMaterial {
+    /// A phase of density `density` with nothing else set.
+    pub fn new(density: f64) -> Self {
+        Self {
+            density,
+            young_modulus: None,
+            poisson_ratio: None,
+            reference_diameter: None,
+            min_diameter: None,
+        }
+    }
+}
+
+/// Contact parameters of one kind of pair (phase–phase or phase–wall).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interaction {
+    /// Linear normal stiffness, N/m (MFiX `KN` / `KN_W`; `hooke` only).
+    pub kn: f64,
+    /// Tangential stiffness as a fraction of `kn` (MFiX `KT_FAC`, default 2/7; `hooke` only).
+    pub kt_fac: f64,
+    /// Normal coefficient of restitution, in [0, 1].
+    pub restitution: f64,
+    /// Tangential damping as a fraction of the normal damping (MFiX `DES_ETAT_FAC`, default 0.5).
+    pub etat_fac: f64,
+    /// Coulomb friction coefficient μ.
+    pub friction: f64,
+    /// Rolling resistance coefficient μ_r (dimensionless: the torque arm is μ_r·R*).
+    pub rolling_friction: f64,
+}
+
+impl Default for Interaction {
+    fn default() -> Self {
+        Self {
+            kn: 0.0,
+            kt_fac: 2.0 / 7.0,
+            restitution: 1.0,
+            etat_fac: 0.5,
+            friction: 0.0,
+            rolling_friction: 0.0,
+        }
+    }
+}
+
+/// Which contact law, by keyword (see [`crate::contact::registry`]), and its parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactConfig {
+    /// Normal part: `hooke` (linear spring–dashpot) or `hertz`.
+    pub normal: String,
+    /// Damping: `restitution` (per actual pair mass, every pair recovers its e), `mfix`
+    /// (MFiX's nominal phase masses, `hooke` only) or `tsuji` (`hertz`; Tsuji form with the
+    /// coefficient mapped so e is recovered). `restitution` with `hertz` means `tsuji`.
+    pub damping: String,
+    /// Tangential part: `none`, `linear_history` (k_t = kt_fac·k_n, constant) or `mindlin`
+    /// (k_t = 8 G* √(R* δ)).
+    pub tangential: String,
+    /// Rolling resistance: `none`, `constant` (constant directional torque) or `epsd`.
+    pub rolling: String,
+    /// Parameters of every phase pair not listed in `pairs`.
+    pub pair_default: Interaction,
+    /// Per phase pair overrides: `(phase a, phase b, params)`, order of a and b irrelevant.
+    pub pairs: Vec<(u32, u32, Interaction)>,
+    /// Parameters of every phase–wall pair not listed in `walls`.
+    pub wall_default: Interaction,
+    /// Per phase–wall overrides.
+    pub walls: Vec<(u32, Interaction)>,
+    /// Wall Young's modulus, Pa (`hertz`); `None` is a rigid wall.
+    pub wall_young_modulus: Option<f64>,
+    /// Wall Poisson ratio (`hertz`).
+    pub wall_poisson_ratio: Option<f64>,
+}
+
+impl ContactConfig {
+    /// MFiX-style linear spring–dashpot with the same parameters for pairs and walls.
+    pub fn lsd(kn: f64, restitution: f64, friction: f64) -> Self {
+        let i = Interaction {
+            kn,
+            restitution,
+            friction,
+            ..Interaction::default()
+        };
+        Self {
+            normal: "hooke".into(),
+            damping: "restitution".into(),
+            tangential: if friction > 0.0 {
+                "linear_history".into()
+            } else {
+                "none".into()
+            },
+            rolling: "none".into(),
+            pair_default: i,
+            pairs: Vec::new(),
+            wall_default: i,
+            walls: Vec::new(),
+            wall_young_modulus: None,
+            wall_poisson_ratio: None,
+        }
+    }
+
+    /// Hertz–Mindlin with the same restitution and friction for pairs and walls; the elastic
+    /// constants come from the phases and `wall_young_modulus`/`wall_poisson_ratio`.
+    pub fn hertz_mindlin(restitution: f64, friction: f64) -> Self {
+        let i = Interaction {
+            restitution,
+            friction,
+            ..Interaction::default()
+        };
+        Self {
+            normal: "hertz".into(),
+            damping: "tsuji".into(),
+            tangential: if friction > 0.0 {
+                "mindlin".into()
+            } else {
+                "none".into()
+            },
+            rolling: "none".into(),
+            pair_default: i,
+            pairs: Vec::new(),
+            wall_default: i,
+            walls: Vec::new(),
+            wall_young_modulus: None,
+            wall_poisson_ratio: None,
+        }
+    }
+}
+
+/// Time integration scheme.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum IntegratorKind {
+    /// Semi-implicit (symplectic) Euler, MFiX's `EULER`: v += a dt, then x += v dt.
+    SymplecticEuler,
+    /// Velocity Verlet (kick–drift–force–kick).
+    VelocityVerlet,
+}
+
+impl IntegratorKind {
+    /// Name, as in messages and summaries.
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::SymplecticEuler => "symplectic_euler",
+            IntegratorKind::VelocityVerlet => "velocity_verlet",
+        }
+    }
+}
+
+/// How the time step is chosen.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum TimeStepRule {
+    /// dt = (shortest collision time over the pairs that can occur) / factor.
+    Auto {
+        /// Divisor (MFiX `DTSOLID_FACTOR`, default 50).
+        factor: f64,
+    },
+    /// A user time step: warned about above t_c/10, refused above the integrator's measured
+    /// stability limit unless `force`.
+    Fixed {
+        /// The step, s.
+        dt: f64,
+        /// Run even above the stability limit.
+        force: bool,
+    },
+}
+
+/// Stability guard settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardConfig {
+    /// Largest allowed overlap as a fraction of the smaller diameter of the pair (default 0.2).
+    pub max_overlap_fraction: f64,
+    /// Allowed growth of the total mechanical energy (kinetic + gravitational + elastic)
+    /// beyond what inlets brought, as a fraction of the energy scale (default 0.1).
+    pub energy_tolerance: f64,
+    /// Check overlap and energy every this many steps (NaN is checked every step; default 10).
+    pub check_interval: u64,
+}
+
+impl Default for GuardConfig {
+    fn default() -> Self {
+        Self {
+            max_overlap_fraction: 0.2,
+            energy_tolerance: 0.1,
+            check_interval: 10,
+        }
+    }
+}
+
+/// A plane wall: the half-space the particles live in is `(x − point)·normal ≥ 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneWall {
+    /// A point on the plane, m.
+    pub point: Vec3,
+    /// Normal pointing into the particles' side (normalised by the solver).
+    pub normal: Vec3,
+}
+
+/// A triangle-mesh wall.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshWallConfig {
+    /// The triangles (counter-clockwise seen from the particles' side when `one_sided`).
+    pub mesh: MeshData,
+    /// Particles live on the side the normals point to; a centre found behind a face is
+    /// pushed back out along the face normal (no leak through thin contacts). `false` makes
+    /// both sides solid (a baffle).
+    pub one_sided: bool,
+}
+
+/// Everything a solver is built from besides the particles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverConfig {
+    /// Phases 1..=N.
+    pub phases: Vec<PhaseMaterial>,
+    /// Contact law and parameters.
+    pub contact: ContactConfig,
+    /// Gravity, m/s².
+    pub gravity: Vec3,
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Time step rule.
+    pub time_step: TimeStepRule,
+    /// Speed used for the Hertz collision time, m/s (default: max(1, fastest particle)).
+    pub hertz_reference_speed: Option<f64>,
+    /// Verlet skin, m (default 0.2 × the smallest diameter that can occur).
+    pub skin: Option<f64>,
+    /// Number of threads of the solver's own pool (1 = no pool).
+    pub threads: usize,
+    /// Stability guard.
+    pub guard: GuardConfig,
+    /// Plane walls.
+    pub planes: Vec<PlaneWall>,
+    /// Triangle-mesh walls.
+    pub meshes: Vec<MeshWallConfig>,
+}
+
+impl SolverConfig {
+    /// A configuration with the given phases and contact law: zero gravity, symplectic
+    /// Euler, automatic dt (factor 50), one thread, no walls.
+    pub fn new(phases: Vec<PhaseMaterial>, contact: ContactConfig) -> Self {
+        Self {
+            phases,
+            contact,
+            gravity: Vec3::zeros(),
+            integrator: IntegratorKind::SymplecticEuler,
+            time_step: TimeStepRule::Auto { factor: 50.0 },
+            hertz_reference_speed: None,
+            skin: None,
+            threads: 1,
+            guard: GuardConfig::default(),
+            planes: Vec::new(),
+            meshes: Vec::new(),
+        }
+    }
+}

@@ -1,0 +1,46 @@
+//! polydem-solver: the discrete element method for polydisperse spheres.
+//!
+//! - [`Solver`]: built from a [`SolverConfig`] (phases, contact law by keyword, gravity,
+//!   integrator, time-step rule, walls, threads) and a [`polydem_core::ParticleTable`]; steps
+//!   with [`Solver::step`] or [`Solver::run_until`], reporting through
+//!   [`polydem_core::observer::Observer`]. Particles can be added mid-run
+//!   ([`Solver::add_particles`]); [`Solver::has_room`] tells whether a sphere fits.
+//! - [`contact`]: normal (`hooke`, `hertz`), damping (`restitution`, `mfix`, `tsuji`),
+//!   tangential (`none`, `linear_history`, `mindlin`) and rolling (`none`, `constant`, `epsd`)
+//!   parts, picked by keyword in [`contact::registry`].
+//! - Neighbour search: a size-aware cell list feeding a Verlet half list with a skin; walls:
+//!   planes and triangle meshes with one contact per touching patch.
+//! - The time step comes from the shortest collision time over the pairs that can occur,
+//!   walls included, divided by a factor (50); a stability guard stops a run that blows up
+//!   with [`SolverError::Unstable`].
+//!
+//! Results do not depend on the thread count: forces are computed per pair and summed per
+//! particle in a fixed order, and every reduction uses fixed chunks.
+//!
+//! ```
+//! use polydem_core::{ParticleTable, Vec3};
+//! use polydem_solver::{ContactConfig, PhaseMaterial, Solver, SolverConfig};
+//! let mut cfg = SolverConfig::new(vec![PhaseMaterial::new(2500.0)], ContactConfig::lsd(1000.0, 0.5, 0.0));
+//! cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
+//! let mut p = ParticleTable::default();
+//! p.push(0, 1, 2e-3, [0.0, 0.0, 0.0]);
+//! let mut s = Solver::new(&cfg, &p).unwrap();
+//! s.run_until(0.01, None, &mut ()).unwrap();
+//! assert!(s.positions()[0].z < 0.0);
+//! ```
+
+pub mod config;
+pub mod contact;
+pub mod error;
+mod neighbor;
+mod params;
+mod solver;
+pub mod timestep;
+pub mod walls;
+
+pub use config::{
+    ContactConfig, GuardConfig, IntegratorKind, Interaction, MeshWallConfig, PhaseMaterial,
+    PlaneWall, SolverConfig, TimeStepRule,
+};
+pub use error::SolverError;
+pub use solver::{ModelSummary, Solver, SolverWarning};

@@ -1,0 +1,1582 @@
+//! The solver: state, one step, the run loop, injection, the stability guard.
+
+use std::collections::HashSet;
+use std::sync::Arc;
+use std::time::Instant;
+
+use polydem_core::observer::{FrameView, Observer, StepStats};
+use polydem_core::{ParticleTable, Vec3};
+use rayon::prelude::*;
+
+use crate::config::{IntegratorKind, SolverConfig, TimeStepRule};
+use crate::contact::registry::{ContactSpec, LawVisitor, NormalKind, TangentialKind};
+use crate::contact::{
+    ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel, hertz_contact_time,
+    lsd_contact_time,
+};
+use crate::error::{SolverError, config_err};
+use crate::neighbor::{self, PairList};
+use crate::params::{ParamTable, resolve};
+use crate::timestep::stability_limit;
+use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
+
+/// Per-contact springs (tangential and rolling).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct PairHist {
+    xi: Vec3,
+    roll: Vec3,
+}
+
+/// Per-pair result of the force kernel: force on the owner, torques on owner and partner.
+#[derive(Debug, Clone, Copy, Default)]
+struct PairOut {
+    f: Vec3,
+    ti: Vec3,
+    tj: Vec3,
+}
+
+/// A wall contact's springs, matched step to step by wall object and contact point.
+#[derive(Debug, Clone, Copy)]
+struct WallHist {
+    obj: u32,
+    point: Vec3,
+    h: PairHist,
+}
+
+/// Something the solver wants the caller to know, without stopping.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SolverWarning {
+    /// A user time step above a tenth of the shortest collision time.
+    LargeTimeStep {
+        /// The step, s.
+        dt: f64,
+        /// Shortest collision time, s.
+        t_c: f64,
+    },
+    /// A user time step above the stability limit, run anyway because it was forced.
+    ForcedTimeStep {
+        /// The step, s.
+        dt: f64,
+        /// Shortest collision time, s.
+        t_c: f64,
+    },
+    /// Smaller particles arrived than the automatic time step was sized for; it shrank.
+    TimeStepReduced {
+        /// Old step, s.
+        old: f64,
+        /// New step, s.
+        new: f64,
+    },
+}
+
+impl std::fmt::Display for SolverWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolverWarning::LargeTimeStep { dt, t_c } => {
+                write!(
+                    f,
+                    "time step {dt:e} s is above t_c/10 ({:e} s): contacts are poorly resolved",
+                    t_c / 10.0
+                )
+            }
+            SolverWarning::ForcedTimeStep { dt, t_c } => {
+                write!(
+                    f,
+                    "time step {dt:e} s is above the stability limit for t_c = {t_c:e} s; forced"
+                )
+            }
+            SolverWarning::TimeStepReduced { old, new } => write!(
+                f,
+                "smaller particles arrived: time step reduced from {old:e} s to {new:e} s (declare the phase's \
+                 min_diameter to size it from the start)"
+            ),
+        }
+    }
+}
+
+/// Which parts of the model are active, for logs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSummary {
+    /// Normal model keyword.
+    pub normal: &'static str,
+    /// Damping keyword.
+    pub damping: &'static str,
+    /// Tangential keyword actually used (`none` when every μ is 0).
+    pub tangential: &'static str,
+    /// Rolling keyword actually used.
+    pub rolling: &'static str,
+    /// Whether rotation is integrated.
+    pub rotation: bool,
+    /// Whether per-contact springs are kept.
+    pub contact_history: bool,
+    /// Integrator name.
+    pub integrator: &'static str,
+    /// Number of plane walls.
+    pub planes: usize,
+    /// Number of mesh walls and their triangles in total.
+    pub meshes: usize,
+    /// Total triangles over all meshes.
+    pub mesh_triangles: usize,
+    /// Threads of the solver's pool.
+    pub threads: usize,
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// What was left out and why, in words.
+    pub left_out: Vec<String>,
+}
+
+impl std::fmt::Display for ModelSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "contact {}/{} + {} + rolling {}; rotation {}; history {}; {}; {} planes, {} meshes ({} triangles); {} threads; skin {:e} m",
+            self.normal,
+            self.damping,
+            self.tangential,
+            self.rolling,
+            if self.rotation { "on" } else { "off" },
+            if self.contact_history { "on" } else { "off" },
+            self.integrator,
+            self.planes,
+            self.meshes,
+            self.mesh_triangles,
+            self.threads,
+            self.skin
+        )?;
+        for l in &self.left_out {
+            write!(f, "; left out: {l}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Energy and contact measurements (guard and statistics).
+#[derive(Debug, Clone, Copy, Default)]
+struct Measure {
+    kinetic: f64,
+    potential: f64,
+    elastic: f64,
+    contacts: usize,
+    max_ratio: f64,
+    worst: (u32, u32), // particle indices; u32::MAX for a wall
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Part {
+    el: f64,
+    contacts: usize,
+    max_ratio: f64,
+    worst: (u32, u32),
+}
+
+impl Part {
+    fn merge(mut self, o: Part) -> Part {
+        self.el += o.el;
+        self.contacts += o.contacts;
+        if o.max_ratio > self.max_ratio {
+            self.max_ratio = o.max_ratio;
+            self.worst = o.worst;
+        }
+        self
+    }
+}
+
+/// Fixed chunk for deterministic reductions (sums do not depend on the thread count).
+const CHUNK: usize = 2048;
+
+/// The DEM solver. Build it with [`Solver::new`], step it with [`Solver::step`] or
+/// [`Solver::run_until`].
+pub struct Solver {
+    spec: ContactSpec,
+    table: ParamTable,
+    gravity: Vec3,
+    integrator: IntegratorKind,
+    rule: TimeStepRule,
+    hertz_v_ref: f64,
+    guard: crate::config::GuardConfig,
+    phases_density: Vec<f64>,
+    phases_min_d: Vec<Option<f64>>,
+    // particle state
+    id: Vec<u64>,
+    ids: HashSet<u64>,
+    phase1: Vec<u32>,
+    diameter: Vec<f64>,
+    radius: Vec<f64>,
+    mass: Vec<f64>,
+    inv_mass: Vec<f64>,
+    inv_inertia: Vec<f64>,
+    pos: Vec<Vec3>,
+    vel: Vec<Vec3>,
+    omega: Vec<Vec3>,
+    force: Vec<Vec3>,
+    torque: Vec<Vec3>,
+    has_spin: bool,
+    // neighbours and walls
+    list: PairList,
+    pair_hist: Vec<PairHist>,
+    pair_out: Vec<PairOut>,
+    x_build: Vec<Vec3>,
+    skin: f64,
+    skin_fixed: bool,
+    wall_start: Vec<u32>,
+    wall_obj: Vec<u32>,
+    wall_tri: Vec<u32>,
+    wall_hist: Vec<Vec<WallHist>>,
+    planes: Vec<Plane>,
+    meshes: Vec<TriMesh>,
+    // run control
+    pool: Arc<rayon::ThreadPool>,
+    rotation: bool,
+    history: bool,
+    /// ½dt: contact velocities are taken at the force's time, v + ½dt·a_prev (see `vel_at`).
+    v_pred: f64,
+    dt: f64,
+    t_c: f64,
+    /// Smallest diameter per phase the current dt was sized for.
+    dt_sized_for: Vec<f64>,
+    time: f64,
+    step: u64,
+    next_frame: Option<f64>,
+    need_rebuild: bool,
+    forces_valid: bool,
+    energy_budget: f64,
+    energy_scale: f64,
+    energy_ready: bool,
+    rebuilds: u64,
+    warnings: Vec<SolverWarning>,
+    summary: ModelSummary,
+    stats_clock: (Instant, u64),
+}
+
+impl std::fmt::Debug for Solver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solver")
+            .field("particles", &self.id.len())
+            .field("time", &self.time)
+            .field("step", &self.step)
+            .field("dt", &self.dt)
+            .field("summary", &self.summary)
+            .finish_non_exhaustive()
+    }
+}
+
+fn sphere_mass(rho: f64, d: f64) -> f64 {
+    rho * std::f64::consts::PI / 6.0 * d * d * d
+}
+
+impl Solver {
+    /// Build a solver from a configuration and the initial particles (may be empty).
+    ///
+    /// # Errors
+    /// [`SolverError::Config`] for an invalid configuration, [`SolverError::Particle`] for an
+    /// unusable particle, [`SolverError::Mesh`] for an unusable mesh,
+    /// [`SolverError::TimeStepTooLarge`] for a user dt above the stability limit (not forced),
+    /// [`SolverError::ThreadPool`].
+    pub fn new(cfg: &SolverConfig, particles: &ParticleTable) -> Result<Self, SolverError> {
+        let c = &cfg.contact;
+        let mut spec =
+            ContactSpec::from_keywords(&c.normal, &c.damping, &c.tangential, &c.rolling)?;
+        let table = resolve(cfg, &spec)?;
+        let mut left_out = Vec::new();
+        let any_mu = table.pp.iter().chain(&table.pw).any(|p| p.mu > 0.0);
+        let any_mur = table.pp.iter().chain(&table.pw).any(|p| p.mu_roll > 0.0);
+        if spec.tangential != TangentialKind::None && !any_mu {
+            spec.tangential = TangentialKind::None;
+            left_out.push("tangential springs (every friction coefficient is 0)".to_owned());
+        }
+        if spec.rolling != RollingModel::None && !any_mur {
+            spec.rolling = RollingModel::None;
+            left_out.push("rolling resistance (every rolling coefficient is 0)".to_owned());
+        }
+        let rotation =
+            spec.tangential != TangentialKind::None || spec.rolling != RollingModel::None;
+        if !rotation {
+            left_out.push("rotation (no torque can arise)".to_owned());
+        }
+        let history = spec.tangential != TangentialKind::None || spec.rolling.has_history();
+        if !cfg.gravity.iter().all(|g| g.is_finite()) {
+            return Err(config_err("gravity", "must be finite"));
+        }
+        let threads = cfg.threads.max(1);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| SolverError::ThreadPool {
+                threads,
+                reason: e.to_string(),
+            })?;
+        let mut planes = Vec::new();
+        for (k, p) in cfg.planes.iter().enumerate() {
+            planes.push(Plane::new(p).ok_or_else(|| {
+                config_err(
+                    format!("planes[{k}]"),
+                    "needs a finite point and a non-zero normal",
+                )
+            })?);
+        }
+        let mut meshes = Vec::new();
+        for (k, m) in cfg.meshes.iter().enumerate() {
+            meshes
+                .push(TriMesh::new(m).map_err(|problem| SolverError::Mesh { index: k, problem })?);
+        }
+        let g = &cfg.guard;
+        if !(g.max_overlap_fraction > 0.0 && g.energy_tolerance > 0.0 && g.check_interval > 0) {
+            return Err(config_err(
+                "guard",
+                "max_overlap_fraction and energy_tolerance must be > 0, check_interval ≥ 1",
+            ));
+        }
+        if let Some(s) = cfg.skin
+            && !(s.is_finite() && s > 0.0)
+        {
+            return Err(config_err("skin", format!("must be > 0 m (got {s})")));
+        }
+        let (n_, d_, t_, r_) = spec.names();
+        let summary = ModelSummary {
+            normal: n_,
+            damping: d_,
+            tangential: t_,
+            rolling: r_,
+            rotation,
+            contact_history: history,
+            integrator: cfg.integrator.name(),
+            planes: planes.len(),
+            meshes: meshes.len(),
+            mesh_triangles: meshes.iter().map(|m| m.tris.len()).sum(),
+            threads,
+            skin: 0.0,
+            left_out,
+        };
+        let mut s = Solver {
+            spec,
+            table,
+            gravity: cfg.gravity,
+            integrator: cfg.integrator,
+            rule: cfg.time_step,
+            hertz_v_ref: cfg.hertz_reference_speed.unwrap_or(0.0),
+            guard: cfg.guard,
+            phases_density: cfg.phases.iter().map(|p| p.density).collect(),
+            phases_min_d: cfg.phases.iter().map(|p| p.min_diameter).collect(),
+            id: Vec::new(),
+            ids: HashSet::new(),
+            phase1: Vec::new(),
+            diameter: Vec::new(),
+            radius: Vec::new(),
+            mass: Vec::new(),
+            inv_mass: Vec::new(),
+            inv_inertia: Vec::new(),
+            pos: Vec::new(),
+            vel: Vec::new(),
+            omega: Vec::new(),
+            force: Vec::new(),
+            torque: Vec::new(),
+            has_spin: false,
+            list: PairList::default(),
+            pair_hist: Vec::new(),
+            pair_out: Vec::new(),
+            x_build: Vec::new(),
+            skin: cfg.skin.unwrap_or(0.0),
+            skin_fixed: cfg.skin.is_some(),
+            wall_start: vec![0],
+            wall_obj: Vec::new(),
+            wall_tri: Vec::new(),
+            wall_hist: Vec::new(),
+            planes,
+            meshes,
+            pool: Arc::new(pool),
+            rotation,
+            history,
+            v_pred: 0.0,
+            dt: 0.0,
+            t_c: f64::INFINITY,
+            dt_sized_for: vec![f64::INFINITY; cfg.phases.len()],
+            time: 0.0,
+            step: 0,
+            next_frame: None,
+            need_rebuild: true,
+            forces_valid: false,
+            energy_budget: 0.0,
+            energy_scale: 0.0,
+            energy_ready: false,
+            rebuilds: 0,
+            warnings: Vec::new(),
+            summary,
+            stats_clock: (Instant::now(), 0),
+        };
+        s.append(particles)?;
+        if cfg.hertz_reference_speed.is_none() {
+            let vmax = s.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            s.hertz_v_ref = vmax.max(1.0);
+        } else if !(s.hertz_v_ref.is_finite() && s.hertz_v_ref > 0.0) {
+            return Err(config_err("hertz_reference_speed", "must be > 0 m/s"));
+        }
+        s.set_time_step(true)?;
+        let pool = Arc::clone(&s.pool);
+        pool.install(|| s.rebuild());
+        Ok(s)
+    }
+
+    /// Validate and append particles (no rebuild yet).
+    fn append(&mut self, t: &ParticleTable) -> Result<(f64, f64), SolverError> {
+        let n_ph = self.phases_density.len();
+        let mut e_new = (0.0, 0.0);
+        for k in 0..t.len() {
+            let id = t.id[k];
+            let bad = |problem: String| SolverError::Particle {
+                id,
+                row: k,
+                problem,
+            };
+            let ph = t.phase[k];
+            if ph == 0 || ph as usize > n_ph {
+                return Err(bad(format!("phase {ph} is not configured (1..={n_ph})")));
+            }
+            let d = t.d[k];
+            if !(d.is_finite() && d > 0.0) {
+                return Err(bad(format!("diameter {d} must be finite and > 0")));
+            }
+            let p = Vec3::new(t.x[k], t.y[k], t.z[k]);
+            let v = Vec3::new(t.vx[k], t.vy[k], t.vz[k]);
+            let w = t
+                .spin
+                .as_ref()
+                .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+            if !(p
+                .iter()
+                .chain(v.iter())
+                .chain(w.iter())
+                .all(|x| x.is_finite()))
+            {
+                return Err(bad("position, velocity and spin must be finite".into()));
+            }
+            if self.ids.contains(&id) {
+                return Err(bad("duplicate id".into()));
+            }
+            // Only new ids are inserted: an error leaves the state unchanged below.
+            let _ = p;
+        }
+        for k in 0..t.len() {
+            if !self.ids.insert(t.id[k]) {
+                // Duplicate inside `t` itself.
+                for j in 0..k {
+                    self.ids.remove(&t.id[j]);
+                }
+                return Err(SolverError::Particle {
+                    id: t.id[k],
+                    row: k,
+                    problem: "duplicate id".into(),
+                });
+            }
+        }
+        for k in 0..t.len() {
+            let ph = t.phase[k] as usize - 1;
+            let d = t.d[k];
+            let m = sphere_mass(self.phases_density[ph], d);
+            let r = 0.5 * d;
+            let p = Vec3::new(t.x[k], t.y[k], t.z[k]);
+            let v = Vec3::new(t.vx[k], t.vy[k], t.vz[k]);
+            let w = t
+                .spin
+                .as_ref()
+                .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+            if w != Vec3::zeros() {
+                self.has_spin = true;
+            }
+            e_new.0 += 0.5 * m * v.norm_squared() + 0.2 * m * r * r * w.norm_squared();
+            e_new.1 += -m * self.gravity.dot(&p);
+            self.id.push(t.id[k]);
+            self.phase1.push(t.phase[k]);
+            self.diameter.push(d);
+            self.radius.push(r);
+            self.mass.push(m);
+            self.inv_mass.push(1.0 / m);
+            self.inv_inertia.push(1.0 / (0.4 * m * r * r));
+            self.pos.push(p);
+            self.vel.push(v);
+            self.omega.push(w);
+            self.force.push(Vec3::zeros());
+            self.torque.push(Vec3::zeros());
+            self.wall_hist.push(Vec::new());
+        }
+        if !t.is_empty() {
+            self.need_rebuild = true;
+            self.forces_valid = false;
+        }
+        Ok(e_new)
+    }
+
+    /// Smallest diameter per phase that can occur (present or declared).
+    fn min_diameters(&self) -> Vec<f64> {
+        let mut m: Vec<f64> = self
+            .phases_min_d
+            .iter()
+            .map(|d| d.unwrap_or(f64::INFINITY))
+            .collect();
+        for (ph, d) in self.phase1.iter().zip(&self.diameter) {
+            let s = &mut m[*ph as usize - 1];
+            *s = s.min(*d);
+        }
+        m
+    }
+
+    /// Shortest collision time over the pairs that can occur, walls included, s.
+    #[allow(clippy::needless_range_loop)]
+    fn shortest_collision_time(&self, dmin: &[f64]) -> f64 {
+        let n = self.table.n;
+        let hertz = self.spec.normal == NormalKind::Hertz;
+        let mfix = self.spec.normal == NormalKind::HookeMfix;
+        let tc = |p: &PairParams, m: f64, r: f64| -> f64 {
+            if hertz {
+                hertz_contact_time(m, r, p.e_star, self.hertz_v_ref)
+            } else {
+                let eta = if mfix {
+                    p.eta_n_nominal
+                } else {
+                    2.0 * p.damping_ratio * (p.kn * m).sqrt()
+                };
+                lsd_contact_time(p.kn, m, eta)
+            }
+        };
+        let mut best = f64::INFINITY;
+        let has_walls = !self.planes.is_empty() || !self.meshes.is_empty();
+        for a in 0..n {
+            if !dmin[a].is_finite() {
+                continue;
+            }
+            let ma = sphere_mass(self.phases_density[a], dmin[a]);
+            let ra = 0.5 * dmin[a];
+            for b in a..n {
+                if !dmin[b].is_finite() {
+                    continue;
+                }
+                let mb = sphere_mass(self.phases_density[b], dmin[b]);
+                let rb = 0.5 * dmin[b];
+                best = best.min(tc(
+                    &self.table.pp[a * n + b],
+                    ma * mb / (ma + mb),
+                    ra * rb / (ra + rb),
+                ));
+            }
+            if has_walls {
+                best = best.min(tc(&self.table.pw[a], ma, ra));
+            }
+        }
+        best
+    }
+
+    fn set_time_step(&mut self, initial: bool) -> Result<(), SolverError> {
+        let dmin = self.min_diameters();
+        if !self.skin_fixed {
+            let d = dmin.iter().copied().fold(f64::INFINITY, f64::min);
+            if d.is_finite() && (self.skin == 0.0 || 0.2 * d < self.skin) {
+                self.skin = 0.2 * d;
+                self.need_rebuild = true;
+            }
+        }
+        self.summary.skin = self.skin;
+        let t_c = self.shortest_collision_time(&dmin);
+        self.t_c = t_c;
+        let old = self.dt;
+        match self.rule {
+            TimeStepRule::Auto { factor } => {
+                if !(factor.is_finite() && factor > 0.0) {
+                    return Err(config_err(
+                        "time_step.factor",
+                        format!("must be > 0 (got {factor})"),
+                    ));
+                }
+                if !t_c.is_finite() {
+                    // No particle and nothing declared yet: decided when particles arrive.
+                    self.dt = 0.0;
+                } else {
+                    self.dt = t_c / factor;
+                }
+                if !initial && old > 0.0 && self.dt < old {
+                    self.warnings
+                        .push(SolverWarning::TimeStepReduced { old, new: self.dt });
+                }
+            }
+            TimeStepRule::Fixed { dt, force } => {
+                if !(dt.is_finite() && dt > 0.0) {
+                    return Err(config_err(
+                        "time_step.dt",
+                        format!("must be > 0 s (got {dt})"),
+                    ));
+                }
+                self.dt = dt;
+                if t_c.is_finite() {
+                    let ratio = dt / t_c;
+                    let limit = stability_limit(self.integrator);
+                    if ratio > limit {
+                        if !force {
+                            return Err(SolverError::TimeStepTooLarge {
+                                dt,
+                                t_c,
+                                ratio,
+                                limit,
+                                integrator: self.integrator.name(),
+                            });
+                        }
+                        self.warnings
+                            .push(SolverWarning::ForcedTimeStep { dt, t_c });
+                    } else if ratio > 0.1 {
+                        self.warnings.push(SolverWarning::LargeTimeStep { dt, t_c });
+                    }
+                }
+            }
+        }
+        self.dt_sized_for = dmin;
+        self.v_pred = 0.5 * self.dt;
+        Ok(())
+    }
+
+    /// Add particles mid-run (mass inlets). Ids must be new. Neighbour structures grow and
+    /// are rebuilt before the next step; a bigger diameter than any before is handled (the
+    /// search reach follows the largest diameter present). If a particle is smaller than the
+    /// automatic time step was sized for, the step shrinks and a warning is recorded.
+    ///
+    /// # Errors
+    /// [`SolverError::Particle`] (nothing is added then), or
+    /// [`SolverError::TimeStepTooLarge`] when a user dt is now above the stability limit.
+    pub fn add_particles(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
+        let (ke, pe) = self.append(t)?;
+        self.energy_budget += ke + pe;
+        self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
+        let dmin = self.min_diameters();
+        if dmin.iter().zip(&self.dt_sized_for).any(|(a, b)| a < b) {
+            self.set_time_step(false)?;
+        }
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.rebuild());
+        Ok(())
+    }
+
+    fn fall_scale(&self, t: &ParticleTable) -> f64 {
+        let g = self.gravity.norm();
+        (0..t.len())
+            .map(|k| sphere_mass(self.phases_density[t.phase[k] as usize - 1], t.d[k]) * g * t.d[k])
+            .sum()
+    }
+
+    /// Whether a sphere of radius `r` centred at `p` overlaps no particle and no wall.
+    pub fn has_room(&self, p: &Vec3, r: f64) -> bool {
+        if self
+            .pos
+            .iter()
+            .zip(&self.radius)
+            .any(|(q, rq)| (q - p).norm_squared() < (r + rq) * (r + rq))
+        {
+            return false;
+        }
+        if self.planes.iter().any(|pl| pl.signed_distance(p) < r) {
+            return false;
+        }
+        let mut buf = Vec::new();
+        for m in &self.meshes {
+            m.triangles_within(p, r, &mut buf);
+            if !buf.is_empty() {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Current time step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Shortest collision time over the pairs that can occur (walls included), s.
+    pub fn collision_time(&self) -> f64 {
+        self.t_c
+    }
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    /// Neighbour-list rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+    /// Pairs in the Verlet list (touching or within the skin).
+    pub fn listed_pairs(&self) -> usize {
+        self.list.pj.len()
+    }
+    /// Warnings recorded so far.
+    pub fn warnings(&self) -> &[SolverWarning] {
+        &self.warnings
+    }
+    /// The active model.
+    pub fn model_summary(&self) -> &ModelSummary {
+        &self.summary
+    }
+    /// Ids, in the solver's order.
+    pub fn ids(&self) -> &[u64] {
+        &self.id
+    }
+    /// Positions, m.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.pos
+    }
+    /// Velocities, m/s.
+    pub fn velocities(&self) -> &[Vec3] {
+        &self.vel
+    }
+    /// Angular velocities, rad/s.
+    pub fn angular_velocities(&self) -> &[Vec3] {
+        &self.omega
+    }
+    /// Diameters, m.
+    pub fn diameters(&self) -> &[f64] {
+        &self.diameter
+    }
+    /// Total force on each particle from the last force evaluation (gravity included), N.
+    pub fn forces(&self) -> &[Vec3] {
+        &self.force
+    }
+
+    /// Set the velocity of particle at index `k` (tests and scripted scenes).
+    pub fn set_velocity(&mut self, k: usize, v: Vec3) {
+        self.vel[k] = v;
+        self.forces_valid = false;
+    }
+
+    /// Set the angular velocity of particle at index `k`.
+    pub fn set_angular_velocity(&mut self, k: usize, w: Vec3) {
+        self.omega[k] = w;
+        self.forces_valid = false;
+    }
+
+    /// The particles as a table (spins included when rotation is integrated or was given).
+    pub fn particles(&self) -> ParticleTable {
+        let n = self.len();
+        let mut t = ParticleTable {
+            id: self.id.clone(),
+            phase: self.phase1.clone(),
+            d: self.diameter.clone(),
+            x: self.pos.iter().map(|p| p.x).collect(),
+            y: self.pos.iter().map(|p| p.y).collect(),
+            z: self.pos.iter().map(|p| p.z).collect(),
+            vx: self.vel.iter().map(|p| p.x).collect(),
+            vy: self.vel.iter().map(|p| p.y).collect(),
+            vz: self.vel.iter().map(|p| p.z).collect(),
+            spin: None,
+            extra: Default::default(),
+        };
+        if self.rotation || self.has_spin {
+            t.spin = Some([0, 1, 2].map(|k| (0..n).map(|i| self.omega[i][k]).collect()));
+        }
+        t
+    }
+
+    /// The borrowed frame of the current state.
+    pub fn frame(&self) -> FrameView<'_> {
+        FrameView {
+            time: self.time,
+            step: self.step,
+            ids: &self.id,
+            phase: &self.phase1,
+            diameter: &self.diameter,
+            position: &self.pos,
+            velocity: &self.vel,
+            angular_velocity: (self.rotation || self.has_spin).then_some(&self.omega[..]),
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let new = neighbor::build(&self.pos, &self.radius, self.skin);
+        if self.history {
+            self.pair_hist = neighbor::carry_history(&self.list, &self.pair_hist, &new, None);
+        }
+        self.list = new;
+        self.pair_out.clear();
+        self.pair_out.resize(self.list.pj.len(), PairOut::default());
+        self.x_build.clone_from(&self.pos);
+        // Wall candidates: planes and triangles within r + skin.
+        let skin = self.skin;
+        let planes = &self.planes;
+        let meshes = &self.meshes;
+        let np = planes.len() as u32;
+        let cands: Vec<Vec<(u32, u32)>> = self
+            .pos
+            .par_iter()
+            .zip(self.radius.par_iter())
+            .map_init(Vec::new, |buf, (p, r)| {
+                let mut out = Vec::new();
+                for (k, pl) in planes.iter().enumerate() {
+                    if pl.signed_distance(p) < r + skin {
+                        out.push((k as u32, 0));
+                    }
+                }
+                for (m, mesh) in meshes.iter().enumerate() {
+                    mesh.triangles_within(p, r + skin, buf);
+                    out.extend(buf.iter().map(|&t| (np + m as u32, t)));
+                }
+                out
+            })
+            .collect();
+        self.wall_start.clear();
+        self.wall_start.push(0);
+        self.wall_obj.clear();
+        self.wall_tri.clear();
+        for c in cands {
+            for (o, t) in c {
+                self.wall_obj.push(o);
+                self.wall_tri.push(t);
+            }
+            self.wall_start.push(self.wall_obj.len() as u32);
+        }
+        self.need_rebuild = false;
+        self.rebuilds += 1;
+    }
+
+    fn compute_forces(&mut self) {
+        if self.need_rebuild {
+            self.rebuild();
+        }
+        let spec = self.spec;
+        spec.dispatch(ForceVisitor { s: self });
+        self.forces_valid = true;
+    }
+
+    /// Take one step.
+    ///
+    /// # Errors
+    /// [`SolverError::Unstable`] when the guard trips; the state is then not advanced further.
+    pub fn step(&mut self) -> Result<(), SolverError> {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.step_inner())
+    }
+
+    fn step_inner(&mut self) -> Result<(), SolverError> {
+        if self.dt <= 0.0 {
+            // Nothing to size a step from (no particles): time still advances by nothing.
+            return Ok(());
+        }
+        if !self.forces_valid {
+            self.compute_forces();
+        }
+        if !self.energy_ready {
+            let m = self.measure();
+            self.energy_budget += m.kinetic + m.potential + m.elastic;
+            let fall: f64 = self
+                .mass
+                .iter()
+                .zip(&self.diameter)
+                .map(|(m, d)| m * self.gravity.norm() * d)
+                .sum();
+            self.energy_scale = self
+                .energy_scale
+                .max(m.kinetic + m.elastic)
+                .max(fall)
+                .max(1e-300);
+            self.energy_ready = true;
+        }
+        let dt = self.dt;
+        let rot = self.rotation;
+        let vv = self.integrator == IntegratorKind::VelocityVerlet;
+        let kick = if vv { 0.5 * dt } else { dt };
+        let half_skin2 = (0.5 * self.skin).powi(2);
+        // Kick (full for Euler, half for Verlet) and drift; find the largest displacement and
+        // the first non-finite particle.
+        let (max_d2, bad) = self
+            .pos
+            .par_iter_mut()
+            .zip(self.vel.par_iter_mut())
+            .zip(self.force.par_iter())
+            .zip(self.inv_mass.par_iter())
+            .zip(self.x_build.par_iter())
+            .enumerate()
+            .map(|(i, ((((x, v), f), im), xb))| {
+                *v += f * (im * kick);
+                *x += *v * dt;
+                let ok = x.iter().chain(v.iter()).all(|c| c.is_finite());
+                ((*x - xb).norm_squared(), if ok { usize::MAX } else { i })
+            })
+            .reduce(
+                || (0.0, usize::MAX),
+                |a, b| (if a.0 >= b.0 { a.0 } else { b.0 }, a.1.min(b.1)),
+            );
+        if rot {
+            self.omega
+                .par_iter_mut()
+                .zip(self.torque.par_iter())
+                .zip(self.inv_inertia.par_iter())
+                .for_each(|((w, t), ii)| *w += t * (ii * kick));
+        }
+        self.time += dt;
+        self.step += 1;
+        if bad != usize::MAX {
+            return Err(self.unstable(
+                format!("non-finite position or velocity of particle index {bad}"),
+                vec![self.id[bad]],
+                "time step too large for the stiffest contact, or a non-finite input",
+            ));
+        }
+        if !(max_d2 <= half_skin2) {
+            self.need_rebuild = true;
+        }
+        self.compute_forces();
+        if vv {
+            let h = 0.5 * dt;
+            self.vel
+                .par_iter_mut()
+                .zip(self.force.par_iter())
+                .zip(self.inv_mass.par_iter())
+                .for_each(|((v, f), im)| *v += f * (im * h));
+            if rot {
+                self.omega
+                    .par_iter_mut()
+                    .zip(self.torque.par_iter())
+                    .zip(self.inv_inertia.par_iter())
+                    .for_each(|((w, t), ii)| *w += t * (ii * h));
+            }
+        }
+        if self.step.is_multiple_of(self.guard.check_interval) {
+            self.check_guard()?;
+        }
+        Ok(())
+    }
+
+    fn unstable(&self, what: String, ids: Vec<u64>, cause: &str) -> SolverError {
+        SolverError::Unstable {
+            step: self.step,
+            time: self.time,
+            what,
+            ids,
+            cause: cause.to_owned(),
+        }
+    }
+
+    fn check_guard(&mut self) -> Result<(), SolverError> {
+        let m = self.measure();
+        if m.max_ratio > self.guard.max_overlap_fraction {
+            let (a, b) = m.worst;
+            let mut ids = vec![self.id[a as usize]];
+            if b != u32::MAX {
+                ids.push(self.id[b as usize]);
+            }
+            return Err(self.unstable(
+                format!(
+                    "overlap {:.3} of the smaller diameter exceeds the limit {}{}",
+                    m.max_ratio,
+                    self.guard.max_overlap_fraction,
+                    if b == u32::MAX { " (particle–wall)" } else { "" }
+                ),
+                ids,
+                "contacts too soft for the impact speeds (raise kn / E), time step too large, or particles \
+                 injected overlapping",
+            ));
+        }
+        let e = m.kinetic + m.potential + m.elastic;
+        self.energy_scale = self.energy_scale.max(m.kinetic + m.elastic);
+        let growth = e - self.energy_budget;
+        if !(growth <= self.guard.energy_tolerance * self.energy_scale) {
+            // The fastest particle is the likeliest culprit.
+            let (k, _) = self.vel.iter().enumerate().fold((0, -1.0), |b, (k, v)| {
+                if v.norm_squared() > b.1 {
+                    (k, v.norm_squared())
+                } else {
+                    b
+                }
+            });
+            return Err(self.unstable(
+                format!(
+                    "mechanical energy grew by {growth:e} J with no source ({:.1} % of the energy scale {:e} J); \
+                     dt/t_c = {:.3}",
+                    100.0 * growth / self.energy_scale,
+                    self.energy_scale,
+                    self.dt / self.t_c
+                ),
+                vec![self.id[k]],
+                "time step too large for the stiffest contact",
+            ));
+        }
+        // Dissipation lowers the budget: energy lost is not allowed to come back.
+        if e < self.energy_budget {
+            self.energy_budget = e;
+        }
+        Ok(())
+    }
+
+    fn measure(&self) -> Measure {
+        let spec = self.spec;
+        spec.dispatch(MeasureVisitor { s: self })
+    }
+
+    /// Statistics of the current state.
+    pub fn stats(&self) -> StepStats {
+        let pool = Arc::clone(&self.pool);
+        let m = pool.install(|| self.measure());
+        let (t0, s0) = self.stats_clock;
+        let steps = self.step.saturating_sub(s0);
+        StepStats {
+            step: self.step,
+            time: self.time,
+            particles: self.len(),
+            kinetic_energy: m.kinetic,
+            contacts: m.contacts,
+            max_overlap_ratio: m.max_ratio,
+            dt: self.dt,
+            wall_seconds_per_step: if steps > 0 {
+                t0.elapsed().as_secs_f64() / steps as f64
+            } else {
+                0.0
+            },
+        }
+    }
+
+    /// Total mechanical energy (kinetic + gravitational potential + elastic), J.
+    pub fn mechanical_energy(&self) -> f64 {
+        let pool = Arc::clone(&self.pool);
+        let m = pool.install(|| self.measure());
+        m.kinetic + m.potential + m.elastic
+    }
+
+    /// Kinetic energy (translation + rotation), J.
+    pub fn kinetic_energy(&self) -> f64 {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.measure().kinetic)
+    }
+
+    /// Run until `t_end`, calling the observer at the start (if this run has not reported yet)
+    /// and every `frame_interval` seconds of simulated time (none if `None`). The last step is
+    /// not shortened (as MFiX): the run stops at the first step that reaches `t_end` within
+    /// half a step.
+    ///
+    /// # Errors
+    /// [`SolverError::Unstable`] from the guard or [`SolverError::Observer`]; frames reported
+    /// before the error stay valid.
+    pub fn run_until<O: Observer>(
+        &mut self,
+        t_end: f64,
+        frame_interval: Option<f64>,
+        observer: &mut O,
+    ) -> Result<(), SolverError> {
+        if let Some(fi) = frame_interval {
+            if !(fi.is_finite() && fi > 0.0) {
+                return Err(config_err(
+                    "frame_interval",
+                    format!("must be > 0 s (got {fi})"),
+                ));
+            }
+            if self.next_frame.is_none() {
+                self.report(observer)?;
+                self.next_frame = Some(self.time + fi);
+            }
+        }
+        if self.dt <= 0.0 {
+            self.time = self.time.max(t_end);
+            return Ok(());
+        }
+        while self.time < t_end - 0.5 * self.dt {
+            self.step()?;
+            if let (Some(fi), Some(nf)) = (frame_interval, self.next_frame)
+                && self.time >= nf - 0.5 * self.dt
+            {
+                self.report(observer)?;
+                self.next_frame = Some(nf + fi);
+            }
+        }
+        Ok(())
+    }
+
+    fn report<O: Observer>(&mut self, observer: &mut O) -> Result<(), SolverError> {
+        let st = self.stats();
+        observer.on_frame(&self.frame())?;
+        observer.on_stats(&st)?;
+        self.stats_clock = (Instant::now(), self.step);
+        Ok(())
+    }
+}
+
+struct ForceVisitor<'a> {
+    s: &'a mut Solver,
+}
+
+impl LawVisitor for ForceVisitor<'_> {
+    type Output = ();
+    fn visit<N: NormalModel, T: TangentialModel>(self, nm: N, tm: T) {
+        forces::<N, T>(self.s, &nm, &tm);
+    }
+}
+
+struct MeasureVisitor<'a> {
+    s: &'a Solver,
+}
+
+impl LawVisitor for MeasureVisitor<'_> {
+    type Output = Measure;
+    fn visit<N: NormalModel, T: TangentialModel>(self, nm: N, tm: T) -> Measure {
+        measure::<N, T>(self.s, &nm, &tm)
+    }
+}
+
+/// Velocity of particle `i` at the time of the force being computed. Both integrators hold
+/// a velocity half a step behind the positions when forces are evaluated (symplectic Euler's
+/// v is (x_n − x_{n−1})/dt; Verlet's is v_{n+1/2}); adding ½dt·a_prev removes that lag, which
+/// otherwise makes the dashpot's restitution wrong to first order in dt (13 % at e = 0.1,
+/// dt = t_c/50, measured).
+#[inline]
+fn vel_at(s: &Solver, i: usize) -> Vec3 {
+    s.vel[i] + s.force[i] * (s.v_pred * s.inv_mass[i])
+}
+
+/// Angular velocity at the time of the force being computed (see [`vel_at`]).
+#[inline]
+fn omega_at(s: &Solver, i: usize) -> Vec3 {
+    s.omega[i] + s.torque[i] * (s.v_pred * s.inv_inertia[i])
+}
+
+/// Geometry of a pair, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
+/// returned too (negative overlap), for the linear dashpot's start/end fraction.
+#[inline]
+fn pair_geometry(
+    s: &Solver,
+    i: usize,
+    j: usize,
+    rot: bool,
+    margin: bool,
+) -> Option<(ContactGeometry, f64, f64)> {
+    let d = s.pos[j] - s.pos[i];
+    let dist2 = d.norm_squared();
+    let (ri, rj) = (s.radius[i], s.radius[j]);
+    let rs = ri + rj;
+    let (vi, vj) = (vel_at(s, i), vel_at(s, j));
+    let reach = if margin {
+        rs + 0.5 * s.dt * (vi - vj).norm()
+    } else {
+        rs
+    };
+    if dist2 >= reach * reach {
+        return None;
+    }
+    let dist = dist2.sqrt();
+    if dist == 0.0 {
+        return None;
+    }
+    let n = d / dist;
+    let overlap = rs - dist;
+    let (mi, mj) = (s.mass[i], s.mass[j]);
+    let mut v = vi - vj;
+    let ai = (dist2 + ri * ri - rj * rj) / (2.0 * dist);
+    let aj = dist - ai;
+    if rot {
+        v += (omega_at(s, i) * ai + omega_at(s, j) * aj).cross(&n);
+    }
+    let v_n = v.dot(&n);
+    Some((
+        ContactGeometry {
+            normal: n,
+            overlap,
+            r_eff: ri * rj / rs,
+            m_eff: mi * mj / (mi + mj),
+            v_n,
+            v_t: v - n * v_n,
+            dt: s.dt,
+        },
+        ai,
+        aj,
+    ))
+}
+
+#[inline]
+fn pair_params(s: &Solver, i: usize, j: usize) -> &PairParams {
+    let n = s.table.n;
+    &s.table.pp[(s.phase1[i] as usize - 1) * n + s.phase1[j] as usize - 1]
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn pair_kernel<N: NormalModel, T: TangentialModel>(
+    s: &Solver,
+    nm: &N,
+    tm: &T,
+    rolling: RollingModel,
+    rot: bool,
+    p: usize,
+    out: &mut PairOut,
+    h: &mut PairHist,
+) {
+    let i = s.list.pi[p] as usize;
+    let j = s.list.pj[p] as usize;
+    let Some((g, ai, aj)) = pair_geometry(s, i, j, rot, N::DASHPOT_JUMPS) else {
+        *out = PairOut::default();
+        *h = PairHist::default();
+        return;
+    };
+    let pp = pair_params(s, i, j);
+    let nf = nm.force(pp, &g);
+    let mut f = g.normal * (-nf.total);
+    out.ti = Vec3::zeros();
+    out.tj = Vec3::zeros();
+    if g.overlap <= 0.0 {
+        // Dashpot fraction only (about to touch or just parted): springs are kept.
+        out.f = f;
+        return;
+    }
+    if T::ACTIVE {
+        let ft = tm.force(pp, &g, &nf, &mut h.xi);
+        f += ft;
+        if rot {
+            let c = g.normal.cross(&ft);
+            out.ti = c * ai;
+            out.tj = c * aj;
+        }
+    }
+    if rolling != RollingModel::None && rot {
+        let w_rel = omega_at(s, i) - omega_at(s, j);
+        let mr = rolling.torque(
+            pp.mu_roll,
+            g.r_eff,
+            nf.total.abs(),
+            nf.stiffness,
+            &g.normal,
+            &w_rel,
+            g.dt,
+            &mut h.roll,
+        );
+        out.ti += mr;
+        out.tj -= mr;
+    }
+    out.f = f;
+}
+
+fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T) {
+    let rot = s.rotation;
+    let rolling = s.spec.rolling;
+    let mut out = std::mem::take(&mut s.pair_out);
+    let mut hist = std::mem::take(&mut s.pair_hist);
+    {
+        let sr: &Solver = s;
+        if sr.history {
+            out.par_iter_mut()
+                .zip(hist.par_iter_mut())
+                .enumerate()
+                .for_each(|(p, (o, h))| pair_kernel(sr, nm, tm, rolling, rot, p, o, h));
+        } else {
+            out.par_iter_mut().enumerate().for_each(|(p, o)| {
+                let mut h = PairHist::default();
+                pair_kernel(sr, nm, tm, rolling, rot, p, o, &mut h);
+            });
+        }
+    }
+    s.pair_out = out;
+    s.pair_hist = hist;
+    // Sum per particle, in a fixed order, with gravity and walls.
+    let mut force = std::mem::take(&mut s.force);
+    let mut torque = std::mem::take(&mut s.torque);
+    let mut wall_hist = std::mem::take(&mut s.wall_hist);
+    {
+        let sr: &Solver = s;
+        let keep_hist = sr.history;
+        force
+            .par_iter_mut()
+            .zip(torque.par_iter_mut())
+            .zip(wall_hist.par_iter_mut())
+            .enumerate()
+            .for_each_init(
+                || {
+                    (
+                        Vec::<RawBuf>::new(),
+                        Vec::<WallContact>::new(),
+                        Vec::<WallHist>::new(),
+                    )
+                },
+                |(raw, wcs, newh), (i, ((f, t), wh))| {
+                    let mut fi = sr.gravity * sr.mass[i];
+                    let mut ti = Vec3::zeros();
+                    let (a, b) = (sr.list.start[i] as usize, sr.list.start[i + 1] as usize);
+                    for o in &sr.pair_out[a..b] {
+                        fi += o.f;
+                        ti += o.ti;
+                    }
+                    let (a, b) = (
+                        sr.list.rev_start[i] as usize,
+                        sr.list.rev_start[i + 1] as usize,
+                    );
+                    for &p in &sr.list.rev[a..b] {
+                        let o = &sr.pair_out[p as usize];
+                        fi -= o.f;
+                        ti += o.tj;
+                    }
+                    let (ws, we) = (sr.wall_start[i] as usize, sr.wall_start[i + 1] as usize);
+                    if ws < we {
+                        let vw = (
+                            sr.vel[i] + *f * (sr.v_pred * sr.inv_mass[i]),
+                            sr.omega[i] + *t * (sr.v_pred * sr.inv_inertia[i]),
+                        );
+                        let margin = if N::DASHPOT_JUMPS {
+                            0.5 * sr.dt * vw.0.norm()
+                        } else {
+                            0.0
+                        };
+                        wall_contacts(sr, i, ws, we, margin, raw, wcs);
+                        newh.clear();
+                        for wc in wcs.iter() {
+                            let mut h = if keep_hist {
+                                take_wall_hist(wh, wc, sr.radius[i])
+                            } else {
+                                PairHist::default()
+                            };
+                            let (fw, tw) = wall_force(sr, nm, tm, rolling, rot, i, vw, wc, &mut h);
+                            fi += fw;
+                            ti += tw;
+                            if keep_hist {
+                                newh.push(WallHist {
+                                    obj: wc.obj,
+                                    point: wc.point,
+                                    h,
+                                });
+                            }
+                        }
+                        if keep_hist {
+                            std::mem::swap(wh, newh);
+                        }
+                    } else if !wh.is_empty() {
+                        wh.clear();
+                    }
+                    *f = fi;
+                    *t = ti;
+                },
+            );
+    }
+    s.force = force;
+    s.torque = torque;
+    s.wall_hist = wall_hist;
+}
+
+/// Take the spring of the previous contact with the same wall nearest to this one (within the
+/// radius), so a sphere rolling across triangles keeps its spring as on one plane.
+fn take_wall_hist(old: &mut [WallHist], wc: &WallContact, r: f64) -> PairHist {
+    let mut best: Option<(usize, f64)> = None;
+    for (k, o) in old.iter().enumerate() {
+        if o.obj != wc.obj {
+            continue;
+        }
+        let d2 = (o.point - wc.point).norm_squared();
+        if d2 < r * r && best.is_none_or(|(_, b)| d2 < b) {
+            best = Some((k, d2));
+        }
+    }
+    match best {
+        Some((k, _)) => {
+            let h = old[k].h;
+            old[k].obj = u32::MAX; // used
+            h
+        }
+        None => PairHist::default(),
+    }
+}
+
+fn wall_contacts(
+    s: &Solver,
+    i: usize,
+    ws: usize,
+    we: usize,
+    margin: f64,
+    raw: &mut Vec<RawBuf>,
+    out: &mut Vec<WallContact>,
+) {
+    out.clear();
+    let p = s.pos[i];
+    let r = s.radius[i];
+    let np = s.planes.len() as u32;
+    let mut k = ws;
+    while k < we {
+        let obj = s.wall_obj[k];
+        if obj < np {
+            let pl = &s.planes[obj as usize];
+            let sd = pl.signed_distance(&p);
+            if sd < r + margin {
+                out.push(WallContact {
+                    obj,
+                    normal: -pl.normal,
+                    overlap: r - sd,
+                    point: p - pl.normal * sd,
+                });
+            }
+            k += 1;
+        } else {
+            let mut e = k;
+            while e < we && s.wall_obj[e] == obj {
+                e += 1;
+            }
+            mesh_contacts(
+                &s.meshes[(obj - np) as usize],
+                obj,
+                &p,
+                r,
+                margin,
+                &s.wall_tri[k..e],
+                raw,
+                out,
+            );
+            k = e;
+        }
+    }
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn wall_force<N: NormalModel, T: TangentialModel>(
+    s: &Solver,
+    nm: &N,
+    tm: &T,
+    rolling: RollingModel,
+    rot: bool,
+    i: usize,
+    (vi, wi): (Vec3, Vec3),
+    wc: &WallContact,
+    h: &mut PairHist,
+) -> (Vec3, Vec3) {
+    let pw = &s.table.pw[s.phase1[i] as usize - 1];
+    let n = wc.normal;
+    let arm = s.radius[i] - wc.overlap;
+    let mut v = vi;
+    if rot {
+        v += (wi * arm).cross(&n);
+    }
+    let v_n = v.dot(&n);
+    let g = ContactGeometry {
+        normal: n,
+        overlap: wc.overlap,
+        r_eff: s.radius[i],
+        m_eff: s.mass[i],
+        v_n,
+        v_t: v - n * v_n,
+        dt: s.dt,
+    };
+    let nf = nm.force(pw, &g);
+    let mut f = n * (-nf.total);
+    let mut t = Vec3::zeros();
+    if wc.overlap <= 0.0 {
+        return (f, t);
+    }
+    if T::ACTIVE {
+        let ft = tm.force(pw, &g, &nf, &mut h.xi);
+        f += ft;
+        if rot {
+            t += n.cross(&ft) * arm;
+        }
+    }
+    if rolling != RollingModel::None && rot {
+        t += rolling.torque(
+            pw.mu_roll,
+            g.r_eff,
+            nf.total.abs(),
+            nf.stiffness,
+            &n,
+            &wi,
+            g.dt,
+            &mut h.roll,
+        );
+    }
+    (f, t)
+}
+
+fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Measure {
+    let n = s.len();
+    let np = s.list.pj.len();
+    let rot = s.rotation;
+    let nchunks = np.div_ceil(CHUNK);
+    let pair_parts: Vec<Part> = (0..nchunks)
+        .into_par_iter()
+        .map(|c| {
+            let mut part = Part::default();
+            for p in c * CHUNK..((c + 1) * CHUNK).min(np) {
+                let i = s.list.pi[p] as usize;
+                let j = s.list.pj[p] as usize;
+                if let Some((g, _, _)) = pair_geometry(s, i, j, rot, false) {
+                    let pp = pair_params(s, i, j);
+                    part.contacts += 1;
+                    part.el += nm.energy(pp, g.overlap, g.r_eff);
+                    if T::HISTORY && !s.pair_hist.is_empty() {
+                        part.el += tm.energy(pp, &g, &s.pair_hist[p].xi);
+                    }
+                    let ratio = g.overlap / s.diameter[i].min(s.diameter[j]);
+                    if ratio > part.max_ratio {
+                        part.max_ratio = ratio;
+                        part.worst = (i as u32, j as u32);
+                    }
+                }
+            }
+            part
+        })
+        .collect();
+    let pchunks = n.div_ceil(CHUNK);
+    let particle_parts: Vec<(f64, f64, Part)> = (0..pchunks)
+        .into_par_iter()
+        .map_init(
+            || (Vec::<RawBuf>::new(), Vec::<WallContact>::new()),
+            |(raw, wcs), c| {
+                let (mut ke, mut pe, mut part) = (0.0, 0.0, Part::default());
+                for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
+                    let m = s.mass[i];
+                    ke += 0.5 * m * s.vel[i].norm_squared();
+                    if rot || s.has_spin {
+                        ke += 0.5 / s.inv_inertia[i] * s.omega[i].norm_squared();
+                    }
+                    pe -= m * s.gravity.dot(&s.pos[i]);
+                    let (ws, we) = (s.wall_start[i] as usize, s.wall_start[i + 1] as usize);
+                    if ws < we {
+                        wall_contacts(s, i, ws, we, 0.0, raw, wcs);
+                        let pw = &s.table.pw[s.phase1[i] as usize - 1];
+                        for wc in wcs.iter() {
+                            part.contacts += 1;
+                            part.el += nm.energy(pw, wc.overlap, s.radius[i]);
+                            let ratio = wc.overlap / s.diameter[i];
+                            if ratio > part.max_ratio {
+                                part.max_ratio = ratio;
+                                part.worst = (i as u32, u32::MAX);
+                            }
+                        }
+                        if T::HISTORY {
+                            for h in &s.wall_hist[i] {
+                                let g = ContactGeometry {
+                                    normal: Vec3::zeros(),
+                                    overlap: 0.0,
+                                    r_eff: s.radius[i],
+                                    m_eff: m,
+                                    v_n: 0.0,
+                                    v_t: Vec3::zeros(),
+                                    dt: 0.0,
+                                };
+                                // Linear springs only; Mindlin's stiffness needs the overlap,
+                                // which a wall spring does not store (a lower bound then).
+                                part.el += tm.energy(pw, &g, &h.h.xi);
+                            }
+                        }
+                    }
+                }
+                (ke, pe, part)
+            },
+        )
+        .collect();
+    let mut m = Measure::default();
+    let mut part = Part::default();
+    for p in pair_parts {
+        part = part.merge(p);
+    }
+    for (ke, pe, p) in particle_parts {
+        m.kinetic += ke;
+        m.potential += pe;
+        part = part.merge(p);
+    }
+    m.elastic = part.el;
+    m.contacts = part.contacts;
+    m.max_ratio = part.max_ratio;
+    m.worst = part.worst;
+    m
+}
