@@ -344,6 +344,52 @@ mod tests {
         assert!((p[0] * p[1] * p[2] - 2f64.sqrt() / 2.0).abs() < 1e-14);
     }
 
+    /// The bound is tight: for the nearest neighbours, moving both sites to the corners of
+    /// their offset boxes that face each other realises it exactly (the offsets here are
+    /// smaller than every non-zero axis separation, so each term is attained).
+    #[test]
+    fn distance_bound_is_attained_by_facing_corners() {
+        for kind in [LatticeKind::Cubic, LatticeKind::Hex] {
+            for (space, w) in [
+                ([1.0, 1.0, 1.0], [1e-5, 2e-5, 1.5e-5]),
+                ([0.5, 2.0, 1.0], [3e-6, 1e-5, 0.0]),
+            ] {
+                let lat = Lattice::new(kind, 1e-3, 0.1, space, 0.0, [1.0; 3]);
+                let bound = lat.min_distance_bound(w);
+                let mut best = f64::INFINITY;
+                for (j0, k0) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                    let o = lat.site(0, j0, k0);
+                    for dj in -1..=1 {
+                        for dk in -1..=1 {
+                            for di in -1..=1 {
+                                if (di, dj, dk) == (0, 0, 0) {
+                                    continue;
+                                }
+                                let q = lat.site(di, j0 + dj, k0 + dk);
+                                let mut s2 = 0.0;
+                                for c in 0..3 {
+                                    // Each site moves by w toward the other; along an
+                                    // axis where they are level both move the same way.
+                                    let e = q[c] - o[c];
+                                    let moved = if e == 0.0 {
+                                        0.0
+                                    } else {
+                                        e - 2.0 * w[c] * e.signum()
+                                    };
+                                    assert!(e == 0.0 || e.abs() >= 2.0 * w[c]);
+                                    s2 += moved * moved;
+                                }
+                                best = best.min(s2.sqrt());
+                            }
+                        }
+                    }
+                }
+                assert!((best - bound).abs() < 1e-15, "{kind}: {best} vs {bound}");
+                assert!(bound < lat.min_distance_bound([0.0; 3]));
+            }
+        }
+    }
+
     #[test]
     fn mfix_amplitude_is_safe_with_unit_factors_and_reduced_otherwise() {
         for kind in [LatticeKind::Cubic, LatticeKind::Hex] {
