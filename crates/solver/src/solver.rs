@@ -746,6 +746,19 @@ impl Solver {
         &self.force
     }
 
+    /// Compute the forces of the current state now (without stepping), e.g. to read
+    /// [`Solver::forces`] or report statistics before the first step.
+    pub fn refresh_forces(&mut self) {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.compute_forces());
+    }
+
+    /// Wall candidates (planes and triangles within r + skin) of particle index `k`: only
+    /// these are tested for contact, so particles away from walls never query them.
+    pub fn wall_candidates(&self, k: usize) -> usize {
+        (self.wall_start[k + 1] - self.wall_start[k]) as usize
+    }
+
     /// Set the velocity of particle at index `k` (tests and scripted scenes).
     pub fn set_velocity(&mut self, k: usize, v: Vec3) {
         self.vel[k] = v;
@@ -982,7 +995,14 @@ impl Solver {
         let e = m.kinetic + m.potential + m.elastic;
         self.energy_scale = self.energy_scale.max(m.kinetic + m.elastic);
         let growth = e - self.energy_budget;
-        if !(growth <= self.guard.energy_tolerance * self.energy_scale) {
+        // Inside contacts a symplectic step's energy oscillates by about ω dt √(E_el E) (the
+        // shadow-energy term ½dt·F·v); allowing for it keeps the guard from tripping on that
+        // bounded oscillation while it still catches growth once the contacts release. ω is
+        // that of the stiffest pair, ×√3 for a sphere pressed by three neighbours or walls.
+        let w_dt = std::f64::consts::PI * (self.dt / self.t_c) * 3f64.sqrt();
+        let allow = self.guard.energy_tolerance * self.energy_scale
+            + 2.0 * w_dt * (m.elastic.max(0.0) * self.energy_scale).sqrt();
+        if !(growth <= allow) {
             // The fastest particle is the likeliest culprit.
             let (k, _) = self.vel.iter().enumerate().fold((0, -1.0), |b, (k, v)| {
                 if v.norm_squared() > b.1 {

@@ -448,10 +448,10 @@ pub(crate) fn mesh_contacts(
         }
         let rw = raws[k].0;
         let tv = mesh.tris[rw.tri as usize];
-        let key = feature_key(&tv, rw.feature);
-        let dup = raws[..k]
-            .iter()
-            .any(|o| o.0.valid && feature_key(&mesh.tris[o.0.tri as usize], o.0.feature) == key);
+        let key = feature_key(rw.tri, &tv, rw.feature);
+        let dup = raws[..k].iter().any(|o| {
+            o.0.valid && feature_key(o.0.tri, &mesh.tris[o.0.tri as usize], o.0.feature) == key
+        });
         let mut drop = dup;
         if let Feature::Vertex(vk) = rw.feature {
             let v = tv[vk as usize];
@@ -490,9 +490,9 @@ fn edge_of(tv: &[u32; 3], f: Feature) -> (u32, u32) {
     }
 }
 
-fn feature_key(tv: &[u32; 3], f: Feature) -> (u8, u32, u32) {
+fn feature_key(tri: u32, tv: &[u32; 3], f: Feature) -> (u8, u32, u32) {
     match f {
-        Feature::Face => (0, u32::MAX, u32::MAX),
+        Feature::Face => (0, tri, 0),
         Feature::Edge(_) => {
             let (a, b) = edge_of(tv, f);
             (1, a, b)

@@ -1,3 +1,5 @@
 mod common;
 mod integrate;
 mod lsd;
+mod stability;
+mod walls;
