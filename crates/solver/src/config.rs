@@ -240,7 +240,8 @@ pub struct SolverConfig {
     pub integrator: IntegratorKind,
     /// Time step rule.
     pub time_step: TimeStepRule,
-    /// Speed used for the Hertz collision time, m/s (default: max(1, fastest particle)).
+    /// Impact speed used for the Hertz collision time, m/s (default: 2·max(1, fastest particle),
+    /// a head-on meeting of two of the fastest).
     pub hertz_reference_speed: Option<f64>,
     /// Verlet skin, m (default 0.2 × the smallest diameter that can occur).
     pub skin: Option<f64>,

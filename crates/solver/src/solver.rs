@@ -405,8 +405,9 @@ impl Solver {
         };
         s.append(particles)?;
         if cfg.hertz_reference_speed.is_none() {
+            // Two particles at the top speed can meet head on: twice the speed.
             let vmax = s.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
-            s.hertz_v_ref = vmax.max(1.0);
+            s.hertz_v_ref = 2.0 * vmax.max(1.0);
         } else if !(s.hertz_v_ref.is_finite() && s.hertz_v_ref > 0.0) {
             return Err(config_err("hertz_reference_speed", "must be > 0 m/s"));
         }

@@ -1,4 +1,5 @@
 mod common;
+mod hertz;
 mod integrate;
 mod lsd;
 mod stability;
