@@ -1,0 +1,277 @@
+//! Outputs of the polydem stages.
+//!
+//! - [`Recording`]: a Rerun `.rrd` file (Rerun 0.36). Everything is logged to a file sink,
+//!   flushed at every [`Recording::flush`] and when dropped, so a run cut short still
+//!   leaves a valid recording up to its last flush. Layout (design.md §4): timelines `step`
+//!   (sequence) and `sim_time` (duration, s); `world/geometry/<name>` static meshes;
+//!   `world/particles` points; `stats/<name>` scalars; `histograms/…` bar charts; stage
+//!   namespaces `psd/…`, `seed/…`.
+//! - CSV histograms live in `polydem_core::histogram`; this crate logs them to Rerun too.
+//!
+//! Recordings carry Rerun's own chunk ids and wall-clock log times, so two runs with the
+//! same seed give recordings with the same logged data but not byte-identical files.
+
+pub mod observer;
+
+use std::path::{Path, PathBuf};
+
+use polydem_core::{Histogram, MeshData};
+
+/// Errors writing a recording.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The recording could not be created.
+    #[error("cannot create recording {path}: {msg}")]
+    Create {
+        /// Target path.
+        path: PathBuf,
+        /// Rerun's message.
+        msg: String,
+    },
+    /// Logging failed.
+    #[error("recording {path}: {msg}")]
+    Log {
+        /// Target path.
+        path: PathBuf,
+        /// Rerun's message.
+        msg: String,
+    },
+}
+
+/// A Rerun recording written to an `.rrd` file.
+pub struct Recording {
+    rec: rerun::RecordingStream,
+    path: PathBuf,
+}
+
+/// Colour ramp (viridis-like, 5 stops) for a value in [0, 1], as RGBA.
+pub fn ramp(t: f64) -> [u8; 4] {
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * 4.0;
+    let i = (x.floor() as usize).min(3);
+    let f = x - i as f64;
+    let c = |k: usize| (STOPS[i][k] + f * (STOPS[i + 1][k] - STOPS[i][k])).round() as u8;
+    [c(0), c(1), c(2), 255]
+}
+
+impl Recording {
+    /// Create `path` for application `app_id` (e.g. `polydem-psd-sample`).
+    pub fn create(path: &Path, app_id: &'static str) -> Result<Self, RecordError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+            && !dir.exists()
+        {
+            return Err(RecordError::Create {
+                path: path.to_owned(),
+                msg: format!("directory {} does not exist", dir.display()),
+            });
+        }
+        let rec = rerun::RecordingStreamBuilder::new(app_id)
+            .send_properties(false)
+            .save(path)
+            .map_err(|e| RecordError::Create {
+                path: path.to_owned(),
+                msg: e.to_string(),
+            })?;
+        Ok(Recording {
+            rec,
+            path: path.to_owned(),
+        })
+    }
+
+    fn log_err(&self, e: impl std::fmt::Display) -> RecordError {
+        RecordError::Log {
+            path: self.path.clone(),
+            msg: e.to_string(),
+        }
+    }
+
+    /// The path written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The underlying stream, for callers that log their own archetypes.
+    pub fn stream(&self) -> &rerun::RecordingStream {
+        &self.rec
+    }
+
+    /// Set the current time: `step` on the sequence timeline, `sim_time` in seconds.
+    pub fn set_time(&self, step: i64, sim_time: Option<f64>) {
+        self.rec.set_time_sequence("step", step);
+        if let Some(t) = sim_time {
+            self.rec.set_duration_secs("sim_time", t);
+        }
+    }
+
+    /// A static text document (markdown), e.g. the effective scene or the PSD summary.
+    pub fn log_text(&self, entity: &str, markdown: &str) -> Result<(), RecordError> {
+        self.rec
+            .log_static(
+                entity,
+                &rerun::TextDocument::new(markdown).with_media_type(rerun::MediaType::markdown()),
+            )
+            .map_err(|e| self.log_err(e))
+    }
+
+    /// A static triangle mesh.
+    pub fn log_mesh(
+        &self,
+        entity: &str,
+        mesh: &MeshData,
+        rgba: [u8; 4],
+    ) -> Result<(), RecordError> {
+        let pos: Vec<[f32; 3]> = mesh
+            .vertices
+            .iter()
+            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
+            .collect();
+        let tri: Vec<[u32; 3]> = mesh.triangles.clone();
+        self.rec
+            .log_static(
+                entity,
+                &rerun::Mesh3D::new(pos)
+                    .with_triangle_indices(tri)
+                    .with_albedo_factor(rerun::Rgba32::from_unmultiplied_rgba(
+                        rgba[0], rgba[1], rgba[2], rgba[3],
+                    )),
+            )
+            .map_err(|e| self.log_err(e))
+    }
+
+    /// Spheres as points: positions (m), radii (m), colour by diameter over [d_lo, d_hi],
+    /// class id = phase.
+    pub fn log_particles(
+        &self,
+        entity: &str,
+        pos: &[[f64; 3]],
+        d: &[f64],
+        phase: &[u32],
+        d_range: (f64, f64),
+    ) -> Result<(), RecordError> {
+        let span = (d_range.1 - d_range.0).max(f64::MIN_POSITIVE);
+        let p: Vec<[f32; 3]> = pos
+            .iter()
+            .map(|v| [v[0] as f32, v[1] as f32, v[2] as f32])
+            .collect();
+        let radii: Vec<f32> = d.iter().map(|&x| (0.5 * x) as f32).collect();
+        let colors: Vec<rerun::Color> = d
+            .iter()
+            .map(|&x| {
+                let c = ramp((x - d_range.0) / span);
+                rerun::Color::from_unmultiplied_rgba(c[0], c[1], c[2], c[3])
+            })
+            .collect();
+        let class: Vec<u16> = phase
+            .iter()
+            .map(|&m| m.min(u32::from(u16::MAX)) as u16)
+            .collect();
+        self.rec
+            .log(
+                entity,
+                &rerun::Points3D::new(p)
+                    .with_radii(radii)
+                    .with_colors(colors)
+                    .with_class_ids(class),
+            )
+            .map_err(|e| self.log_err(e))
+    }
+
+    /// One scalar at the current time.
+    pub fn log_scalar(&self, entity: &str, value: f64) -> Result<(), RecordError> {
+        self.rec
+            .log(entity, &rerun::Scalars::single(value))
+            .map_err(|e| self.log_err(e))
+    }
+
+    /// A histogram as a bar chart: bar heights are counts, the abscissa the bin centres in
+    /// millimetres, widths the bin widths in millimetres.
+    pub fn log_histogram(&self, entity: &str, h: &Histogram) -> Result<(), RecordError> {
+        let counts: Vec<f64> = h.counts.iter().map(|&c| c as f64).collect();
+        self.log_bars(entity, h, &counts, [70, 130, 180, 255])
+    }
+
+    /// Bars over the bins of `h` with the given heights (e.g. the exact expected counts).
+    pub fn log_bars(
+        &self,
+        entity: &str,
+        h: &Histogram,
+        heights: &[f64],
+        rgba: [u8; 4],
+    ) -> Result<(), RecordError> {
+        let centres: Vec<f64> = (0..h.bins())
+            .map(|j| {
+                let (a, b) = h.edges(j);
+                0.5 * (a + b) * 1e3
+            })
+            .collect();
+        let widths: Vec<f32> = (0..h.bins())
+            .map(|j| {
+                let (a, b) = h.edges(j);
+                ((b - a) * 1e3) as f32
+            })
+            .collect();
+        self.rec
+            .log(
+                entity,
+                &rerun::BarChart::new(heights.to_vec())
+                    .with_abscissa(centres)
+                    .with_widths(widths)
+                    .with_color(rerun::Color::from_unmultiplied_rgba(
+                        rgba[0], rgba[1], rgba[2], rgba[3],
+                    )),
+            )
+            .map_err(|e| self.log_err(e))
+    }
+
+    /// A 2-D polyline (e.g. an exact pdf), x and y in the caller's units.
+    pub fn log_curve(
+        &self,
+        entity: &str,
+        xy: &[[f64; 2]],
+        rgba: [u8; 4],
+    ) -> Result<(), RecordError> {
+        let strip: Vec<[f32; 2]> = xy.iter().map(|p| [p[0] as f32, p[1] as f32]).collect();
+        self.rec
+            .log(
+                entity,
+                &rerun::LineStrips2D::new([strip]).with_colors([
+                    rerun::Color::from_unmultiplied_rgba(rgba[0], rgba[1], rgba[2], rgba[3]),
+                ]),
+            )
+            .map_err(|e| self.log_err(e))
+    }
+
+    /// Flush everything logged so far to the file.
+    pub fn flush(&self) -> Result<(), RecordError> {
+        self.rec.flush_blocking().map_err(|e| self.log_err(e))
+    }
+}
+
+impl Drop for Recording {
+    fn drop(&mut self) {
+        self.rec.flush_blocking().ok();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramp_ends() {
+        assert_eq!(ramp(0.0), [68, 1, 84, 255]);
+        assert_eq!(ramp(1.0), [253, 231, 37, 255]);
+        assert_eq!(ramp(f64::NAN), ramp(0.0));
+    }
+}

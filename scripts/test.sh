@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Runs every test of polydem: unit, integration, CLI, pipeline and analysis (polars) checks.
+# The only set-up besides the Rust toolchain is the independent .rrd reader, the `rerun`
+# CLI shipped by rerun-sdk 0.36.3 on PyPI, which the recording tests use.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! rerun --version 2>/dev/null | grep -q "0\.36\.3"; then
+  python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore rerun-sdk==0.36.3
+fi
+export RERUN_ANALYTICS=off
+cargo test --release --locked --workspace
