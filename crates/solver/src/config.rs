@@ -193,7 +193,8 @@ pub struct GuardConfig {
     /// Allowed growth of the total mechanical energy (kinetic + gravitational + elastic)
     /// beyond what inlets brought, as a fraction of the energy scale (default 0.1).
     pub energy_tolerance: f64,
-    /// Check overlap and energy every this many steps (NaN is checked every step; default 10).
+    /// Check overlap and energy every this many steps (NaN is checked every step; default 25,
+    /// half a collision time at the default dt: a blow-up needs several).
     pub check_interval: u64,
 }
 
@@ -202,7 +203,7 @@ impl Default for GuardConfig {
         Self {
             max_overlap_fraction: 0.2,
             energy_tolerance: 0.1,
-            check_interval: 10,
+            check_interval: 25,
         }
     }
 }

@@ -32,6 +32,7 @@
 pub mod config;
 pub mod contact;
 pub mod error;
+pub mod inlet;
 mod neighbor;
 mod params;
 mod solver;
@@ -43,4 +44,5 @@ pub use config::{
     PlaneWall, SolverConfig, TimeStepRule,
 };
 pub use error::SolverError;
+pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
 pub use solver::{ModelSummary, Solver, SolverWarning};

@@ -27,11 +27,21 @@ pub(crate) struct PairHist {
     roll: Vec3,
 }
 
-/// Per-pair result of the force kernel: force on the owner, torques on owner and partner.
+/// What the pair kernel reads of a particle, packed (one or two cache lines per partner):
+/// velocities at the force's time, mass, phase (0-based); position and radius are in `kp`.
+#[derive(Debug, Clone, Copy, Default)]
+struct Kin {
+    v: Vec3,
+    w: Vec3,
+    m: f64,
+    phase: u32,
+}
+
+/// What the partner of a pair receives: the force on the owner (the partner gets its
+/// opposite) and the partner's torque.
 #[derive(Debug, Clone, Copy, Default)]
 struct PairOut {
     f: Vec3,
-    ti: Vec3,
     tj: Vec3,
 }
 
@@ -213,8 +223,17 @@ pub struct Solver {
     has_spin: bool,
     // neighbours and walls
     list: PairList,
-    pair_hist: Vec<PairHist>,
+    /// Tangential springs per listed pair (empty without tangential history).
+    pair_xi: Vec<Vec3>,
+    /// Rolling springs per listed pair (empty without EPSD).
+    pair_roll: Vec<Vec3>,
     pair_out: Vec<PairOut>,
+    pair_touch: Vec<u8>,
+    kin: Vec<Kin>,
+    /// Position and radius, packed: all a non-touching listed pair reads.
+    kp: Vec<[f64; 4]>,
+    /// Largest |v| in `kin` (bounds the dashpot reach of any pair).
+    v_max: f64,
     x_build: Vec<Vec3>,
     skin: f64,
     skin_fixed: bool,
@@ -228,7 +247,7 @@ pub struct Solver {
     pool: Arc<rayon::ThreadPool>,
     rotation: bool,
     history: bool,
-    /// ½dt: contact velocities are taken at the force's time, v + ½dt·a_prev (see `vel_at`).
+    /// ½dt: contact velocities are taken at the force's time, v + ½dt·a_prev (`Kin`).
     v_pred: f64,
     dt: f64,
     t_c: f64,
@@ -372,8 +391,13 @@ impl Solver {
             torque: Vec::new(),
             has_spin: false,
             list: PairList::default(),
-            pair_hist: Vec::new(),
+            pair_xi: Vec::new(),
+            pair_roll: Vec::new(),
             pair_out: Vec::new(),
+            pair_touch: Vec::new(),
+            kin: Vec::new(),
+            kp: Vec::new(),
+            v_max: 0.0,
             x_build: Vec::new(),
             skin: cfg.skin.unwrap_or(0.0),
             skin_fixed: cfg.skin.is_some(),
@@ -754,6 +778,13 @@ impl Solver {
         pool.install(|| self.compute_forces());
     }
 
+    /// Rebuild the neighbour and wall-candidate lists now (benchmarks; the solver rebuilds
+    /// by itself when needed).
+    pub fn rebuild_neighbors(&mut self) {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.rebuild());
+    }
+
     /// Wall candidates (planes and triangles within r + skin) of particle index `k`: only
     /// these are tested for contact, so particles away from walls never query them.
     pub fn wall_candidates(&self, k: usize) -> usize {
@@ -810,12 +841,19 @@ impl Solver {
 
     fn rebuild(&mut self) {
         let new = neighbor::build(&self.pos, &self.radius, self.skin);
-        if self.history {
-            self.pair_hist = neighbor::carry_history(&self.list, &self.pair_hist, &new, None);
+        if self.spec.tangential != TangentialKind::None {
+            self.pair_xi = neighbor::carry_history(&self.list, &self.pair_xi, &new, None);
+            self.pair_xi.resize(new.pj.len(), Vec3::zeros());
+        }
+        if self.spec.rolling.has_history() {
+            self.pair_roll = neighbor::carry_history(&self.list, &self.pair_roll, &new, None);
+            self.pair_roll.resize(new.pj.len(), Vec3::zeros());
         }
         self.list = new;
         self.pair_out.clear();
         self.pair_out.resize(self.list.pj.len(), PairOut::default());
+        self.pair_touch.clear();
+        self.pair_touch.resize(self.list.pj.len(), 0);
         self.x_build.clone_from(&self.pos);
         // Wall candidates: planes and triangles within r + skin.
         let skin = self.skin;
@@ -853,14 +891,55 @@ impl Solver {
         }
         self.need_rebuild = false;
         self.rebuilds += 1;
+        self.update_kin();
+    }
+
+    fn update_kin(&mut self) {
+        let n = self.len();
+        self.kin.resize(n, Kin::default());
+        let c = self.v_pred;
+        let (pos, vel, om, f, t) = (&self.pos, &self.vel, &self.omega, &self.force, &self.torque);
+        let (r, m, im, ii, ph) = (
+            &self.radius,
+            &self.mass,
+            &self.inv_mass,
+            &self.inv_inertia,
+            &self.phase1,
+        );
+        self.kp.resize(n, [0.0; 4]);
+        self.v_max = self
+            .kin
+            .par_iter_mut()
+            .zip(self.kp.par_iter_mut())
+            .enumerate()
+            .map(|(i, (k, q))| {
+                *k = Kin {
+                    v: vel[i] + f[i] * (c * im[i]),
+                    w: om[i] + t[i] * (c * ii[i]),
+                    m: m[i],
+                    phase: ph[i] - 1,
+                };
+                *q = [pos[i].x, pos[i].y, pos[i].z, r[i]];
+                k.v.norm_squared()
+            })
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
     }
 
     fn compute_forces(&mut self) {
+        self.compute_forces_with(false, 0.0);
+    }
+
+    /// `kin_fresh`: the step's drift pass already wrote `kin`/`kp`; `kick`: velocity
+    /// Verlet's second half-kick, applied with the new forces (0: none).
+    fn compute_forces_with(&mut self, kin_fresh: bool, kick: f64) {
         if self.need_rebuild {
-            self.rebuild();
+            self.rebuild(); // refreshes kin
+        } else if !kin_fresh {
+            self.update_kin();
         }
         let spec = self.spec;
-        spec.dispatch(ForceVisitor { s: self });
+        spec.dispatch(ForceVisitor { s: self, kick });
         self.forces_valid = true;
     }
 
@@ -904,31 +983,59 @@ impl Solver {
         let half_skin2 = (0.5 * self.skin).powi(2);
         // Kick (full for Euler, half for Verlet) and drift; find the largest displacement and
         // the first non-finite particle.
-        let (max_d2, bad) = self
+        let c = self.v_pred;
+        let (force, torque, inv_mass, inv_inertia, x_build) = (
+            &self.force,
+            &self.torque,
+            &self.inv_mass,
+            &self.inv_inertia,
+            &self.x_build,
+        );
+        let (mass, phase1, radius) = (&self.mass, &self.phase1, &self.radius);
+        self.kin.resize(self.pos.len(), Kin::default());
+        self.kp.resize(self.pos.len(), [0.0; 4]);
+        // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`).
+        let (max_d2, bad, v2max) = self
             .pos
             .par_iter_mut()
             .zip(self.vel.par_iter_mut())
-            .zip(self.force.par_iter())
-            .zip(self.inv_mass.par_iter())
-            .zip(self.x_build.par_iter())
+            .zip(self.omega.par_iter_mut())
+            .zip(self.kin.par_iter_mut())
+            .zip(self.kp.par_iter_mut())
             .enumerate()
-            .map(|(i, ((((x, v), f), im), xb))| {
+            .map(|(i, ((((x, v), w), k), q))| {
+                let (f, im) = (force[i], inv_mass[i]);
                 *v += f * (im * kick);
                 *x += *v * dt;
-                let ok = x.iter().chain(v.iter()).all(|c| c.is_finite());
-                ((*x - xb).norm_squared(), if ok { usize::MAX } else { i })
+                if rot {
+                    *w += torque[i] * (inv_inertia[i] * kick);
+                }
+                *k = Kin {
+                    v: *v + f * (c * im),
+                    w: *w + torque[i] * (c * inv_inertia[i]),
+                    m: mass[i],
+                    phase: phase1[i] - 1,
+                };
+                *q = [x.x, x.y, x.z, radius[i]];
+                // NaN and ±inf propagate through the sum.
+                let ok = (x.x + x.y + x.z + v.x + v.y + v.z).is_finite();
+                (
+                    (*x - x_build[i]).norm_squared(),
+                    if ok { usize::MAX } else { i },
+                    k.v.norm_squared(),
+                )
             })
             .reduce(
-                || (0.0, usize::MAX),
-                |a, b| (if a.0 >= b.0 { a.0 } else { b.0 }, a.1.min(b.1)),
+                || (0.0, usize::MAX, 0.0),
+                |a, b| {
+                    (
+                        if a.0 >= b.0 { a.0 } else { b.0 },
+                        a.1.min(b.1),
+                        if a.2 >= b.2 { a.2 } else { b.2 },
+                    )
+                },
             );
-        if rot {
-            self.omega
-                .par_iter_mut()
-                .zip(self.torque.par_iter())
-                .zip(self.inv_inertia.par_iter())
-                .for_each(|((w, t), ii)| *w += t * (ii * kick));
-        }
+        self.v_max = v2max.sqrt();
         self.time += dt;
         self.step += 1;
         if bad != usize::MAX {
@@ -941,22 +1048,7 @@ impl Solver {
         if !(max_d2 <= half_skin2) {
             self.need_rebuild = true;
         }
-        self.compute_forces();
-        if vv {
-            let h = 0.5 * dt;
-            self.vel
-                .par_iter_mut()
-                .zip(self.force.par_iter())
-                .zip(self.inv_mass.par_iter())
-                .for_each(|((v, f), im)| *v += f * (im * h));
-            if rot {
-                self.omega
-                    .par_iter_mut()
-                    .zip(self.torque.par_iter())
-                    .zip(self.inv_inertia.par_iter())
-                    .for_each(|((w, t), ii)| *w += t * (ii * h));
-            }
-        }
+        self.compute_forces_with(true, if vv { 0.5 * dt } else { 0.0 });
         if self.step.is_multiple_of(self.guard.check_interval) {
             self.check_guard()?;
         }
@@ -1124,12 +1216,13 @@ impl Solver {
 
 struct ForceVisitor<'a> {
     s: &'a mut Solver,
+    kick: f64,
 }
 
 impl LawVisitor for ForceVisitor<'_> {
     type Output = ();
     fn visit<N: NormalModel, T: TangentialModel>(self, nm: N, tm: T) {
-        forces::<N, T>(self.s, &nm, &tm);
+        forces::<N, T>(self.s, &nm, &tm, self.kick);
     }
 }
 
@@ -1144,21 +1237,11 @@ impl LawVisitor for MeasureVisitor<'_> {
     }
 }
 
-/// Velocity of particle `i` at the time of the force being computed. Both integrators hold
-/// a velocity half a step behind the positions when forces are evaluated (symplectic Euler's
-/// v is (x_n − x_{n−1})/dt; Verlet's is v_{n+1/2}); adding ½dt·a_prev removes that lag, which
-/// otherwise makes the dashpot's restitution wrong to first order in dt (13 % at e = 0.1,
-/// dt = t_c/50, measured).
-#[inline]
-fn vel_at(s: &Solver, i: usize) -> Vec3 {
-    s.vel[i] + s.force[i] * (s.v_pred * s.inv_mass[i])
-}
-
-/// Angular velocity at the time of the force being computed (see [`vel_at`]).
-#[inline]
-fn omega_at(s: &Solver, i: usize) -> Vec3 {
-    s.omega[i] + s.torque[i] * (s.v_pred * s.inv_inertia[i])
-}
+// Velocities at the time of the force being computed (`Kin::v`, `Kin::w`): both integrators
+// hold a velocity half a step behind the positions when forces are evaluated (symplectic
+// Euler's v is (x_n − x_{n−1})/dt; Verlet's is v_{n+1/2}); adding ½dt·a_prev removes that lag,
+// which otherwise makes the dashpot's restitution wrong to first order in dt (13 % at e = 0.1,
+// dt = t_c/50, measured).
 
 /// Geometry of a pair, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
 /// returned too (negative overlap), for the linear dashpot's start/end fraction.
@@ -1170,31 +1253,35 @@ fn pair_geometry(
     rot: bool,
     margin: bool,
 ) -> Option<(ContactGeometry, f64, f64)> {
-    let d = s.pos[j] - s.pos[i];
+    let (qi, qj) = (&s.kp[i], &s.kp[j]);
+    let d = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
     let dist2 = d.norm_squared();
-    let (ri, rj) = (s.radius[i], s.radius[j]);
+    let (ri, rj) = (qi[3], qj[3]);
     let rs = ri + rj;
-    let (vi, vj) = (vel_at(s, i), vel_at(s, j));
-    let reach = if margin {
-        rs + 0.5 * s.dt * (vi - vj).norm()
-    } else {
-        rs
-    };
-    if dist2 >= reach * reach {
+    // Cheap reject first (most listed pairs are apart), with the largest possible reach.
+    let reach_max = if margin { rs + s.dt * s.v_max } else { rs };
+    if dist2 >= reach_max * reach_max {
         return None;
     }
+    let (ki, kj) = (&s.kin[i], &s.kin[j]);
+    let mut v = ki.v - kj.v;
     let dist = dist2.sqrt();
     if dist == 0.0 {
         return None;
     }
-    let n = d / dist;
     let overlap = rs - dist;
-    let (mi, mj) = (s.mass[i], s.mass[j]);
-    let mut v = vi - vj;
-    let ai = (dist2 + ri * ri - rj * rj) / (2.0 * dist);
-    let aj = dist - ai;
+    // Apart by less than ½|v| dt (squares: no second square root).
+    if overlap <= 0.0 && (!margin || overlap * overlap * 4.0 >= s.dt * s.dt * v.norm_squared()) {
+        return None;
+    }
+    let inv = 1.0 / dist;
+    let n = d * inv;
+    let (mi, mj) = (ki.m, kj.m);
+    let (mut ai, mut aj) = (ri, rj);
     if rot {
-        v += (omega_at(s, i) * ai + omega_at(s, j) * aj).cross(&n);
+        ai = 0.5 * (dist2 + ri * ri - rj * rj) * inv;
+        aj = dist - ai;
+        v += (ki.w * ai + kj.w * aj).cross(&n);
     }
     let v_n = v.dot(&n);
     Some((
@@ -1215,9 +1302,10 @@ fn pair_geometry(
 #[inline]
 fn pair_params(s: &Solver, i: usize, j: usize) -> &PairParams {
     let n = s.table.n;
-    &s.table.pp[(s.phase1[i] as usize - 1) * n + s.phase1[j] as usize - 1]
+    &s.table.pp[s.kin[i].phase as usize * n + s.kin[j].phase as usize]
 }
 
+/// Force on the owner, owner torque and partner torque of pair `p`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn pair_kernel<N: NormalModel, T: TangentialModel>(
@@ -1226,38 +1314,41 @@ fn pair_kernel<N: NormalModel, T: TangentialModel>(
     tm: &T,
     rolling: RollingModel,
     rot: bool,
-    p: usize,
-    out: &mut PairOut,
-    h: &mut PairHist,
-) {
-    let i = s.list.pi[p] as usize;
-    let j = s.list.pj[p] as usize;
+    i: usize,
+    j: usize,
+    xi: &mut Vec3,
+    roll: &mut Vec3,
+) -> Option<(Vec3, Vec3, Vec3)> {
+    let z = Vec3::zeros();
     let Some((g, ai, aj)) = pair_geometry(s, i, j, rot, N::DASHPOT_JUMPS) else {
-        *out = PairOut::default();
-        *h = PairHist::default();
-        return;
+        // Apart: the springs are reset (written only when they were set).
+        if T::HISTORY && *xi != z {
+            *xi = z;
+        }
+        if rolling.has_history() && *roll != z {
+            *roll = z;
+        }
+        return None;
     };
     let pp = pair_params(s, i, j);
     let nf = nm.force(pp, &g);
     let mut f = g.normal * (-nf.total);
-    out.ti = Vec3::zeros();
-    out.tj = Vec3::zeros();
     if g.overlap <= 0.0 {
         // Dashpot fraction only (about to touch or just parted): springs are kept.
-        out.f = f;
-        return;
+        return Some((f, z, z));
     }
+    let (mut ti, mut tj) = (z, z);
     if T::ACTIVE {
-        let ft = tm.force(pp, &g, &nf, &mut h.xi);
+        let ft = tm.force(pp, &g, &nf, xi);
         f += ft;
         if rot {
             let c = g.normal.cross(&ft);
-            out.ti = c * ai;
-            out.tj = c * aj;
+            ti = c * ai;
+            tj = c * aj;
         }
     }
     if rolling != RollingModel::None && rot {
-        let w_rel = omega_at(s, i) - omega_at(s, j);
+        let w_rel = s.kin[i].w - s.kin[j].w;
         let mr = rolling.torque(
             pp.mu_roll,
             g.r_eff,
@@ -1266,39 +1357,104 @@ fn pair_kernel<N: NormalModel, T: TangentialModel>(
             &g.normal,
             &w_rel,
             g.dt,
-            &mut h.roll,
+            roll,
         );
-        out.ti += mr;
-        out.tj -= mr;
+        ti += mr;
+        tj -= mr;
     }
-    out.f = f;
+    Some((f, ti, tj))
 }
 
-fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T) {
+/// Owners per block of the pair pass (fixed, so results do not depend on the threads).
+const BLOCK: usize = 256;
+
+/// Split `v` into consecutive slices of the lengths given by CSR offsets `start`.
+fn split_by<'a, T>(mut v: &'a mut [T], start: &[u32]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(start.len().saturating_sub(1));
+    for w in start.windows(2) {
+        let (a, b) = std::mem::take(&mut v).split_at_mut((w[1] - w[0]) as usize);
+        out.push(a);
+        v = b;
+    }
+    out
+}
+
+/// Compute forces; with `kick > 0`, also advance v += kick·F/m (and ω) with the new forces
+/// (the second half-kick of velocity Verlet, fused into the last pass).
+fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, kick: f64) {
     let rot = s.rotation;
     let rolling = s.spec.rolling;
     let mut out = std::mem::take(&mut s.pair_out);
-    let mut hist = std::mem::take(&mut s.pair_hist);
-    {
-        let sr: &Solver = s;
-        if sr.history {
-            out.par_iter_mut()
-                .zip(hist.par_iter_mut())
-                .enumerate()
-                .for_each(|(p, (o, h))| pair_kernel(sr, nm, tm, rolling, rot, p, o, h));
-        } else {
-            out.par_iter_mut().enumerate().for_each(|(p, o)| {
-                let mut h = PairHist::default();
-                pair_kernel(sr, nm, tm, rolling, rot, p, o, &mut h);
-            });
-        }
-    }
-    s.pair_out = out;
-    s.pair_hist = hist;
-    // Sum per particle, in a fixed order, with gravity and walls.
+    let mut touch = std::mem::take(&mut s.pair_touch);
+    let mut xis = std::mem::take(&mut s.pair_xi);
+    let mut rolls = std::mem::take(&mut s.pair_roll);
     let mut force = std::mem::take(&mut s.force);
     let mut torque = std::mem::take(&mut s.torque);
+    // Pairs, per owner, owners in fixed blocks: the owner's sums go straight into its force
+    // and torque; what the partner receives is kept per touching pair (flagged in `touch`, so
+    // apart pairs cost no write) and summed in the second pass in a fixed order.
+    {
+        let sr: &Solver = s;
+        let start = &sr.list.start;
+        let n = force.len();
+        let nb = n.div_ceil(BLOCK);
+        let bstart: Vec<u32> = (0..=nb).map(|b| start[(b * BLOCK).min(n)]).collect();
+        let outs = split_by(&mut out, &bstart);
+        let touches = split_by(&mut touch, &bstart);
+        let empty =
+            |nb: usize| -> Vec<&mut [Vec3]> { (0..nb).map(|_| <&mut [Vec3]>::default()).collect() };
+        let xi_b = if xis.is_empty() {
+            empty(nb)
+        } else {
+            split_by(&mut xis, &bstart)
+        };
+        let roll_b = if rolls.is_empty() {
+            empty(nb)
+        } else {
+            split_by(&mut rolls, &bstart)
+        };
+        force
+            .par_chunks_mut(BLOCK)
+            .zip(torque.par_chunks_mut(BLOCK))
+            .zip(outs)
+            .zip(touches)
+            .zip(xi_b)
+            .zip(roll_b)
+            .enumerate()
+            .for_each(|(b, (((((fs, ts), o), tch), xi), rl))| {
+                let (mut d1, mut d2) = (Vec3::zeros(), Vec3::zeros());
+                let b0 = bstart[b] as usize;
+                for (li, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
+                    let i = b * BLOCK + li;
+                    let (mut fi, mut ti) = (Vec3::zeros(), Vec3::zeros());
+                    for p in start[i] as usize..start[i + 1] as usize {
+                        let k = p - b0;
+                        let j = sr.list.pj[p] as usize;
+                        let x = if xi.is_empty() { &mut d1 } else { &mut xi[k] };
+                        let r = if rl.is_empty() { &mut d2 } else { &mut rl[k] };
+                        match pair_kernel(sr, nm, tm, rolling, rot, i, j, x, r) {
+                            Some((fij, tii, tjj)) => {
+                                fi += fij;
+                                ti += tii;
+                                o[k] = PairOut { f: fij, tj: tjj };
+                                tch[k] = 1;
+                            }
+                            None => tch[k] = 0,
+                        }
+                    }
+                    *f = fi;
+                    *t = ti;
+                }
+            });
+    }
+    s.pair_out = out;
+    s.pair_touch = touch;
+    s.pair_xi = xis;
+    s.pair_roll = rolls;
+    // Sum per particle, in a fixed order, with gravity and walls.
     let mut wall_hist = std::mem::take(&mut s.wall_hist);
+    let mut vel = std::mem::take(&mut s.vel);
+    let mut omega = std::mem::take(&mut s.omega);
     {
         let sr: &Solver = s;
         let keep_hist = sr.history;
@@ -1306,6 +1462,8 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T) {
             .par_iter_mut()
             .zip(torque.par_iter_mut())
             .zip(wall_hist.par_iter_mut())
+            .zip(vel.par_iter_mut())
+            .zip(omega.par_iter_mut())
             .enumerate()
             .for_each_init(
                 || {
@@ -1315,29 +1473,23 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T) {
                         Vec::<WallHist>::new(),
                     )
                 },
-                |(raw, wcs, newh), (i, ((f, t), wh))| {
-                    let mut fi = sr.gravity * sr.mass[i];
-                    let mut ti = Vec3::zeros();
-                    let (a, b) = (sr.list.start[i] as usize, sr.list.start[i + 1] as usize);
-                    for o in &sr.pair_out[a..b] {
-                        fi += o.f;
-                        ti += o.ti;
-                    }
+                |(raw, wcs, newh), (i, ((((f, t), wh), v), w))| {
+                    let mut fi = *f + sr.gravity * sr.mass[i];
+                    let mut ti = *t;
                     let (a, b) = (
                         sr.list.rev_start[i] as usize,
                         sr.list.rev_start[i + 1] as usize,
                     );
                     for &p in &sr.list.rev[a..b] {
-                        let o = &sr.pair_out[p as usize];
-                        fi -= o.f;
-                        ti += o.tj;
+                        if sr.pair_touch[p as usize] != 0 {
+                            let o = &sr.pair_out[p as usize];
+                            fi -= o.f;
+                            ti += o.tj;
+                        }
                     }
                     let (ws, we) = (sr.wall_start[i] as usize, sr.wall_start[i + 1] as usize);
                     if ws < we {
-                        let vw = (
-                            sr.vel[i] + *f * (sr.v_pred * sr.inv_mass[i]),
-                            sr.omega[i] + *t * (sr.v_pred * sr.inv_inertia[i]),
-                        );
+                        let vw = (sr.kin[i].v, sr.kin[i].w);
                         let margin = if N::DASHPOT_JUMPS {
                             0.5 * sr.dt * vw.0.norm()
                         } else {
@@ -1370,12 +1522,20 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T) {
                     }
                     *f = fi;
                     *t = ti;
+                    if kick > 0.0 {
+                        *v += fi * (kick * sr.inv_mass[i]);
+                        if rot {
+                            *w += ti * (kick * sr.inv_inertia[i]);
+                        }
+                    }
                 },
             );
     }
     s.force = force;
     s.torque = torque;
     s.wall_hist = wall_hist;
+    s.vel = vel;
+    s.omega = omega;
 }
 
 /// Take the spring of the previous contact with the same wall nearest to this one (within the
@@ -1523,8 +1683,8 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
                     let pp = pair_params(s, i, j);
                     part.contacts += 1;
                     part.el += nm.energy(pp, g.overlap, g.r_eff);
-                    if T::HISTORY && !s.pair_hist.is_empty() {
-                        part.el += tm.energy(pp, &g, &s.pair_hist[p].xi);
+                    if T::HISTORY && !s.pair_xi.is_empty() {
+                        part.el += tm.energy(pp, &g, &s.pair_xi[p]);
                     }
                     let ratio = g.overlap / s.diameter[i].min(s.diameter[j]);
                     if ratio > part.max_ratio {

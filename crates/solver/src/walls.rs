@@ -365,8 +365,13 @@ pub(crate) fn mesh_contacts(
     scratch.clear();
     for &t in cands {
         let (a, b, c) = mesh.corners(t);
-        let (q, feature) = closest_point_on_triangle(p, &a, &b, &c);
         let n_face = mesh.normals[t as usize];
+        // Cheap cull on the triangle's plane before the closest-point search.
+        let s_plane = (p - a).dot(&n_face);
+        if s_plane.abs() >= r + margin || (mesh.one_sided && s_plane <= -r) {
+            continue;
+        }
+        let (q, feature) = closest_point_on_triangle(p, &a, &b, &c);
         let d = p - q;
         let dist = d.norm();
         let (normal, overlap) = if feature == Feature::Face && mesh.one_sided {

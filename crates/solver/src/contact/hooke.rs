@@ -31,10 +31,10 @@ impl NormalModel for Hooke {
         // contact, ½ + δ/(|v_n| dt) clamped to [0, 1] (the solver also evaluates pairs up to
         // |v_n| dt/2 apart for this).
         let w = g.v_n.abs() * g.dt;
-        let frac = if w > 0.0 {
-            (0.5 + g.overlap / w).clamp(0.0, 1.0)
-        } else if g.overlap > 0.0 {
+        let frac = if g.overlap >= 0.5 * w {
             1.0
+        } else if w > 0.0 {
+            (0.5 + g.overlap / w).max(0.0)
         } else {
             0.0
         };
