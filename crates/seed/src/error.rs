@@ -177,10 +177,13 @@ pub enum SeedError {
         more_amount: f64,
     },
     /// The region cannot hold the requested quantity at these lattice settings.
-    #[error("region holds at most {capacity} particles at these settings (solids fraction {max_solids_fraction:.6}{}), but {requested} are needed", max_mass.map(|m| format!(", mass {m:.6e} kg")).unwrap_or_default())]
+    #[error("region holds at most {capacity} particles at these settings (solids fraction {max_solids_fraction:.6}{}), but {}{requested} are needed", max_mass.map(|m| format!(", mass {m:.6e} kg")).unwrap_or_default(), if *at_least { "at least " } else { "" })]
     RegionTooSmall {
-        /// Particles needed.
+        /// Particles needed (a lower bound when `at_least`).
         requested: u64,
+        /// True when `requested` is a lower bound: a stream filling a solids fraction or
+        /// mass was not read further once it held more diameters than the region has sites.
+        at_least: bool,
         /// The most particles the region holds.
         capacity: u64,
         /// The solids fraction `capacity` particles give (of these diameters).

@@ -215,8 +215,8 @@ impl Seeder {
                             .0
                             .len();
                         let requested = match spec.quantity {
-                            Quantity::Count(n) => n,
-                            _ => ds.len() as u64,
+                            Quantity::Count(n) => (n, false),
+                            _ => (ds.len() as u64, true),
                         };
                         return Err(too_small(requested, cap as u64, &ds, None, volume, density));
                     }
@@ -236,10 +236,15 @@ impl Seeder {
         let lat = make_lattice(d_max);
         let clearance = checked_clearance(spec, d_max)?;
         let too_small_err = |cap: usize, plan: &Plan<'_>| match plan {
-            Plan::Sampled { mean_volume, .. } => {
-                too_small(n, cap as u64, &[], Some(*mean_volume), volume, density)
-            }
-            Plan::Given { ds } => too_small(n, cap as u64, ds, None, volume, density),
+            Plan::Sampled { mean_volume, .. } => too_small(
+                (n, false),
+                cap as u64,
+                &[],
+                Some(*mean_volume),
+                volume,
+                density,
+            ),
+            Plan::Given { ds } => too_small((n, false), cap as u64, ds, None, volume, density),
         };
         let bound = self
             .layout(&lat, &frame, region, clearance)
@@ -485,7 +490,7 @@ fn checked_clearance(spec: &PhaseSpec, d_max: f64) -> Result<f64, SeedError> {
 }
 
 fn too_small(
-    requested: u64,
+    (requested, at_least): (u64, bool),
     capacity: u64,
     ds: &[f64],
     mean_volume: Option<f64>,
@@ -502,6 +507,7 @@ fn too_small(
     };
     SeedError::RegionTooSmall {
         requested,
+        at_least,
         capacity,
         max_solids_fraction: v / volume,
         max_mass: density.map(|rho| rho * v),

@@ -527,6 +527,41 @@ fn stream_quantities_are_exact_to_one_particle() {
         "{e}"
     );
     assert!(e.to_string().contains("50 more"), "{e}");
+    // An endless stream for a fraction the region cannot hold: reading stops as soon as
+    // the stream holds more diameters than the region has sites, and the error says so.
+    let small = Region::new_box([0.0; 3], [0.01; 3]).unwrap();
+    let spec = PhaseSpec::new(1, lat, Quantity::SolidsFraction(0.6));
+    let mut read = 0u64;
+    let mut endless = std::iter::repeat_with(|| {
+        read += 1;
+        Ok::<f64, CsvError>(2e-3)
+    });
+    let e = Seeder::new()
+        .seed(
+            &spec,
+            &small,
+            Diameters::Stream {
+                iter: &mut endless,
+                d_max: None,
+            },
+            &mut jit(1),
+        )
+        .unwrap_err();
+    match e {
+        SeedError::RegionTooSmall {
+            at_least: true,
+            requested,
+            capacity,
+            ..
+        } => {
+            assert!(
+                capacity < requested && requested <= 1000,
+                "{capacity} {requested}"
+            );
+        }
+        e => panic!("{e}"),
+    }
+    assert!(read <= 1000, "{read}");
     // A diameter above the given maximum is an error naming it.
     let e = seed_given(&mut Seeder::new(), &spec, &region, &ds, Some(2e-3), 1).unwrap_err();
     assert!(matches!(e, SeedError::DiameterAboveMax { .. }), "{e}");
