@@ -217,3 +217,31 @@ fn chung_ooi_test4_oblique_impacts_follow_the_stick_slip_solution() {
         }
     }
 }
+
+#[test]
+fn hertz_binary_restitution_holds_for_every_size_ratio() {
+    // The Tsuji coefficient is size-independent (module doc of contact::hertz), so every pair
+    // of a polydisperse mix recovers e: size ratios 1, 3, 10, e = 0.1, 0.5, 0.9, E = 10 MPa,
+    // 0.5 m/s each. Tolerance 2 % (the time step's error at the default dt, strongest at high
+    // damping: measured −1.1 % at e = 0.1, −0.3 % at e = 0.5, −0.04 % at e = 0.9, ratio 1).
+    for ratio in [1.0, 3.0, 10.0] {
+        for e in [0.9, 0.5, 0.1] {
+            let cfg = SolverConfig::new(
+                vec![phase(2500.0, 1e7, 0.3)],
+                ContactConfig::hertz_mindlin(e, 0.0),
+            );
+            let (d1, d2) = (2e-3, 2e-3 * ratio);
+            let mut p = ParticleTable::default();
+            p.push_moving(1, 1, d1, [-(0.5 * d1 + 1e-5), 0.0, 0.0], [0.5, 0.0, 0.0]);
+            p.push_moving(2, 1, d2, [0.5 * d2 + 1e-5, 0.0, 0.0], [-0.5, 0.0, 0.0]);
+            let mut s = Solver::new(&cfg, &p).unwrap();
+            let r = impact(&mut s, |s| {
+                (s.positions()[1] - s.positions()[0]).norm() - 0.5 * (d1 + d2)
+            });
+            let _ = r.max_overlap;
+            let v = s.velocities();
+            let e_out = (v[1].x - v[0].x) / 1.0;
+            assert!((e_out - e).abs() / e < 0.02, "ratio {ratio} e {e}: {e_out}");
+        }
+    }
+}

@@ -1,6 +1,8 @@
 mod common;
 mod hertz;
+mod inject;
 mod integrate;
 mod lsd;
+mod rolling;
 mod stability;
 mod walls;

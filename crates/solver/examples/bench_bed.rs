@@ -1,0 +1,199 @@
+//! Throughput on a dense settled bed of polydisperse spheres (diameters uniform in 1–3 mm,
+//! ratio 3), and microbenchmarks of the contact kernel and the neighbour rebuild.
+//!
+//! ```text
+//! cargo run --release -p polydem-solver --example bench_bed -- bed N MODEL THREADS STEPS
+//! cargo run --release -p polydem-solver --example bench_bed -- kernels THREADS
+//! ```
+//! MODEL is `lsd` (kn = 1000 N/m, e = 0.5, μ = 0.5, kt = 2/7 kn) or `hertz` (E = 10 MPa,
+//! ν = 0.3, e = 0.5, μ = 0.5, Mindlin). The bed is poured once into a box of planes under
+//! 10 g with e = 0.2 (12 000 steps at t_c/15, then 6000 at 1 g) and cached as `/tmp/polydem_bed_N.csv`;
+//! the timed run is at 1 g with dt = t_c/50 after 200 warm-up steps.
+
+use std::time::Instant;
+
+use polydem_core::{ParticleTable, Vec3};
+use polydem_solver::{ContactConfig, PhaseMaterial, PlaneWall, Solver, SolverConfig, TimeStepRule};
+use rand::RngExt as _;
+
+const D_MIN: f64 = 1e-3;
+const D_MAX: f64 = 3e-3;
+
+fn base_side(n: usize) -> usize {
+    // About 20 lattice layers.
+    ((n as f64 / 20.0).sqrt().ceil() as usize).max(2)
+}
+
+fn boxed(cfg: &mut SolverConfig, side: usize) {
+    let l = side as f64 * 1.05 * D_MAX;
+    for k in 0..2 {
+        let mut n = Vec3::zeros();
+        n[k] = 1.0;
+        cfg.planes.push(PlaneWall {
+            point: Vec3::zeros(),
+            normal: n,
+        });
+        let mut q = Vec3::zeros();
+        q[k] = l;
+        cfg.planes.push(PlaneWall {
+            point: q,
+            normal: -n,
+        });
+    }
+    cfg.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+}
+
+fn lsd(e: f64) -> SolverConfig {
+    SolverConfig::new(
+        vec![PhaseMaterial::new(2500.0)],
+        ContactConfig::lsd(1000.0, e, 0.5),
+    )
+}
+
+fn hertz() -> SolverConfig {
+    let mut p = PhaseMaterial::new(2500.0);
+    p.young_modulus = Some(1e7);
+    p.poisson_ratio = Some(0.3);
+    let mut c = SolverConfig::new(vec![p], ContactConfig::hertz_mindlin(0.5, 0.5));
+    c.contact.wall_young_modulus = Some(1e7);
+    c.contact.wall_poisson_ratio = Some(0.3);
+    c
+}
+
+fn settled_bed(n: usize) -> Result<ParticleTable, Box<dyn std::error::Error>> {
+    let path = format!("/tmp/polydem_bed_{n}.csv");
+    if let Ok(f) = std::fs::File::open(&path) {
+        return Ok(ParticleTable::read_csv(f, &path)?);
+    }
+    let side = base_side(n);
+    let mut rng = polydem_core::rng::stream(5, "bench-bed");
+    let mut t = ParticleTable::default();
+    let h = 1.05 * D_MAX;
+    for k in 0..n {
+        let (i, j, l) = (k % side, (k / side) % side, k / (side * side));
+        let d = rng.random_range(D_MIN..D_MAX);
+        let c = [
+            (i as f64 + 0.5) * h,
+            (j as f64 + 0.5) * h,
+            (l as f64 + 0.5) * h,
+        ];
+        t.push_moving(
+            k as u64,
+            1,
+            d,
+            c,
+            [
+                rng.random_range(-0.01..0.01),
+                rng.random_range(-0.01..0.01),
+                0.0,
+            ],
+        );
+    }
+    let mut cfg = lsd(0.2);
+    boxed(&mut cfg, side);
+    cfg.gravity = Vec3::new(0.0, 0.0, -98.0665);
+    cfg.time_step = TimeStepRule::Auto { factor: 15.0 };
+    cfg.threads = 2;
+    let mut s = Solver::new(&cfg, &t)?;
+    for _ in 0..12_000 {
+        s.step()?;
+    }
+    // Relax at 1 g so the bed the benchmark starts from is at rest under its own weight.
+    cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
+    let mut s = Solver::new(&cfg, &s.particles())?;
+    for _ in 0..6_000 {
+        s.step()?;
+    }
+    let mut out = s.particles();
+    out.vx
+        .iter_mut()
+        .chain(out.vy.iter_mut())
+        .chain(out.vz.iter_mut())
+        .for_each(|v| *v = 0.0);
+    out.spin = None;
+    out.write_csv(std::fs::File::create(&path)?)?;
+    Ok(out)
+}
+
+fn bed(
+    n: usize,
+    model: &str,
+    threads: usize,
+    steps: usize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let p = settled_bed(n)?;
+    let mut cfg = if model == "hertz" { hertz() } else { lsd(0.5) };
+    boxed(&mut cfg, base_side(n));
+    cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
+    cfg.threads = threads;
+    let mut s = Solver::new(&cfg, &p)?;
+    for _ in 0..200 {
+        s.step()?;
+    }
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        s.step()?;
+    }
+    let wall = t0.elapsed().as_secs_f64();
+    let st = s.stats();
+    println!(
+        "BED n {n} model {model} threads {threads} steps {steps} wall_s {wall:.3} psteps_per_s {:.4e} contacts_per_particle {:.2} listed_pairs {} dt {:.3e}",
+        n as f64 * steps as f64 / wall,
+        st.contacts as f64 / n as f64,
+        s.listed_pairs(),
+        s.dt()
+    );
+    Ok(())
+}
+
+fn kernels(threads: usize) -> Result<(), Box<dyn std::error::Error>> {
+    for n in [1_000usize, 10_000, 100_000] {
+        let p = settled_bed(n)?;
+        let mut cfg = lsd(0.5);
+        boxed(&mut cfg, base_side(n));
+        cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
+        cfg.threads = threads;
+        let mut s = Solver::new(&cfg, &p)?;
+        let reps = (2_000_000 / n).max(3);
+        let t0 = Instant::now();
+        for _ in 0..reps {
+            s.rebuild_neighbors();
+        }
+        let reb = t0.elapsed().as_secs_f64() / reps as f64;
+        let t0 = Instant::now();
+        for _ in 0..reps {
+            s.refresh_forces();
+        }
+        let force = t0.elapsed().as_secs_f64() / reps as f64;
+        let contacts = s.stats().contacts;
+        println!(
+            "KERNELS n {n} threads {threads} rebuild_s {reb:.4e} ({:.1} ns/particle) forces_s {force:.4e} ({:.1} ns/listed pair, {:.1} ns/contact, {} listed, {} contacts)",
+            reb * 1e9 / n as f64,
+            force * 1e9 / s.listed_pairs() as f64,
+            force * 1e9 / contacts as f64,
+            s.listed_pairs(),
+            contacts
+        );
+    }
+    Ok(())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let a: Vec<String> = std::env::args().collect();
+    match a.get(1).map(String::as_str) {
+        Some("bed") => bed(
+            a.get(2).map_or(Ok(10_000), |s| s.parse())?,
+            a.get(3).map_or("lsd", String::as_str),
+            a.get(4).map_or(Ok(1), |s| s.parse())?,
+            a.get(5).map_or(Ok(1000), |s| s.parse())?,
+        ),
+        Some("kernels") => kernels(a.get(2).map_or(Ok(1), |s| s.parse())?),
+        _ => {
+            eprintln!("usage: bench_bed bed N MODEL THREADS STEPS | kernels THREADS");
+            Ok(())
+        }
+    }
+}
