@@ -7,7 +7,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 nr=${1:-10000000}; ne=${2:-10000000}
-cargo build --release --locked -p psd-sample -p polydem-psd --example bench_sampling >&2
+cargo build --release --locked --workspace --all-targets >&2
 echo "# machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'), load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# numpy $(python3 -c 'import numpy; print(numpy.__version__)'), rustc $(rustc --version | cut -d' ' -f2)"
 echo "## sampling rate (one thread, no I/O), N = $nr"
