@@ -37,18 +37,23 @@ else
   launch=()
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
+TIMEFORMAT='%R %U %S'
 t0=$(date +%s.%N)
-"${launch[@]}" liggghts -in in.hopper -log out/log.liggghts -var tend "$tend" -var outdir out \
-  -var thermodt "$tend" > out/screen.txt 2>&1
+{ time "${launch[@]}" liggghts -in in.hopper -log out/log.liggghts -var tend "$tend" -var outdir out \
+  -var thermodt "$tend" > out/screen.txt 2>&1 ; } 2> out/time_liggghts.txt
 t1=$(date +%s.%N)
+lig_cpu=$(awk '{print $2+$3}' out/time_liggghts.txt)
 lig_loop=$(grep -m1 '^Loop time of' out/log.liggghts | awk '{print $4}')
 lig_steps=$(grep -m1 '^Loop time of' out/log.liggghts | awk '{print $9}')
-lig_ke=$(awk '/^Step/{h=1;next} h&&NF>=6&&$1~/^[0-9]+$/{ke=$6} END{print ke}' out/log.liggghts)
+lig_ke=$(awk '$1=="Step"{h=1;next} /^Loop time/{h=0} h&&NF>=7&&$1~/^[0-9]+$/{ke=$6+$7} END{print ke}' out/log.liggghts)
 lig_ps=$(python3 -c "print(f'{3970*$lig_steps/$lig_loop:.4e}')")
-echo "LIGGGHTS ranks $cores steps $lig_steps loop_s $lig_loop psteps_per_s $lig_ps ke $lig_ke (launch wall $(python3 -c "print(f'{$t1-$t0:.2f}')") s)"
+echo "LIGGGHTS ranks $cores steps $lig_steps loop_s $lig_loop psteps_per_s $lig_ps ke(trans+rot) $lig_ke (launch wall $(python3 -c "print(f'{$t1-$t0:.2f}')") s, cpu $lig_cpu s)"
 cd "$root"
 CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-/tmp/target-solver} cargo build -q --release -p polydem-solver --example bench_hopper
-ours=$("${CARGO_TARGET_DIR:-/tmp/target-solver}"/release/examples/bench_hopper "$work/bed.data" "$work/hopper.stl" "$tend" "$cores")
-echo "$ours"
+{ time "${CARGO_TARGET_DIR:-/tmp/target-solver}"/release/examples/bench_hopper "$work/bed.data" "$work/hopper.stl" \
+  "$tend" "$cores" > "$work/ours.txt" ; } 2> "$work/time_ours.txt"
+ours=$(cat "$work/ours.txt")
+our_cpu=$(awk '{print $2+$3}' "$work/time_ours.txt")
+echo "$ours (cpu $our_cpu s)"
 our_ps=$(echo "$ours" | sed -n 's/.*psteps_per_s \([^ ]*\).*/\1/p')
-python3 -c "print(f'ratio polydem/LIGGGHTS: {$our_ps/$lig_ps:.2f}x  (load now: $(cut -d' ' -f1-3 /proc/loadavg))')"
+python3 -c "print(f'ratio polydem/LIGGGHTS: {$our_ps/$lig_ps:.2f}x by wall time, {$lig_cpu/$our_cpu:.2f}x by CPU time (whole process, both; load now: $(cut -d' ' -f1-3 /proc/loadavg))')"

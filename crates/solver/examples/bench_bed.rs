@@ -98,15 +98,11 @@ fn settled_bed(n: usize) -> Result<ParticleTable, Box<dyn std::error::Error>> {
     cfg.time_step = TimeStepRule::Auto { factor: 15.0 };
     cfg.threads = 2;
     let mut s = Solver::new(&cfg, &t)?;
-    for _ in 0..12_000 {
-        s.step()?;
-    }
+    s.run_steps(12_000)?;
     // Relax at 1 g so the bed the benchmark starts from is at rest under its own weight.
     cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
     let mut s = Solver::new(&cfg, &s.particles())?;
-    for _ in 0..6_000 {
-        s.step()?;
-    }
+    s.run_steps(6_000)?;
     let mut out = s.particles();
     out.vx
         .iter_mut()
@@ -130,13 +126,9 @@ fn bed(
     cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
     cfg.threads = threads;
     let mut s = Solver::new(&cfg, &p)?;
-    for _ in 0..200 {
-        s.step()?;
-    }
+    s.run_steps(200)?;
     let t0 = Instant::now();
-    for _ in 0..steps {
-        s.step()?;
-    }
+    s.run_steps(steps as u64)?;
     let wall = t0.elapsed().as_secs_f64();
     let st = s.stats();
     println!(
@@ -158,16 +150,19 @@ fn kernels(threads: usize) -> Result<(), Box<dyn std::error::Error>> {
         cfg.threads = threads;
         let mut s = Solver::new(&cfg, &p)?;
         let reps = (2_000_000 / n).max(3);
-        let t0 = Instant::now();
-        for _ in 0..reps {
-            s.rebuild_neighbors();
-        }
-        let reb = t0.elapsed().as_secs_f64() / reps as f64;
-        let t0 = Instant::now();
-        for _ in 0..reps {
-            s.refresh_forces();
-        }
-        let force = t0.elapsed().as_secs_f64() / reps as f64;
+        // Inside the pool: the loop itself does not pay a thread hand-over per call.
+        let (reb, force) = s.in_pool(|s| {
+            let t0 = Instant::now();
+            for _ in 0..reps {
+                s.rebuild_neighbors();
+            }
+            let reb = t0.elapsed().as_secs_f64() / reps as f64;
+            let t0 = Instant::now();
+            for _ in 0..reps {
+                s.refresh_forces();
+            }
+            (reb, t0.elapsed().as_secs_f64() / reps as f64)
+        });
         let contacts = s.stats().contacts;
         println!(
             "KERNELS n {n} threads {threads} rebuild_s {reb:.4e} ({:.1} ns/particle) forces_s {force:.4e} ({:.1} ns/listed pair, {:.1} ns/contact, {} listed, {} contacts)",

@@ -76,9 +76,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut s = Solver::new(&cfg, &p)?;
     let steps = (tend / dt).round() as u64;
     let t0 = Instant::now();
-    for _ in 0..steps {
-        s.step()?;
-    }
+    s.run_steps(steps as u64)?;
     let wall = t0.elapsed().as_secs_f64();
     let st = s.stats();
     println!(

@@ -1,7 +1,7 @@
 //! Neighbour search: a cell list feeding a Verlet (half) list with a skin.
 //!
 //! Pair ownership follows size: particle `i` owns pair (i, j) when r_j < r_i, or r_j = r_i and
-//! j > i. An owner searches only the cells within 2 r_i + skin of itself, so small particles
+//! j > i. An owner searches only the cells within 2 r_i + skin of itself, so most particles
 //! scan a 27-cell stencil and only the few big ones scan wider: the search is correct for any
 //! diameter ratio (the reach follows the largest diameter actually present, recomputed at every
 //! rebuild, so particles injected later that are bigger than any before are found; MFiX sizes
@@ -47,15 +47,19 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
     }
     let mut lo = Vec3::repeat(f64::INFINITY);
     let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-    let mut rsum = 0.0;
-    for (p, r) in pos.iter().zip(radius) {
+    for p in pos {
         lo = lo.inf(p);
         hi = hi.sup(p);
-        rsum += r;
     }
-    let r_mean = rsum / n as f64;
+    // Cell size from the 95th-percentile radius: 95 % of the owners scan 27 cells and only the
+    // largest few scan further (their reach 2r + skin sets how far), so wide size ratios cost
+    // little and no pair is missed whatever the cell size.
+    let mut rs: Vec<f64> = radius.to_vec();
+    let k95 = ((rs.len() as f64 * 0.95) as usize).min(rs.len() - 1);
+    let (_, r95, _) = rs.select_nth_unstable_by(k95, f64::total_cmp);
+    let r95 = *r95;
     let ext = hi - lo;
-    let mut cell = 2.0 * r_mean + skin;
+    let mut cell = 2.0 * r95 + skin;
     let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor() as usize + 1);
     let mut nd = dims(cell);
     // Keep the grid at most a few cells per particle (a stray particle far away must not
@@ -89,7 +93,7 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
             let p = pos[i];
             let ri = radius[i];
             let reach = 2.0 * ri + skin;
-            let k = (reach / cell).ceil() as isize;
+            let k = (reach / cell - 1e-12).ceil().max(1.0) as isize;
             let c = cell_coord(&p);
             let mut out = Vec::new();
             let rng = |d: usize| {

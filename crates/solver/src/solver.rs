@@ -952,6 +952,23 @@ impl Solver {
         pool.install(|| self.step_inner())
     }
 
+    /// Take `n` steps inside the solver's pool (one hand-over to the pool for all of them;
+    /// [`Solver::step`] hands over once per step, which costs a thread wake-up each).
+    ///
+    /// # Errors
+    /// [`SolverError::Unstable`] when the guard trips.
+    pub fn run_steps(&mut self, n: u64) -> Result<(), SolverError> {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| (0..n).try_for_each(|_| self.step_inner()))
+    }
+
+    /// Run `f` on the solver inside its own thread pool (nested calls then run directly):
+    /// for benchmarks and callers that make many small calls.
+    pub fn in_pool<R: Send>(&mut self, f: impl FnOnce(&mut Self) -> R + Send) -> R {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| f(self))
+    }
+
     fn step_inner(&mut self) -> Result<(), SolverError> {
         if self.dt <= 0.0 {
             // Nothing to size a step from (no particles): time still advances by nothing.
@@ -1194,12 +1211,29 @@ impl Solver {
             return Ok(());
         }
         while self.time < t_end - 0.5 * self.dt {
-            self.step()?;
+            // Steps to the next frame or the end, taken in one hand-over to the pool.
+            let target = match (frame_interval, self.next_frame) {
+                (Some(_), Some(nf)) => nf.min(t_end),
+                _ => t_end,
+            };
+            let pool = Arc::clone(&self.pool);
+            pool.install(|| -> Result<(), SolverError> {
+                while self.time < target - 0.5 * self.dt {
+                    self.step_inner()?;
+                }
+                Ok(())
+            })?;
+            if self.time >= t_end - 0.5 * self.dt && frame_interval.is_none() {
+                break;
+            }
             if let (Some(fi), Some(nf)) = (frame_interval, self.next_frame)
                 && self.time >= nf - 0.5 * self.dt
             {
                 self.report(observer)?;
                 self.next_frame = Some(nf + fi);
+            }
+            if self.dt <= 0.0 {
+                break;
             }
         }
         Ok(())
