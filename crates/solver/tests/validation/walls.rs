@@ -313,3 +313,19 @@ fn fast_particles_do_not_leak_through_faces_edges_or_vertices() {
         }
     }
 }
+
+#[test]
+fn only_particles_near_a_wall_query_it() {
+    // Candidates (triangles or planes within r + skin) are found at each rebuild; a sphere
+    // 10 mm above the triangulated floor has none, one resting on it has the triangles under it.
+    let mut t = ParticleTable::default();
+    t.push(1, 1, 2e-3, [0.003, 0.004, 0.01]);
+    t.push(2, 1, 2e-3, [0.013, 0.004, 0.00099]);
+    let s = Solver::new(&floor_cfg(true, 0.5, 0.5), &t).unwrap();
+    assert_eq!(s.wall_candidates(0), 0);
+    assert!(
+        (1..=8).contains(&s.wall_candidates(1)),
+        "{}",
+        s.wall_candidates(1)
+    );
+}
