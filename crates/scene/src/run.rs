@@ -1,0 +1,276 @@
+//! Running a built scene: the solver stepped between inlet events and frame times.
+
+use std::time::{Duration, Instant};
+
+use polydem_core::observer::Observer;
+use polydem_geometry::{Point3, WallMesh};
+use polydem_seed::SeedReport;
+use polydem_solver::{Inlet, InletStats, Solver};
+
+use crate::SceneError;
+use crate::build::InletRng;
+
+/// Longest chunk between two progress callbacks, in steps.
+const CHUNK_STEPS: f64 = 500.0;
+
+/// Where a run stands, for a progress bar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Simulated time, s.
+    pub time: f64,
+    /// Target time, s.
+    pub end: f64,
+    /// Particles in the solver.
+    pub particles: usize,
+    /// Steps taken.
+    pub steps: u64,
+    /// Wall-clock seconds spent stepping so far.
+    pub wall_seconds: f64,
+}
+
+/// What a call of [`Run::run_to`] achieved (totals since the run was built).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Simulated time reached, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Frames reported.
+    pub frames: u64,
+    /// Stopped by the progress callback (Ctrl-C) before the target.
+    pub interrupted: bool,
+    /// Σ over steps of the particle count.
+    pub particle_steps: u128,
+    /// Wall-clock seconds spent stepping (frames and inlets included).
+    pub wall_seconds: f64,
+    /// Most particles outside the geometry (or the domain) at any frame.
+    pub max_leaks: usize,
+    /// Frames with at least one particle outside.
+    pub leak_frames: u64,
+    /// Per inlet: what it did.
+    pub inlets: Vec<InletStats>,
+}
+
+/// A built scene, ready to step.
+pub struct Run {
+    solver: Solver,
+    inlets: Vec<(Inlet, InletRng)>,
+    next_id: u64,
+    wall: Option<WallMesh>,
+    domain: ([f64; 3], [f64; 3]),
+    frame_interval: f64,
+    next_frame: Option<f64>,
+    frames: u64,
+    particle_steps: u128,
+    max_leaks: usize,
+    leak_frames: u64,
+    last_leaks: usize,
+    wall_time: Duration,
+    seed_reports: Vec<SeedReport>,
+    frame_clock: (Instant, u64),
+}
+
+impl std::fmt::Debug for Run {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Run")
+            .field("particles", &self.solver.len())
+            .field("time", &self.solver.time())
+            .field("inlets", &self.inlets.len())
+            .finish()
+    }
+}
+
+impl Run {
+    pub(crate) fn new(
+        solver: Solver,
+        inlets: Vec<(Inlet, InletRng)>,
+        next_id: u64,
+        wall: Option<WallMesh>,
+        domain: ([f64; 3], [f64; 3]),
+        frame_interval: f64,
+        seed_reports: Vec<SeedReport>,
+    ) -> Self {
+        Run {
+            solver,
+            inlets,
+            next_id,
+            wall,
+            domain,
+            frame_interval,
+            next_frame: None,
+            frames: 0,
+            particle_steps: 0,
+            max_leaks: 0,
+            leak_frames: 0,
+            last_leaks: 0,
+            wall_time: Duration::ZERO,
+            seed_reports,
+            frame_clock: (Instant::now(), 0),
+        }
+    }
+
+    /// The solver.
+    pub fn solver(&self) -> &Solver {
+        &self.solver
+    }
+
+    /// The inlets.
+    pub fn inlets(&self) -> impl Iterator<Item = &Inlet> {
+        self.inlets.iter().map(|(i, _)| i)
+    }
+
+    /// Reports of the scene's own seeding (empty with given initial particles).
+    pub fn seed_reports(&self) -> &[SeedReport] {
+        &self.seed_reports
+    }
+
+    /// Particles outside the geometry's capped closure or the domain box at the last frame.
+    pub fn last_leaks(&self) -> usize {
+        self.last_leaks
+    }
+
+    /// Count particles whose centre is outside the domain box or the containing mesh.
+    pub fn count_outside(&self) -> usize {
+        let (lo, hi) = self.domain;
+        self.solver
+            .positions()
+            .iter()
+            .filter(|p| {
+                !(0..3).all(|a| p[a] >= lo[a] && p[a] <= hi[a])
+                    || self
+                        .wall
+                        .as_ref()
+                        .is_some_and(|w| !w.is_inside(&Point3::new(p.x, p.y, p.z)))
+            })
+            .count()
+    }
+
+    fn report<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<(), SceneError> {
+        let mut st = self.solver.stats();
+        let (t0, s0) = self.frame_clock;
+        let steps = self.solver.steps().saturating_sub(s0);
+        st.wall_seconds_per_step = if steps > 0 {
+            t0.elapsed().as_secs_f64() / steps as f64
+        } else {
+            0.0
+        };
+        obs.on_frame(&self.solver.frame())?;
+        obs.on_stats(&st)?;
+        let leaks = self.count_outside();
+        self.last_leaks = leaks;
+        if leaks > 0 {
+            self.leak_frames += 1;
+            self.max_leaks = self.max_leaks.max(leaks);
+        }
+        self.frames += 1;
+        self.frame_clock = (Instant::now(), self.solver.steps());
+        Ok(())
+    }
+
+    fn outcome(&self, interrupted: bool) -> Outcome {
+        Outcome {
+            time: self.solver.time(),
+            steps: self.solver.steps(),
+            frames: self.frames,
+            interrupted,
+            particle_steps: self.particle_steps,
+            wall_seconds: self.wall_time.as_secs_f64(),
+            max_leaks: self.max_leaks,
+            leak_frames: self.leak_frames,
+            inlets: self.inlets.iter().map(|(i, _)| *i.stats()).collect(),
+        }
+    }
+
+    /// Run to `t_end`: a frame at the start (first call only) and every frame interval;
+    /// inlets inject between chunks of steps. `tick` is called after every chunk (at most
+    /// 500 steps) and stops the run cleanly by returning `false`; frames written until then
+    /// stay valid.
+    ///
+    /// # Errors
+    /// [`SceneError::Solver`] (guard trips, an inlet's particle refused) and
+    /// [`SceneError::Observer`]; the frames before the error stay valid.
+    pub fn run_to<O: Observer + ?Sized>(
+        &mut self,
+        t_end: f64,
+        obs: &mut O,
+        tick: &mut dyn FnMut(&Progress) -> bool,
+    ) -> Result<Outcome, SceneError> {
+        let start = Instant::now();
+        let r = self.run_inner(t_end, obs, tick);
+        self.wall_time += start.elapsed();
+        r
+    }
+
+    fn run_inner<O: Observer + ?Sized>(
+        &mut self,
+        t_end: f64,
+        obs: &mut O,
+        tick: &mut dyn FnMut(&Progress) -> bool,
+    ) -> Result<Outcome, SceneError> {
+        if self.next_frame.is_none() {
+            // Inlets due at the start place their particles before the first frame.
+            self.inject()?;
+            self.report(obs)?;
+            self.next_frame = Some(self.solver.time() + self.frame_interval);
+        }
+        let clock = Instant::now();
+        let wall0 = self.wall_time.as_secs_f64();
+        loop {
+            let dt = self.solver.dt();
+            let t = self.solver.time();
+            if dt <= 0.0 {
+                // Nothing to step yet (no particle, none due): jump to the next event.
+                let next = self.next_event().min(t_end);
+                if next <= t || t >= t_end {
+                    break;
+                }
+                self.solver.run_until(next, None, &mut ())?;
+                self.inject()?;
+                continue;
+            }
+            if t >= t_end - 0.5 * dt {
+                break;
+            }
+            let nf = self.next_frame.unwrap_or(f64::INFINITY);
+            let target = t_end
+                .min(nf)
+                .min(self.next_event())
+                .min(t + CHUNK_STEPS * dt)
+                .max(t + dt);
+            let (s0, n0) = (self.solver.steps(), self.solver.len());
+            self.solver.run_until(target, None, &mut ())?;
+            self.particle_steps += u128::from(self.solver.steps() - s0) * n0 as u128;
+            self.inject()?;
+            let dt = self.solver.dt();
+            if self.solver.time() >= nf - 0.5 * dt {
+                self.report(obs)?;
+                self.next_frame = Some(nf + self.frame_interval);
+            }
+            let p = Progress {
+                time: self.solver.time(),
+                end: t_end,
+                particles: self.solver.len(),
+                steps: self.solver.steps(),
+                wall_seconds: wall0 + clock.elapsed().as_secs_f64(),
+            };
+            if !tick(&p) {
+                return Ok(self.outcome(true));
+            }
+        }
+        Ok(self.outcome(false))
+    }
+
+    fn next_event(&self) -> f64 {
+        self.inlets
+            .iter()
+            .map(|(i, _)| i.next_event())
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    fn inject(&mut self) -> Result<(), SceneError> {
+        for (inlet, r) in &mut self.inlets {
+            inlet.inject(&mut self.solver, r, &mut self.next_id)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,520 @@
+//! The scene file as written (TOML), before validation. Every table denies unknown keys;
+//! keyword values are closed enums, so a typo is an error naming the allowed values.
+//!
+//! ```toml
+//! title = "…"
+//! gravity = [0.0, -9.80665, 0.0]
+//! [domain]            lo = [x, y, z], hi = [x, y, z]                        (m)
+//! [geometry]          stl = "path" (relative to the scene file) | hopper = "mfix_tutorial";
+//!                     one_sided = true; contain = true (count particles outside as leaks)
+//! [[geometry.plane]]  name, point, normal (into the particles' side)
+//! [[phase]]           id (1, 2, … in order), density, psd = "normal:mean=…", reference_diameter,
+//!                     young_modulus, poisson_ratio
+//! [contact]           normal = hooke|hertz, damping = restitution|mfix|tsuji,
+//!                     tangential = none|linear_history|mindlin (default: by friction),
+//!                     rolling = none|constant|epsd, wall_young_modulus, wall_poisson_ratio
+//! [contact.particles] kn, kt_fac, restitution, etat_fac, friction, rolling_friction
+//! [contact.wall]      the same for every phase–wall pair (default: as particles)
+//! [[contact.pair]]    phases = [a, b] and any of the six above
+//! [[contact.phase_wall]] phase = m and any of the six above
+//! [[init]]            phase, lattice = hex|cubic, spacing, space_factor, randomness,
+//!                     rand_factor, fill = bottom_up|spread, solids_fraction | count | mass,
+//!                     box = [xlo, ylo, zlo, xhi, yhi, zhi] (default: the domain),
+//!                     inside_geometry = true, wall_clearance, region_volume, velocity
+//! [[inlet]]           phase, shape = circle|rectangle, center, normal (into the domain),
+//!                     radius | size = [a, b] + u_axis, velocity,
+//!                     solids_fraction | volume_rate | mass_rate, start, end, area, attempts
+//! [output]            frame_interval, hist_bins
+//! [run]               end_time, dt | dt_factor, force_dt, integrator, threads, seed, skin
+//! ```
+
+use serde::{Deserialize, Serialize};
+
+/// The whole file.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// A title for logs and recordings.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub title: Option<String>,
+    /// Gravity, m/s².
+    pub gravity: [f64; 3],
+    /// The domain box: particles outside it are errors at the start.
+    pub domain: Domain,
+    /// Walls.
+    #[serde(default)]
+    pub geometry: Geometry,
+    /// Phases, `id` 1, 2, … in order.
+    #[serde(rename = "phase")]
+    pub phases: Vec<Phase>,
+    /// Contact law and parameters.
+    pub contact: Contact,
+    /// Initial lattice regions (replaced by `dem-run --init`).
+    #[serde(default, rename = "init", skip_serializing_if = "Vec::is_empty")]
+    pub inits: Vec<Init>,
+    /// Mass inlets.
+    #[serde(default, rename = "inlet", skip_serializing_if = "Vec::is_empty")]
+    pub inlets: Vec<InletSpec>,
+    /// Outputs.
+    pub output: Output,
+    /// Run control.
+    pub run: Run,
+}
+
+/// `[domain]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Low corner, m.
+    pub lo: [f64; 3],
+    /// High corner, m.
+    pub hi: [f64; 3],
+}
+
+/// `[geometry]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Geometry {
+    /// An STL file, relative to the scene file's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stl: Option<String>,
+    /// A procedural shape instead of an STL: `mfix_tutorial` (the MFiX hopper).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hopper: Option<HopperKind>,
+    /// Particles live on the side the mesh normals point to.
+    #[serde(default = "yes")]
+    pub one_sided: bool,
+    /// The mesh's capped closure contains the particles: frames count those outside as leaks.
+    #[serde(default = "yes")]
+    pub contain: bool,
+    /// Plane walls.
+    #[serde(default, rename = "plane", skip_serializing_if = "Vec::is_empty")]
+    pub planes: Vec<Plane>,
+}
+
+impl Default for Geometry {
+    fn default() -> Self {
+        Geometry {
+            stl: None,
+            hopper: None,
+            one_sided: true,
+            contain: true,
+            planes: Vec::new(),
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Procedural hoppers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HopperKind {
+    /// The MFiX tutorial hopper (`HopperParams::mfix_tutorial`).
+    MfixTutorial,
+}
+
+/// `[[geometry.plane]]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plane {
+    /// Name for logs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// A point on the plane, m.
+    pub point: [f64; 3],
+    /// Normal into the particles' side.
+    pub normal: [f64; 3],
+}
+
+/// `[[phase]]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// 1-based index.
+    pub id: u32,
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Size distribution, one-line form (`normal:mean=…,stdev=…,min=…,max=…`).
+    pub psd: String,
+    /// MFiX `D_P0`, m (needed with `damping = "mfix"`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reference_diameter: Option<f64>,
+    /// Young's modulus, Pa (Hertz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub young_modulus: Option<f64>,
+    /// Poisson ratio (Hertz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poisson_ratio: Option<f64>,
+}
+
+/// Normal contact models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NormalKw {
+    /// Linear spring–dashpot.
+    Hooke,
+    /// Hertz.
+    Hertz,
+}
+
+/// Damping models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DampingKw {
+    /// Per actual pair mass: every pair recovers its restitution.
+    Restitution,
+    /// MFiX's nominal phase masses (D_P0).
+    Mfix,
+    /// Tsuji (Hertz).
+    Tsuji,
+}
+
+/// Tangential models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TangentialKw {
+    /// No tangential force.
+    None,
+    /// Linear spring with Coulomb cap.
+    LinearHistory,
+    /// Mindlin.
+    Mindlin,
+}
+
+/// Rolling models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RollingKw {
+    /// None.
+    None,
+    /// Constant directional torque.
+    Constant,
+    /// Elastic–plastic spring–dashpot.
+    Epsd,
+}
+
+/// `[contact]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Contact {
+    /// Normal model.
+    pub normal: NormalKw,
+    /// Damping model.
+    #[serde(default = "default_damping")]
+    pub damping: DampingKw,
+    /// Tangential model (default: `linear_history` for `hooke`, `mindlin` for `hertz` when
+    /// some friction is > 0, else `none`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tangential: Option<TangentialKw>,
+    /// Rolling model.
+    #[serde(default = "default_rolling")]
+    pub rolling: RollingKw,
+    /// Wall Young's modulus, Pa (Hertz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_young_modulus: Option<f64>,
+    /// Wall Poisson ratio (Hertz).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_poisson_ratio: Option<f64>,
+    /// Every phase pair.
+    pub particles: Params,
+    /// Every phase–wall pair (default: as `particles`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall: Option<Params>,
+    /// Per pair overrides.
+    #[serde(default, rename = "pair", skip_serializing_if = "Vec::is_empty")]
+    pub pairs: Vec<PairOverride>,
+    /// Per phase–wall overrides.
+    #[serde(default, rename = "phase_wall", skip_serializing_if = "Vec::is_empty")]
+    pub phase_walls: Vec<PhaseWallOverride>,
+}
+
+fn default_damping() -> DampingKw {
+    DampingKw::Restitution
+}
+fn default_rolling() -> RollingKw {
+    RollingKw::None
+}
+
+/// Contact parameters; missing ones take the solver's defaults (kt_fac 2/7, etat_fac 0.5,
+/// restitution 1, friction 0, rolling 0) or, in overrides, the table they override.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Params {
+    /// Normal stiffness, N/m (hooke).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// k_t / k_n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt_fac: Option<f64>,
+    /// Restitution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// η_t / η_n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub etat_fac: Option<f64>,
+    /// Coulomb friction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Rolling resistance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
+}
+
+/// `[[contact.pair]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairOverride {
+    /// The two phases.
+    pub phases: [u32; 2],
+    /// Normal stiffness, N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// k_t / k_n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt_fac: Option<f64>,
+    /// Restitution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// η_t / η_n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub etat_fac: Option<f64>,
+    /// Friction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Rolling resistance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
+}
+
+/// `[[contact.phase_wall]]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseWallOverride {
+    /// The phase.
+    pub phase: u32,
+    /// Normal stiffness, N/m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kn: Option<f64>,
+    /// k_t / k_n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kt_fac: Option<f64>,
+    /// Restitution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub restitution: Option<f64>,
+    /// η_t / η_n.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub etat_fac: Option<f64>,
+    /// Friction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction: Option<f64>,
+    /// Rolling resistance.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rolling_friction: Option<f64>,
+}
+
+/// Lattices.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LatticeKw {
+    /// Hexagonal close packed (MFiX HEXA).
+    Hex,
+    /// Cubic.
+    Cubic,
+}
+
+/// Fill orders.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FillKw {
+    /// Layer by layer against gravity (MFiX).
+    BottomUp,
+    /// Evenly over the region.
+    Spread,
+}
+
+/// `[[init]]`: one phase seeded on a lattice.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Init {
+    /// Phase.
+    pub phase: u32,
+    /// Lattice.
+    #[serde(default = "default_lattice")]
+    pub lattice: LatticeKw,
+    /// Clearance, fraction of the largest diameter.
+    #[serde(default = "default_spacing")]
+    pub spacing: f64,
+    /// Per-axis clearance factors.
+    #[serde(default = "ones")]
+    pub space_factor: [f64; 3],
+    /// Randomness in [0, 1].
+    #[serde(default)]
+    pub randomness: f64,
+    /// Per-axis randomness factors.
+    #[serde(default = "ones")]
+    pub rand_factor: [f64; 3],
+    /// Fill order.
+    #[serde(default = "default_fill")]
+    pub fill: FillKw,
+    /// Solids fraction of the region volume.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solids_fraction: Option<f64>,
+    /// Number of particles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub count: Option<u64>,
+    /// Total mass, kg.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass: Option<f64>,
+    /// Region box `[xlo, ylo, zlo, xhi, yhi, zhi]`, m (default: the domain).
+    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
+    pub region_box: Option<[f64; 6]>,
+    /// Intersect the box with the inside of the geometry's mesh.
+    #[serde(default = "yes")]
+    pub inside_geometry: bool,
+    /// Smallest centre distance to walls, m (default 1.05·d_max/2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_clearance: Option<f64>,
+    /// Region volume the solids fraction refers to, m³ (default: the exact box ∩ mesh volume).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub region_volume: Option<f64>,
+    /// Initial velocity, m/s.
+    #[serde(default)]
+    pub velocity: [f64; 3],
+}
+
+fn default_lattice() -> LatticeKw {
+    LatticeKw::Hex
+}
+fn default_spacing() -> f64 {
+    0.05
+}
+fn ones() -> [f64; 3] {
+    [1.0; 3]
+}
+fn default_fill() -> FillKw {
+    FillKw::BottomUp
+}
+
+/// Inlet patch shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeKw {
+    /// A disc: `radius`.
+    Circle,
+    /// A rectangle: `size = [a, b]`, `u_axis`.
+    Rectangle,
+}
+
+/// `[[inlet]]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InletSpec {
+    /// Phase injected (its PSD gives the diameters).
+    pub phase: u32,
+    /// Patch shape.
+    pub shape: ShapeKw,
+    /// Patch centre, m.
+    pub center: [f64; 3],
+    /// Normal into the domain.
+    pub normal: [f64; 3],
+    /// Disc radius, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Rectangle sides, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub size: Option<[f64; 2]>,
+    /// Rectangle's first side direction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub u_axis: Option<[f64; 3]>,
+    /// Velocity of entering particles, m/s.
+    pub velocity: [f64; 3],
+    /// Solids fraction of the entering stream.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solids_fraction: Option<f64>,
+    /// Volume rate, m³/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub volume_rate: Option<f64>,
+    /// Mass rate, kg/s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mass_rate: Option<f64>,
+    /// Start time, s.
+    #[serde(default)]
+    pub start: f64,
+    /// End time, s (default: never).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end: Option<f64>,
+    /// Open area for the solids-fraction rate, m² (default: the patch area).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub area: Option<f64>,
+    /// Candidate centres per due particle.
+    #[serde(default = "default_attempts")]
+    pub attempts: u32,
+}
+
+fn default_attempts() -> u32 {
+    8
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Simulated time between frames, s.
+    pub frame_interval: f64,
+    /// Equal bins of each phase's histogram over its PSD's [min, max].
+    #[serde(default = "default_bins")]
+    pub hist_bins: usize,
+}
+
+fn default_bins() -> usize {
+    20
+}
+
+/// Integrators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorKw {
+    /// Symplectic Euler (MFiX EULER).
+    SymplecticEuler,
+    /// Velocity Verlet.
+    VelocityVerlet,
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Run {
+    /// End time, s.
+    pub end_time: f64,
+    /// A fixed time step, s (refused above the stability limit unless `force_dt`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt: Option<f64>,
+    /// Automatic dt = shortest collision time / factor (default 50, MFiX's DTSOLID_FACTOR).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dt_factor: Option<f64>,
+    /// Run a fixed dt above the stability limit.
+    #[serde(default)]
+    pub force_dt: bool,
+    /// Integrator.
+    #[serde(default = "default_integrator")]
+    pub integrator: IntegratorKw,
+    /// Threads of the solver's pool.
+    #[serde(default = "one")]
+    pub threads: usize,
+    /// Seed of every random stream.
+    #[serde(default)]
+    pub seed: u64,
+    /// Verlet skin, m (default 0.2 × the smallest diameter).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub skin: Option<f64>,
+}
+
+fn default_integrator() -> IntegratorKw {
+    IntegratorKw::SymplecticEuler
+}
+fn one() -> usize {
+    1
+}
