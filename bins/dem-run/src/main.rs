@@ -1,0 +1,387 @@
+//! `dem-run`: run a DEM scene file (TOML, design.md §3).
+//!
+//! ```text
+//! dem-run data/scenes/hopper_mass_inflow.toml --rrd hopper.rrd --hist hist.csv --snapshots snaps/
+//! seed-lattice --psd normal … | dem-run data/scenes/hopper_mass_inflow.toml --init - --hist hist.csv
+//! ```
+//!
+//! The initial particles are the scene's own `[[init]]` lattices, or `--init FILE` (`-` for
+//! stdin: a particles CSV `id,phase,d,x,y,z,vx,vy,vz`), which replaces them. Progress goes
+//! to stderr (a bar on a terminal), then a summary; stdout carries data only (the final
+//! particles with `--output -`). Ctrl-C stops at the next chunk of steps with every output
+//! flushed and valid (exit 1, "interrupted"). Exit codes: 0 ok, 1 runtime or input-data
+//! error (scene file included), 2 usage error.
+
+use std::fs::File;
+use std::io::{BufReader, BufWriter, IsTerminal as _, Read, Write as _};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use anyhow::{Context as _, Result, bail};
+use clap::Parser;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use polydem_cli::{main_with, usage};
+use polydem_core::ParticleTable;
+use polydem_core::observer::Observer;
+use polydem_record::Recording;
+use polydem_record::observer::{Fanout, HistSpec, HistogramCsv, RerunObserver, SnapshotCsv};
+use polydem_scene::{Outcome, Scene};
+
+const EXAMPLES: &str = "\
+Examples:
+  dem-run data/scenes/hopper_mass_inflow.toml --rrd hopper.rrd --hist hist.csv
+  dem-run data/scenes/hopper_mass_inflow.toml --end-time 0.05 --snapshots snaps/ --threads 2
+  seed-lattice --psd normal --mean 2e-3 --stdev 2e-4 --min 1e-3 --max 3e-3 --stl data/geometry/hopper.stl \\
+      --solids-fraction 0.01 --region-volume 1.7178e-3 --wall-clearance 4.2e-3 \\
+    | dem-run data/scenes/hopper_mass_inflow.toml --init - --hist hist.csv";
+
+#[derive(Parser)]
+#[command(
+    name = "dem-run",
+    version,
+    about = "Run a DEM scene: seeded or given particles, mass inlets, Rerun recording, CSV histograms and snapshots",
+    after_long_help = EXAMPLES,
+    allow_negative_numbers = true,
+    max_term_width = 100
+)]
+struct Cli {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Initial particles CSV (`-` for stdin), replacing the scene's [[init]] seeding.
+    #[arg(long)]
+    init: Option<PathBuf>,
+    /// Write a Rerun recording (.rrd) here.
+    #[arg(long)]
+    rrd: Option<PathBuf>,
+    /// Write the diameter histograms of every frame (CSV) here.
+    #[arg(long)]
+    hist: Option<PathBuf>,
+    /// Write every frame as a particles CSV into this folder (with an index frames.csv).
+    #[arg(long)]
+    snapshots: Option<PathBuf>,
+    /// Write the final particles CSV here (`-` for stdout).
+    #[arg(long, short = 'o')]
+    output: Option<PathBuf>,
+    /// Threads of the solver (default: the scene's [run].threads).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Seed of every random stream (default: the scene's [run].seed).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// End time, s (default: the scene's [run].end_time).
+    #[arg(long)]
+    end_time: Option<f64>,
+    /// No progress bar and no summary on stderr.
+    #[arg(long, short = 'q')]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    main_with("dem-run", || run(cli))
+}
+
+fn read_init(p: &Path) -> Result<ParticleTable> {
+    if p.as_os_str() == "-" {
+        let stdin = std::io::stdin();
+        if stdin.is_terminal() {
+            return Err(usage(
+                "--init -: pipe a particles CSV in (seed-lattice … | dem-run SCENE --init -)",
+            ));
+        }
+        let mut text = Vec::new();
+        stdin
+            .lock()
+            .read_to_end(&mut text)
+            .context("reading particles from stdin")?;
+        Ok(ParticleTable::read_csv(&text[..], "<stdin>")?)
+    } else {
+        let f = File::open(p).with_context(|| format!("opening {}", p.display()))?;
+        Ok(ParticleTable::read_csv(
+            BufReader::new(f),
+            &p.display().to_string(),
+        )?)
+    }
+}
+
+fn hist_specs(scene: &Scene) -> Vec<HistSpec> {
+    let bins = scene.file().output.hist_bins;
+    (1..=scene.phases() as u32)
+        .map(|m| {
+            let psd = scene.psd(m).clone();
+            let (lo, hi) = (psd.min(), psd.max());
+            HistSpec {
+                phase: m,
+                lo,
+                hi,
+                // A monodisperse phase has lo == hi: one bin.
+                bins: if hi > lo { bins } else { 1 },
+                probability: Some(Box::new(move |a, b| psd.prob(a, b))),
+            }
+        })
+        .collect()
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let mut scene = Scene::load(&cli.scene)?;
+    if cli.threads == Some(0) {
+        return Err(usage("--threads must be ≥ 1"));
+    }
+    if let Some(t) = cli.end_time
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(usage(format!("--end-time must be ≥ 0 s (got {t})")));
+    }
+    scene.set_run(cli.end_time, cli.threads, cli.seed)?;
+    let init = cli.init.as_deref().map(read_init).transpose()?;
+    let from_init = init.is_some();
+    let mut run = scene.build(init)?;
+    let end = scene.file().run.end_time;
+    let say = |s: String| {
+        if !cli.quiet {
+            eprintln!("dem-run: {s}");
+        }
+    };
+    let solver = run.solver();
+    say(format!(
+        "scene {} ({})",
+        scene.name(),
+        scene.file().title.as_deref().unwrap_or("untitled")
+    ));
+    say(format!("model: {}", solver.model_summary()));
+    if scene.file().geometry.planes.is_empty()
+        && scene.file().geometry.stl.is_none()
+        && scene.file().geometry.hopper.is_none()
+    {
+        say("left out: wall queries (the scene has no walls)".into());
+    }
+    say(format!(
+        "dt {:e} s = shortest collision time {:e} s / {:.1}; {} steps to t = {end} s",
+        solver.dt(),
+        solver.collision_time(),
+        solver.collision_time() / solver.dt(),
+        if solver.dt() > 0.0 {
+            ((end - solver.time()) / solver.dt()).ceil() as u64
+        } else {
+            0
+        }
+    ));
+    for w in solver.warnings() {
+        say(format!("warning: {w}"));
+    }
+    if from_init {
+        say(format!(
+            "{} initial particles from {}",
+            solver.len(),
+            cli.init
+                .as_ref()
+                .map_or(String::new(), |p| p.display().to_string())
+        ));
+    }
+    for r in run.seed_reports() {
+        say(format!("seeded: {r}"));
+    }
+    for (k, i) in run.inlets().enumerate() {
+        let psd = scene.psd(i.config().phase);
+        say(format!(
+            "inlet {}: phase {}, {:e} m³/s over {:e} m² at {} m/s: {:.1} particles/s (mean volume {:e} m³)",
+            k + 1,
+            i.config().phase,
+            i.volume_rate(),
+            i.area(),
+            i.normal_speed(),
+            i.volume_rate() / psd.mean_volume(),
+            psd.mean_volume()
+        ));
+    }
+
+    // Outputs.
+    let d_range = (1..=scene.phases() as u32).fold((f64::INFINITY, 0.0_f64), |(a, b), m| {
+        (a.min(scene.psd(m).min()), b.max(scene.psd(m).max()))
+    });
+    let mut rrd = match &cli.rrd {
+        Some(p) => {
+            let rec = Recording::create(p, "polydem-dem-run")?;
+            rec.log_text(
+                "scene",
+                &format!("```toml\n{}```\n", scene.effective_toml()),
+            )?;
+            if let Some(m) = scene.mesh()? {
+                let name = scene
+                    .stl_path()
+                    .and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+                    .unwrap_or_else(|| "hopper".into());
+                rec.log_mesh(&format!("world/geometry/{name}"), &m, [160, 160, 170, 90])?;
+            }
+            rec.flush()?;
+            Some(RerunObserver::new(rec, hist_specs(&scene), d_range))
+        }
+        None => None,
+    };
+    let mut hist = match &cli.hist {
+        Some(p) => Some(
+            HistogramCsv::create(p, hist_specs(&scene))
+                .with_context(|| format!("creating {}", p.display()))?,
+        ),
+        None => None,
+    };
+    let mut snaps = match &cli.snapshots {
+        Some(d) => {
+            Some(SnapshotCsv::create(d).with_context(|| format!("creating {}", d.display()))?)
+        }
+        None => None,
+    };
+    let mut fan = Fanout::default();
+    if let Some(o) = rrd.as_mut() {
+        fan.observers.push(o as &mut dyn Observer);
+    }
+    if let Some(o) = hist.as_mut() {
+        fan.observers.push(o as &mut dyn Observer);
+    }
+    if let Some(o) = snaps.as_mut() {
+        fan.observers.push(o as &mut dyn Observer);
+    }
+
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = Arc::clone(&stop);
+        ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
+            .context("installing the Ctrl-C handler")?;
+    }
+    let bar = if cli.quiet || !std::io::stderr().is_terminal() {
+        ProgressBar::hidden()
+    } else {
+        let b = ProgressBar::with_draw_target(
+            Some((end * 1e6).round() as u64),
+            ProgressDrawTarget::stderr(),
+        );
+        b.set_style(
+            ProgressStyle::with_template("{bar:30} {msg} ETA {eta}")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        b
+    };
+    let t0 = Instant::now();
+    let mut tick = |p: &polydem_scene::Progress| {
+        bar.set_position((p.time * 1e6).round() as u64);
+        let sps = if p.wall_seconds > 0.0 {
+            p.steps as f64 / p.wall_seconds
+        } else {
+            0.0
+        };
+        bar.set_message(format!(
+            "t = {:.4} / {} s, {} particles, {:.0} steps/s",
+            p.time, p.end, p.particles, sps
+        ));
+        !stop.load(Ordering::SeqCst)
+    };
+    let result = run.run_to(end, &mut fan, &mut tick);
+    bar.finish_and_clear();
+    drop(fan);
+    // Flush every output before reporting (also on error: the frames so far stay valid).
+    drop(rrd);
+    drop(hist);
+    drop(snaps);
+    let out = result?;
+    let wall = t0.elapsed().as_secs_f64();
+    if !cli.quiet {
+        summary(&scene, &run, &out, wall, &cli);
+    }
+    if let Some(p) = &cli.output {
+        let t = run.solver().particles();
+        if p.as_os_str() == "-" {
+            let stdout = std::io::stdout();
+            let mut w = BufWriter::new(stdout.lock());
+            t.write_csv(&mut w).context("writing particles to stdout")?;
+            w.flush().context("writing particles to stdout")?;
+        } else {
+            let f = File::create(p).with_context(|| format!("creating {}", p.display()))?;
+            t.write_csv(BufWriter::new(f))
+                .with_context(|| format!("writing {}", p.display()))?;
+        }
+    }
+    if out.interrupted {
+        bail!(
+            "interrupted at t = {:.6} s ({} frames written; every output is complete up to its last frame)",
+            out.time,
+            out.frames
+        );
+    }
+    Ok(())
+}
+
+fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cli: &Cli) {
+    let s = run.solver();
+    eprintln!(
+        "dem-run: t = {:.6} s after {} steps, {} frames; wall {:.2} s; {:.3e} particle-steps/s ({:.0} steps/s)",
+        out.time,
+        out.steps,
+        out.frames,
+        out.wall_seconds,
+        out.particle_steps as f64 / out.wall_seconds.max(1e-12),
+        out.steps as f64 / out.wall_seconds.max(1e-12)
+    );
+    let _ = wall;
+    eprintln!("dem-run: {} particles", s.len());
+    for m in 1..=scene.phases() as u32 {
+        let ds: Vec<f64> = s
+            .diameters()
+            .iter()
+            .zip(s.frame().phase)
+            .filter(|(_, p)| **p == m)
+            .map(|(d, _)| *d)
+            .collect();
+        if ds.is_empty() {
+            eprintln!("dem-run:   phase {m}: 0 particles");
+            continue;
+        }
+        let n = ds.len() as f64;
+        let mean = ds.iter().sum::<f64>() / n;
+        let sd = (ds.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+        let (lo, hi) = ds
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(a, b), d| (a.min(*d), b.max(*d)));
+        let psd = scene.psd(m);
+        eprintln!(
+            "dem-run:   phase {m}: {} particles, d mean {:.4} mm (PSD {:.4}), sd {:.4} mm (PSD {:.4}), range [{:.4}, {:.4}] mm (PSD [{:.4}, {:.4}])",
+            ds.len(),
+            mean * 1e3,
+            psd.mean() * 1e3,
+            sd * 1e3,
+            psd.stdev() * 1e3,
+            lo * 1e3,
+            hi * 1e3,
+            psd.min() * 1e3,
+            psd.max() * 1e3
+        );
+    }
+    for (k, st) in out.inlets.iter().enumerate() {
+        eprintln!(
+            "dem-run: inlet {}: {} particles, {:e} m³ of {:e} m³ requested (deficit {:e} m³, under one particle unless blocked); {} blocked attempts, longest wait {:.4} s",
+            k + 1,
+            st.injected,
+            st.injected_volume,
+            st.requested_volume,
+            st.deficit_volume(),
+            st.blocked,
+            st.max_wait
+        );
+    }
+    eprintln!(
+        "dem-run: leaks: {} frames with particles outside the geometry (at most {})",
+        out.leak_frames, out.max_leaks
+    );
+    for (flag, p) in [
+        ("--rrd", &cli.rrd),
+        ("--hist", &cli.hist),
+        ("--snapshots", &cli.snapshots),
+        ("--output", &cli.output),
+    ] {
+        if let Some(p) = p {
+            eprintln!("dem-run: {flag} {}", p.display());
+        }
+    }
+}
