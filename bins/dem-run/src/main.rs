@@ -152,11 +152,25 @@ fn run(cli: Cli) -> Result<()> {
         scene.file().title.as_deref().unwrap_or("untitled")
     ));
     say(format!("model: {}", solver.model_summary()));
-    if scene.file().geometry.planes.is_empty()
-        && scene.file().geometry.stl.is_none()
-        && scene.file().geometry.hopper.is_none()
+    // What the model leaves out, and why (the solver's own list first).
+    let mut left_out: Vec<String> = solver.model_summary().left_out.clone();
+    left_out.push("fluid phase (pure granular run, as the MFiX tutorial's ro_g0 = 0)".into());
+    if scene.file().contact.rolling == polydem_scene::schema::RollingKw::None
+        && !left_out.iter().any(|l| l.starts_with("rolling"))
     {
-        say("left out: wall queries (the scene has no walls)".into());
+        left_out.push("rolling resistance (contact.rolling = \"none\")".into());
+    }
+    let g = &scene.file().geometry;
+    if g.planes.is_empty() && g.stl.is_none() && g.hopper.is_none() {
+        left_out.push("wall queries (the scene has no walls)".into());
+    } else {
+        left_out.push(
+            "wall queries away from walls (only particles within r + skin of a wall test it)"
+                .into(),
+        );
+    }
+    for l in &left_out {
+        say(format!("left out: {l}"));
     }
     say(format!(
         "dt {:e} s = shortest collision time {:e} s / {:.1}; {} steps to t = {end} s",

@@ -19,8 +19,9 @@ fn repo() -> PathBuf {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("dem-run-cli")
+    // Per process: other test runs sharing the target folder cannot touch it.
+    let d = std::env::temp_dir()
+        .join(format!("polydem-dem-run-cli-{}", std::process::id()))
         .join(name);
     if d.exists() {
         std::fs::remove_dir_all(&d).unwrap();
@@ -376,10 +377,18 @@ fn ctrl_c_stops_cleanly_with_valid_outputs() {
         .unwrap();
     // Wait until at least two frames are written, then interrupt.
     let t0 = std::time::Instant::now();
-    while std::fs::read_to_string(&hist)
-        .map_or(0, |s| s.lines().filter(|l| l.starts_with("0.01,")).count())
-        == 0
-    {
+    let frames_written = |p: &Path| -> usize {
+        std::fs::read_to_string(p).map_or(0, |s| {
+            let mut ts: Vec<String> = s
+                .lines()
+                .skip(1)
+                .filter_map(|l| l.split(',').next().map(str::to_owned))
+                .collect();
+            ts.dedup();
+            ts.len()
+        })
+    };
+    while frames_written(&hist) < 2 {
         assert!(t0.elapsed().as_secs() < 60, "no frame after 60 s");
         std::thread::sleep(std::time::Duration::from_millis(50));
     }

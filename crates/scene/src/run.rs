@@ -198,7 +198,10 @@ impl Run {
         let start = Instant::now();
         let r = self.run_inner(t_end, obs, tick);
         self.wall_time += start.elapsed();
-        r
+        r.map(|mut o| {
+            o.wall_seconds = self.wall_time.as_secs_f64();
+            o
+        })
     }
 
     fn run_inner<O: Observer + ?Sized>(
