@@ -22,6 +22,8 @@ use polars::prelude::*;
 use polydem_psd::Psd;
 use polydem_psd::special::chi2_sf;
 
+pub mod study;
+
 /// Significance level of the goodness-of-fit test.
 pub const ALPHA: f64 = 0.001;
 /// Standard errors allowed between sample and exact moments.

@@ -1,0 +1,106 @@
+//! polydem-study: speed against accuracy of DEM method choices, and where methods fail.
+//!
+//! A [`Grid`] (presets [`Grid::tiny`], [`Grid::default_grid`], [`Grid::full`]) lists method
+//! choices — integrator, dt factor (dt = t_c / factor), contact law (LSD / Hertz), damping
+//! (per pair mass, or MFiX's nominal `D_P0` masses), Verlet skin and neighbour-list rebuild
+//! policy — and the cases of three benchmarks:
+//!
+//! - [`binary`] (a): head-on collisions of two spheres over size ratios 1–10, e = 0.5.
+//!   References are closed forms: LSD e and t_c = π/√(k/m* − (η/2m*)²) (validation.md §2b);
+//!   Hertz–Tsuji e = the requested e and the duration from the dimensionless contact
+//!   s'' = −max(0, s^{3/2} + α s^{1/4} s') integrated by RK4 here (independent of the solver).
+//! - [`settle`] (b): a polydisperse column poured into a box of planes; the final packing
+//!   fraction and bed height against the t_c/200 velocity-Verlet run of the same contact law
+//!   and damping.
+//! - [`hopper`] (c): the MFiX hopper tutorial's initial bed (phase 1, normal 2 ± 0.2 mm)
+//!   falling into the hopper mesh for 0.1 s; the diameter histogram of the particles in the
+//!   cone and the count below the cylinder–cone fold, against the finest run.
+//!
+//! Every point reports wall time, particle-steps per second, its errors and whether the
+//! stability guard ([`polydem_solver::SolverError::Unstable`]) tripped. A point is
+//! `unstable` when the guard tripped (its values are left empty), `inaccurate` when its
+//! headline error exceeds the benchmark's threshold ([`BINARY_THRESHOLD`],
+//! [`SETTLE_THRESHOLD`], [`HOPPER_THRESHOLD`]), else `stable`. [`output::write_csv`] writes the
+//! tidy long CSV; [`chart`] draws the Pareto charts and the stability map as PNGs (own
+//! rasteriser and 5×7 font) and [`report::write_rrd`] puts them in a Rerun recording.
+//!
+//! The library never prints: progress goes through a callback.
+
+pub mod binary;
+pub mod chart;
+pub mod font;
+pub mod hopper;
+pub mod method;
+pub mod output;
+pub mod report;
+pub mod settle;
+
+pub use method::{Damping, Grid, Law, Method, Rebuild};
+pub use output::{Point, Status};
+
+/// Binary collisions: a point is inaccurate when its e or t_c misses the requested
+/// physics by more than this relative error (5 %).
+pub const BINARY_THRESHOLD: f64 = 0.05;
+/// Settling column: inaccurate when packing fraction or bed height differ from the
+/// t_c/200 reference by more than this relative error (2 %).
+pub const SETTLE_THRESHOLD: f64 = 0.02;
+/// Hopper: inaccurate when the particle count in the cone differs by more than this
+/// relative error, or the diameter histograms by more than this total-variation distance
+/// (5 %).
+pub const HOPPER_THRESHOLD: f64 = 0.05;
+
+/// Why a study could not run (a tripped guard is a result, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// The solver refused a configuration or failed otherwise than by the guard.
+    #[error("{benchmark} / {method}: {source}")]
+    Solver {
+        /// Benchmark name.
+        benchmark: &'static str,
+        /// Method label.
+        method: String,
+        /// The solver's error.
+        source: polydem_solver::SolverError,
+    },
+    /// Writing an output file failed.
+    #[error("cannot write {path}: {msg}")]
+    Write {
+        /// The file.
+        path: String,
+        /// Why.
+        msg: String,
+    },
+    /// The recording failed.
+    #[error(transparent)]
+    Record(#[from] polydem_record::RecordError),
+    /// The hopper case could not be set up.
+    #[error("hopper setup: {0}")]
+    Hopper(String),
+}
+
+/// Progress events, for a caller's stderr log.
+#[derive(Debug, Clone)]
+pub struct Progress<'a> {
+    /// Benchmark.
+    pub benchmark: &'static str,
+    /// Index of the point in its benchmark (from 1).
+    pub index: usize,
+    /// Points in that benchmark.
+    pub total: usize,
+    /// The point just finished.
+    pub point: &'a Point,
+}
+
+/// Run every benchmark of `grid`; `progress` is called after every point.
+///
+/// # Errors
+/// [`StudyError::Solver`] when the solver refuses a configuration.
+pub fn run_grid(
+    grid: &Grid,
+    progress: &mut dyn FnMut(&Progress<'_>),
+) -> Result<Vec<Point>, StudyError> {
+    let mut out = binary::run(grid, progress)?;
+    out.extend(settle::run(grid, progress)?);
+    out.extend(hopper::run(grid, progress)?);
+    Ok(out)
+}

@@ -1,0 +1,359 @@
+//! Pareto fronts, the charts of a study and its Rerun recording.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::chart::{GREEN, MapPanel, ORANGE, ParetoPoint, RED, pareto_chart, stability_map};
+use crate::output::{Point, Status};
+use crate::{BINARY_THRESHOLD, HOPPER_THRESHOLD, SETTLE_THRESHOLD, StudyError};
+
+/// A method on one benchmark, aggregated over its cases (size ratios).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aggregate {
+    /// Method family label (without dt).
+    pub family: String,
+    /// dt factor.
+    pub dt_factor: f64,
+    /// Wall time summed over the cases, s.
+    pub wall_s: f64,
+    /// Particle-steps per second (total steps / total wall time).
+    pub particle_steps_per_s: f64,
+    /// Largest headline error over the cases; `None` if any case tripped the guard.
+    pub error: Option<f64>,
+    /// Worst status over the cases.
+    pub status: Status,
+    /// Not dominated: no other stable-or-inaccurate aggregate is both faster (or as fast)
+    /// and more accurate (or as accurate), one of the two strictly.
+    pub front: bool,
+}
+
+fn worst(a: Status, b: Status) -> Status {
+    use Status::*;
+    match (a, b) {
+        (Unstable, _) | (_, Unstable) => Unstable,
+        (Inaccurate, _) | (_, Inaccurate) => Inaccurate,
+        _ => Stable,
+    }
+}
+
+/// Aggregate the points of `benchmark` per method and mark the Pareto front of (wall time,
+/// error) among the methods whose guard never tripped.
+pub fn aggregate(points: &[Point], benchmark: &str) -> Vec<Aggregate> {
+    let mut map: BTreeMap<(String, u64), Aggregate> = BTreeMap::new();
+    let mut steps: BTreeMap<(String, u64), f64> = BTreeMap::new();
+    for p in points.iter().filter(|p| p.benchmark == benchmark) {
+        let key = (p.method.family_label(), p.method.dt_factor.to_bits());
+        *steps.entry(key.clone()).or_default() += p.particle_steps_per_s * p.wall_s;
+        let a = map.entry(key).or_insert_with(|| Aggregate {
+            family: p.method.family_label(),
+            dt_factor: p.method.dt_factor,
+            wall_s: 0.0,
+            particle_steps_per_s: 0.0,
+            error: Some(0.0),
+            status: Status::Stable,
+            front: false,
+        });
+        a.wall_s += p.wall_s;
+        a.status = worst(a.status, p.status);
+        a.error = match (a.error, p.error) {
+            (Some(x), Some(y)) => Some(x.max(y)),
+            _ => None,
+        };
+    }
+    let mut v: Vec<Aggregate> = map
+        .into_iter()
+        .map(|(k, mut a)| {
+            if a.wall_s > 0.0 {
+                a.particle_steps_per_s = steps[&k] / a.wall_s;
+            }
+            a
+        })
+        .collect();
+    let cand: Vec<(f64, f64)> = v
+        .iter()
+        .map(|a| (a.wall_s, a.error.unwrap_or(f64::INFINITY)))
+        .collect();
+    for (i, a) in v.iter_mut().enumerate() {
+        let Some(e) = a.error else { continue };
+        let (w, _) = cand[i];
+        a.front = !cand
+            .iter()
+            .enumerate()
+            .any(|(j, &(wj, ej))| j != i && wj <= w && ej <= e && (wj < w || ej < e));
+    }
+    v
+}
+
+/// The cheapest front method whose error is within `threshold`: the suggested default.
+pub fn suggestion(aggs: &[Aggregate], threshold: f64) -> Option<&Aggregate> {
+    aggs.iter()
+        .filter(|a| a.front && a.error.is_some_and(|e| e <= threshold))
+        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
+}
+
+/// The headline threshold of a benchmark.
+pub fn threshold(benchmark: &str) -> f64 {
+    match benchmark {
+        "binary" => BINARY_THRESHOLD,
+        "settle" => SETTLE_THRESHOLD,
+        _ => HOPPER_THRESHOLD,
+    }
+}
+
+/// Chart files written.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Charts {
+    /// `pareto_<benchmark>.png` per benchmark present.
+    pub pareto: Vec<(String, PathBuf)>,
+    /// `stability_map.png`.
+    pub stability: PathBuf,
+}
+
+fn describe(b: &str) -> &'static str {
+    match b {
+        "binary" => "binary collisions, ratios 1-10: max(e, tc error) vs closed form",
+        "settle" => "settling column: max(packing, height error) vs tc/200 verlet",
+        _ => "hopper bed 0.1 s: max(count, histogram error) vs finest run",
+    }
+}
+
+/// Write `pareto_<benchmark>.png` for every benchmark present and `stability_map.png`
+/// (binary collisions) into `dir`.
+///
+/// # Errors
+/// [`StudyError::Write`].
+pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> {
+    std::fs::create_dir_all(dir).map_err(|e| StudyError::Write {
+        path: dir.display().to_string(),
+        msg: e.to_string(),
+    })?;
+    let mut pareto = Vec::new();
+    for b in ["binary", "settle", "hopper"] {
+        let aggs = aggregate(points, b);
+        if aggs.is_empty() {
+            continue;
+        }
+        let mut families: Vec<String> = Vec::new();
+        for a in &aggs {
+            if !families.contains(&a.family) {
+                families.push(a.family.clone());
+            }
+        }
+        let pts: Vec<ParetoPoint> = aggs
+            .iter()
+            .map(|a| ParetoPoint {
+                family: families.iter().position(|f| *f == a.family).unwrap_or(0),
+                wall_s: a.wall_s,
+                error: a.error,
+                note: format!("tc/{}", a.dt_factor),
+                front: a.front,
+            })
+            .collect();
+        let c = pareto_chart(
+            &format!("{b}: {}", describe(b)),
+            &families,
+            &pts,
+            threshold(b),
+        );
+        let path = dir.join(format!("pareto_{b}.png"));
+        c.write_png(&path)?;
+        pareto.push((b.to_string(), path));
+    }
+    // Stability map of the binary collisions.
+    let bin: Vec<&Point> = points.iter().filter(|p| p.benchmark == "binary").collect();
+    let mut fams: Vec<String> = Vec::new();
+    let mut dts: Vec<f64> = Vec::new();
+    let mut ratios: Vec<f64> = Vec::new();
+    for p in &bin {
+        let f = p.method.family_label();
+        if !fams.contains(&f) {
+            fams.push(f);
+        }
+        if !dts.contains(&p.method.dt_factor) {
+            dts.push(p.method.dt_factor);
+        }
+        if !ratios.contains(&p.size_ratio) {
+            ratios.push(p.size_ratio);
+        }
+    }
+    dts.sort_by(f64::total_cmp);
+    ratios.sort_by(f64::total_cmp);
+    let panels: Vec<MapPanel> = fams
+        .iter()
+        .map(|f| {
+            let mut cells = vec![vec![None; dts.len()]; ratios.len()];
+            for p in bin.iter().filter(|p| p.method.family_label() == *f) {
+                let ri = ratios.iter().position(|r| *r == p.size_ratio).unwrap_or(0);
+                let ci = dts
+                    .iter()
+                    .position(|d| *d == p.method.dt_factor)
+                    .unwrap_or(0);
+                cells[ri][ci] = Some(match p.status {
+                    Status::Stable => GREEN,
+                    Status::Inaccurate => ORANGE,
+                    Status::Unstable => RED,
+                });
+            }
+            MapPanel {
+                title: f.clone(),
+                dt_factors: dts.clone(),
+                ratios: ratios.clone(),
+                cells,
+            }
+        })
+        .collect();
+    let c = stability_map(
+        "stability map: binary collisions, e = 0.5, d = 2 mm and ratio x 2 mm",
+        &format!(
+            "unstable = stability guard tripped; inaccurate = e or contact time off the requested closed form by more than {}%; mfix_nominal also takes dt from the D_P0 = sqrt(d1 d2) pair",
+            BINARY_THRESHOLD * 100.0
+        ),
+        &panels,
+    );
+    let stability = dir.join("stability_map.png");
+    c.write_png(&stability)?;
+    Ok(Charts { pareto, stability })
+}
+
+/// Put the charts (as encoded PNG images under `charts/…`), the Pareto points of every
+/// benchmark (`pareto/<benchmark>`: x = log10 wall s, y = log10 error) and a markdown summary
+/// into a Rerun recording at `path`.
+///
+/// # Errors
+/// [`StudyError::Record`].
+pub fn write_rrd(
+    path: &Path,
+    charts: &Charts,
+    points: &[Point],
+    summary: &str,
+) -> Result<(), StudyError> {
+    let rec = polydem_record::Recording::create(path, "polydem-study")?;
+    let rerr = |e: &dyn std::fmt::Display| StudyError::Write {
+        path: path.display().to_string(),
+        msg: e.to_string(),
+    };
+    let mut images: Vec<(String, &PathBuf)> = charts
+        .pareto
+        .iter()
+        .map(|(b, p)| (format!("charts/pareto_{b}"), p))
+        .collect();
+    images.push(("charts/stability_map".into(), &charts.stability));
+    for (entity, file) in images {
+        let img = rerun::EncodedImage::from_file(file).map_err(|e| rerr(&e))?;
+        rec.stream()
+            .log_static(entity.as_str(), &img)
+            .map_err(|e| rerr(&e))?;
+    }
+    for b in ["binary", "settle", "hopper"] {
+        let aggs = aggregate(points, b);
+        let xy: Vec<[f32; 2]> = aggs
+            .iter()
+            .filter_map(|a| {
+                a.error.map(|e| {
+                    [
+                        a.wall_s.max(1e-9).log10() as f32,
+                        e.max(crate::chart::ERROR_FLOOR).log10() as f32,
+                    ]
+                })
+            })
+            .collect();
+        if xy.is_empty() {
+            continue;
+        }
+        let labels: Vec<String> = aggs
+            .iter()
+            .filter(|a| a.error.is_some())
+            .map(|a| format!("{}/tc{}", a.family, a.dt_factor))
+            .collect();
+        rec.stream()
+            .log_static(
+                format!("pareto/{b}"),
+                &rerun::Points2D::new(xy).with_labels(labels),
+            )
+            .map_err(|e| rerr(&e))?;
+    }
+    rec.log_text("summary", summary)?;
+    rec.flush()?;
+    Ok(())
+}
+
+/// A markdown summary: per benchmark the front and the suggested default.
+pub fn summary(points: &[Point]) -> String {
+    let mut s = String::from("# polydem study\n");
+    for b in ["binary", "settle", "hopper"] {
+        let aggs = aggregate(points, b);
+        if aggs.is_empty() {
+            continue;
+        }
+        let th = threshold(b);
+        s += &format!(
+            "\n## {b} (inaccurate above {}%)\n\n| method | dt | wall s | particle-steps/s | error | status | front |\n|---|---|---|---|---|---|---|\n",
+            th * 100.0
+        );
+        for a in &aggs {
+            s += &format!(
+                "| {} | tc/{} | {:.4} | {:.3e} | {} | {} | {} |\n",
+                a.family,
+                a.dt_factor,
+                a.wall_s,
+                a.particle_steps_per_s,
+                a.error.map_or("-".into(), |e| format!("{e:.3e}")),
+                a.status.name(),
+                if a.front { "yes" } else { "" }
+            );
+        }
+        match suggestion(&aggs, th) {
+            Some(a) => {
+                s += &format!(
+                    "\nSuggested: {} at tc/{} (cheapest front method within {}%).\n",
+                    a.family,
+                    a.dt_factor,
+                    th * 100.0
+                )
+            }
+            None => s += "\nNo front method is within the threshold.\n",
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::method::{Family, Method};
+    use crate::output::Point;
+
+    fn pt(dt: f64, wall: f64, err: Option<f64>) -> Point {
+        let f = Family::all()[0];
+        Point::new(
+            "binary",
+            Method::new(f, dt),
+            1.0,
+            vec![],
+            err,
+            wall,
+            1.0,
+            err.is_none(),
+            0.05,
+        )
+    }
+
+    #[test]
+    fn front_keeps_only_undominated_stable_points() {
+        let pts = vec![
+            pt(5.0, 1.0, None),          // unstable: never on the front
+            pt(10.0, 2.0, Some(0.1)),    // cheapest stable → front
+            pt(20.0, 3.0, Some(0.2)),    // dominated by tc/10
+            pt(50.0, 4.0, Some(0.01)),   // front, and within 5 %
+            pt(100.0, 8.0, Some(0.001)), // front
+        ];
+        let a = aggregate(&pts, "binary");
+        let front: Vec<f64> = a.iter().filter(|a| a.front).map(|a| a.dt_factor).collect();
+        assert_eq!(front, vec![10.0, 50.0, 100.0]);
+        assert_eq!(suggestion(&a, 0.05).map(|a| a.dt_factor), Some(50.0));
+        assert_eq!(
+            a.iter().find(|a| a.dt_factor == 5.0).unwrap().status,
+            Status::Unstable
+        );
+    }
+}
