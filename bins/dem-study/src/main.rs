@@ -35,6 +35,9 @@ struct Args {
     /// Skip benchmark (c), the hopper.
     #[arg(long)]
     no_hopper: bool,
+    /// Run only this benchmark (binary, settle or hopper).
+    #[arg(long)]
+    only: Option<String>,
     /// The hopper scene (default: the repository's data/scenes/hopper_mass_inflow.toml).
     #[arg(long)]
     hopper_scene: Option<PathBuf>,
@@ -53,6 +56,28 @@ fn run() -> anyhow::Result<()> {
     }
     if args.no_hopper {
         grid.hopper = None;
+    }
+    match args.only.as_deref() {
+        None => {}
+        Some("binary") => {
+            grid.settle.families.clear();
+            grid.settle.variants.clear();
+            grid.hopper = None;
+        }
+        Some("settle") => {
+            grid.binary.families.clear();
+            grid.hopper = None;
+        }
+        Some("hopper") => {
+            grid.binary.families.clear();
+            grid.settle.families.clear();
+            grid.settle.variants.clear();
+        }
+        Some(o) => {
+            return Err(polydem_cli::usage(format!(
+                "unknown benchmark `{o}` (expected binary, settle or hopper)"
+            )));
+        }
     }
     if let (Some(h), Some(p)) = (grid.hopper.as_mut(), &args.hopper_scene) {
         h.scene = p.clone();

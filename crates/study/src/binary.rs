@@ -280,9 +280,9 @@ fn rel(a: f64, b: f64) -> f64 {
 pub fn point(m: &Method, ratio: f64) -> Result<Point, StudyError> {
     let c = Case::new(ratio);
     let err = |source| StudyError::Solver {
+        source: Box::new(source),
         benchmark: "binary",
         method: m.label(),
-        source,
     };
     let ((e_t, tc_t), (e_o, tc_o)) = references(m, &c);
     let mut cfg = solver_config(m, 0.0, c.d_p0);
@@ -409,7 +409,10 @@ mod tests {
         let a = alpha_from_restitution(0.5);
         let (e1, t1) = hertz_dimensionless(a, 1e-4);
         let (e2, t2) = hertz_dimensionless(a, 5e-5);
-        assert!((t1 - t2).abs() < 1e-5 && (e1 - e2).abs() < 1e-5, "{t1} {t2} {e1} {e2}");
+        assert!(
+            (t1 - t2).abs() < 1e-5 && (e1 - e2).abs() < 1e-5,
+            "{t1} {t2} {e1} {e2}"
+        );
         // And the solver's α mapping is inverted: e(α(0.5)) = 0.5 within 1e-5.
         assert!((e1 - 0.5).abs() < 1e-5, "{e1}");
     }

@@ -258,7 +258,7 @@ impl LogAxes {
         }
         c.line(self.x0, self.y1, self.x1, self.y1, 2, BLACK, false);
         c.line(self.x0, self.y0, self.x0, self.y1, 2, BLACK, false);
-        let xm = 0.5 * (self.x0 + self.x1) as f64;
+        let xm = 0.5 * (self.x0 + self.x1);
         c.text(
             xm as i64 - Canvas::text_width(xlabel, 2) / 2,
             self.y1 as i64 + 32,

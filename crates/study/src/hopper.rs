@@ -35,8 +35,10 @@ pub fn default_scene() -> PathBuf {
 
 /// t_c of two D_P0 = 2 mm phase-1 particles of the tutorial (mfix-semantics.md §6.3).
 pub const TC_NOMINAL: f64 = 2.328e-4;
-/// Top of the cone, m.
-pub const CONE_TOP: f64 = 0.035;
+/// Top of the counted slice, m: the outlet tube (y < 0), which fills as the bed
+/// compacts. (The whole cone, y < 0.035, holds the entire scaled bed from the start, so its
+/// count cannot tell methods apart at 0.1 s.)
+pub const CONE_TOP: f64 = 0.0;
 /// Histogram range and bins.
 pub const HIST: (f64, f64, usize) = (1e-3, 8e-3, 20);
 
@@ -217,12 +219,12 @@ pub fn run(
     let mut refs: HashMap<Damping, HopperRun> = HashMap::new();
     let mut out = Vec::with_capacity(total);
     for m in methods {
-        if !refs.contains_key(&m.damping) {
+        if let std::collections::hash_map::Entry::Vacant(v) = refs.entry(m.damping) {
             let mut rm = m;
             rm.integrator = IntegratorKind::VelocityVerlet;
             rm.dt_factor = finest;
             rm.rebuild = Rebuild::Displacement;
-            refs.insert(m.damping, hopper(&rm, g)?);
+            v.insert(hopper(&rm, g)?);
         }
         let reference = refs[&m.damping].clone();
         let r = if m.integrator == IntegratorKind::VelocityVerlet && m.dt_factor == finest {

@@ -60,7 +60,7 @@ pub enum StudyError {
         /// Method label.
         method: String,
         /// The solver's error.
-        source: polydem_solver::SolverError,
+        source: Box<polydem_solver::SolverError>,
     },
     /// Writing an output file failed.
     #[error("cannot write {path}: {msg}")]
@@ -72,10 +72,16 @@ pub enum StudyError {
     },
     /// The recording failed.
     #[error(transparent)]
-    Record(#[from] polydem_record::RecordError),
+    Record(Box<polydem_record::RecordError>),
     /// The hopper case could not be set up.
     #[error("hopper setup: {0}")]
     Hopper(String),
+}
+
+impl From<polydem_record::RecordError> for StudyError {
+    fn from(e: polydem_record::RecordError) -> Self {
+        StudyError::Record(Box::new(e))
+    }
 }
 
 /// Progress events, for a caller's stderr log.

@@ -275,7 +275,7 @@ impl Grid {
                 dt_factors: vec![5.0, 10.0, 20.0, 50.0, 100.0],
                 side: 5,
                 layers: 8,
-                t_end: 0.25,
+                t_end: 0.2,
                 variants: vec![
                     (0.05, Rebuild::Displacement),
                     (0.5, Rebuild::Displacement),
@@ -285,9 +285,9 @@ impl Grid {
             },
             hopper: Some(HopperGrid {
                 families: vec![families[0], families[1], families[3]],
-                dt_factors: vec![10.0, 20.0, 50.0, 100.0],
+                dt_factors: vec![10.0, 20.0, 50.0],
                 t_end: 0.1,
-                bed_fraction: 0.25,
+                bed_fraction: 0.1,
                 scene: crate::hopper::default_scene(),
             }),
             seed: 1,

@@ -83,9 +83,9 @@ pub fn column(g: &SettleGrid, seed: u64) -> (ParticleTable, f64) {
 /// [`StudyError::Solver`] when the solver refuses the configuration.
 pub fn settle(m: &Method, g: &SettleGrid, seed: u64) -> Result<Settled, StudyError> {
     let err = |source| StudyError::Solver {
+        source: Box::new(source),
         benchmark: "settle",
         method: m.label(),
-        source,
     };
     let (p, l) = column(g, seed);
     let mut cfg = crate::binary::solver_config(m, MU, (D_MIN * D_MAX).sqrt());
@@ -232,13 +232,13 @@ pub fn run(
     let mut out = Vec::with_capacity(total);
     for m in methods {
         let key = (m.law, m.damping);
-        if !refs.contains_key(&key) {
+        if let std::collections::hash_map::Entry::Vacant(v) = refs.entry(key) {
             let mut rm = m;
             rm.integrator = IntegratorKind::VelocityVerlet;
             rm.dt_factor = REFERENCE_FACTOR;
             rm.skin = crate::method::DEFAULT_SKIN;
             rm.rebuild = Rebuild::Displacement;
-            refs.insert(key, settle(&rm, g, grid.seed)?);
+            v.insert(settle(&rm, g, grid.seed)?);
         }
         let reference = refs[&key];
         let is_ref = m.integrator == IntegratorKind::VelocityVerlet
