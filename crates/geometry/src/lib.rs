@@ -38,4 +38,5 @@ pub use stl::{
 };
 pub use wall::{
     BoundaryLoop, MERGE_TOLERANCE_REL, MeshDiagnostics, Orientation, TriFeature, WallMesh,
+    closest_point_triangle,
 };

@@ -778,8 +778,11 @@ fn aabb_dist2(node: &BvhNode, p: &Point3) -> f64 {
     d2
 }
 
-/// Ericson's closest point on triangle `abc` to `p`, with the feature.
-pub(crate) fn closest_point_triangle(
+/// Closest point on triangle `abc` to `p`, with the feature it lies on (Ericson, Real-Time
+/// Collision Detection §5.1.5). The one implementation: [`WallMesh`] and the solver's walls
+/// both call it.
+#[inline]
+pub fn closest_point_triangle(
     p: &Point3,
     a: &Point3,
     b: &Point3,
