@@ -191,10 +191,17 @@ pub struct GuardConfig {
     /// Largest allowed overlap as a fraction of the smaller diameter of the pair (default 0.2).
     pub max_overlap_fraction: f64,
     /// Allowed growth of the total mechanical energy (kinetic + gravitational + elastic)
-    /// beyond what inlets brought, as a fraction of the energy scale (default 0.1).
+    /// beyond what inlets brought, as a fraction of the energy scale (default 0.1). The scale
+    /// is the largest of: kinetic energy in the walls' frame (with no walls, the centre-of-mass
+    /// frame) plus elastic energy seen
+    /// so far, the energy of every particle falling one diameter, what inlets brought.
     pub energy_tolerance: f64,
     /// Check overlap and energy every this many steps (NaN is checked every step; default 25,
-    /// half a collision time at the default dt: a blow-up needs several).
+    /// half a collision time at the default dt: a blow-up needs several). Never less often
+    /// than twice per shortest collision time: at dt = t_c/10 the solver also checks every 5
+    /// steps, at t_c/2 every step — those extra checks test the overlap always and the energy
+    /// only between contacts (elastic energy under 0.1 % of the scale), where a rebound
+    /// that gained energy shows it and no in-contact oscillation can be mistaken for one.
     pub check_interval: u64,
 }
 

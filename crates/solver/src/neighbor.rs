@@ -35,7 +35,19 @@ fn owns(i: usize, j: usize, ri: f64, rj: f64) -> bool {
     rj < ri || (rj == ri && j > i)
 }
 
+/// Owners per work block of the build (fixed: the list does not depend on the threads).
+const BUILD_BLOCK: usize = 128;
+
 /// Build the half list of all pairs closer than r_i + r_j + skin.
+///
+/// The cell size is the reach of a median particle, 2 r_med + skin: an owner scans the cells
+/// overlapping the box [p − R, p + R] of its own reach R = 2 r_i + skin (its partners are no
+/// bigger than itself), so a typical owner scans a (2R + c)³ box — about 6 times the volume of
+/// its reach sphere — whatever the largest diameter present, and a big owner scans further.
+/// (Sizing cells from the largest particles makes every small owner scan their huge cells:
+/// with the tutorial's 8 mm inlet particles over a bed of 2 mm ones that was 20 times the
+/// volume and half of the run time.) Positions are copied into cell order first, so the scan
+/// reads contiguous memory.
 pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
     let n = pos.len();
     if n == 0 {
@@ -51,29 +63,32 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
         lo = lo.inf(p);
         hi = hi.sup(p);
     }
-    // Cell size from the 95th-percentile radius: 95 % of the owners scan 27 cells and only the
-    // largest few scan further (their reach 2r + skin sets how far), so wide size ratios cost
-    // little and no pair is missed whatever the cell size.
     let mut rs: Vec<f64> = radius.to_vec();
-    let k95 = ((rs.len() as f64 * 0.95) as usize).min(rs.len() - 1);
-    let (_, r95, _) = rs.select_nth_unstable_by(k95, f64::total_cmp);
-    let r95 = *r95;
+    let k50 = rs.len() / 2;
+    let (_, r50, _) = rs.select_nth_unstable_by(k50, f64::total_cmp);
+    let r50 = *r50;
     let ext = hi - lo;
-    let mut cell = 2.0 * r95 + skin;
+    let mut cell = 2.0 * r50 + skin;
     let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor() as usize + 1);
     let mut nd = dims(cell);
-    // Keep the grid at most a few cells per particle (a stray particle far away must not
-    // blow up memory); correctness does not depend on the cell size.
-    while (nd[0] as f64) * (nd[1] as f64) * (nd[2] as f64) > 4.0 * n as f64 + 64.0 {
+    // Bound the grid (a stray particle far away must not blow up memory; the prefix sum over
+    // cells is then at most a few passes over the particles). Correctness does not depend on
+    // the cell size.
+    let max_cells = (64.0 * n as f64 + 4096.0).min(16_777_216.0);
+    while (nd[0] as f64) * (nd[1] as f64) * (nd[2] as f64) > max_cells {
         cell *= 1.25;
         nd = dims(cell);
     }
+    let inv_cell = 1.0 / cell;
     let ncell = nd[0] * nd[1] * nd[2];
-    let cell_coord = |p: &Vec3| -> [usize; 3] {
-        [0, 1, 2].map(|k| (((p[k] - lo[k]) / cell).floor().max(0.0) as usize).min(nd[k] - 1))
+    let coord = |x: f64, k: usize| -> usize {
+        (((x - lo[k]) * inv_cell).floor().max(0.0) as usize).min(nd[k] - 1)
     };
     let lin = |c: [usize; 3]| (c[0] * nd[1] + c[1]) * nd[2] + c[2];
-    let cells: Vec<u32> = pos.par_iter().map(|p| lin(cell_coord(p)) as u32).collect();
+    let cells: Vec<u32> = pos
+        .par_iter()
+        .map(|p| lin([coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)]) as u32)
+        .collect();
     let mut cell_start = vec![0u32; ncell + 1];
     for &c in &cells {
         cell_start[c as usize + 1] += 1;
@@ -81,58 +96,71 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
     for k in 0..ncell {
         cell_start[k + 1] += cell_start[k];
     }
+    // Cell-ordered copies: index, and position + radius packed.
     let mut fill = cell_start.clone();
     let mut sorted = vec![0u32; n];
+    let mut packed = vec![[0.0f64; 4]; n];
     for (i, &c) in cells.iter().enumerate() {
-        sorted[fill[c as usize] as usize] = i as u32;
+        let slot = fill[c as usize] as usize;
+        sorted[slot] = i as u32;
+        packed[slot] = [pos[i].x, pos[i].y, pos[i].z, radius[i]];
         fill[c as usize] += 1;
     }
-    let lists: Vec<Vec<u32>> = (0..n)
+    drop(fill);
+    let nblocks = n.div_ceil(BUILD_BLOCK);
+    // Per block: partners of each owner (sorted), and the owners' counts.
+    let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..nblocks)
         .into_par_iter()
-        .map(|i| {
-            let p = pos[i];
-            let ri = radius[i];
-            let reach = 2.0 * ri + skin;
-            let k = (reach / cell - 1e-12).ceil().max(1.0) as isize;
-            let c = cell_coord(&p);
-            let mut out = Vec::new();
-            let rng = |d: usize| {
-                let a = (c[d] as isize - k).max(0) as usize;
-                let b = ((c[d] as isize + k) as usize).min(nd[d] - 1);
-                a..=b
-            };
-            for ix in rng(0) {
-                for iy in rng(1) {
-                    for iz in rng(2) {
-                        let cc = lin([ix, iy, iz]);
-                        for &j in &sorted[cell_start[cc] as usize..cell_start[cc + 1] as usize] {
-                            let j = j as usize;
-                            let rj = radius[j];
-                            if j == i || !owns(i, j, ri, rj) {
+        .map(|b| {
+            let mut pj = Vec::new();
+            let mut counts = Vec::with_capacity(BUILD_BLOCK);
+            for i in b * BUILD_BLOCK..((b + 1) * BUILD_BLOCK).min(n) {
+                let p = pos[i];
+                let ri = radius[i];
+                let reach = 2.0 * ri + skin;
+                let first = pj.len();
+                let (x0, x1) = (coord(p.x - reach, 0), coord(p.x + reach, 0));
+                let (y0, y1) = (coord(p.y - reach, 1), coord(p.y + reach, 1));
+                let (z0, z1) = (coord(p.z - reach, 2), coord(p.z + reach, 2));
+                for ix in x0..=x1 {
+                    for iy in y0..=y1 {
+                        // Cells along z are contiguous in the cell order: one slice per row.
+                        let a = cell_start[lin([ix, iy, z0])] as usize;
+                        let e = cell_start[lin([ix, iy, z1]) + 1] as usize;
+                        for (q, &j) in packed[a..e].iter().zip(&sorted[a..e]) {
+                            let rj = q[3];
+                            if !owns(i, j as usize, ri, rj) {
                                 continue;
                             }
                             let cut = ri + rj + skin;
-                            if (pos[j] - p).norm_squared() < cut * cut {
-                                out.push(j as u32);
+                            let (dx, dy, dz) = (q[0] - p.x, q[1] - p.y, q[2] - p.z);
+                            if dx * dx + dy * dy + dz * dz < cut * cut {
+                                pj.push(j);
                             }
                         }
                     }
                 }
+                pj[first..].sort_unstable();
+                counts.push((pj.len() - first) as u32);
             }
-            out.sort_unstable();
-            out
+            (pj, counts)
         })
         .collect();
+    let total: usize = blocks.iter().map(|b| b.0.len()).sum();
     let mut start = Vec::with_capacity(n + 1);
     start.push(0u32);
-    let total: usize = lists.iter().map(Vec::len).sum();
     let mut pi = Vec::with_capacity(total);
     let mut pj = Vec::with_capacity(total);
-    for (i, l) in lists.iter().enumerate() {
-        pj.extend_from_slice(l);
-        pi.extend(std::iter::repeat_n(i as u32, l.len()));
-        start.push(pj.len() as u32);
+    let mut i = 0u32;
+    for (bj, counts) in &blocks {
+        pj.extend_from_slice(bj);
+        for &c in counts {
+            pi.extend(std::iter::repeat_n(i, c as usize));
+            start.push(start.last().copied().unwrap_or(0) + c);
+            i += 1;
+        }
     }
+    drop(blocks);
     let mut rev_start = vec![0u32; n + 1];
     for &j in &pj {
         rev_start[j as usize + 1] += 1;

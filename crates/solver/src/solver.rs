@@ -164,6 +164,10 @@ impl std::fmt::Display for ModelSummary {
 #[derive(Debug, Clone, Copy, Default)]
 struct Measure {
     kinetic: f64,
+    /// Kinetic energy in the frame of the walls, or with no walls in the centre-of-mass frame,
+    /// KE − |Σ m v|²/(2 Σ m): what collisions can exchange (a translating pair's common
+    /// motion cannot hide a gain in their rebound).
+    internal_kinetic: f64,
     potential: f64,
     elastic: f64,
     contacts: usize,
@@ -204,6 +208,10 @@ pub struct Solver {
     rule: TimeStepRule,
     hertz_v_ref: f64,
     guard: crate::config::GuardConfig,
+    /// Steps between guard checks: the configured interval, or fewer when a contact lasts
+    /// fewer than twice that many steps (at least two checks per collision time, so energy
+    /// gained in one short contact is caught as soon as it ends).
+    guard_every: u64,
     phases_density: Vec<f64>,
     phases_min_d: Vec<Option<f64>>,
     // particle state
@@ -257,6 +265,10 @@ pub struct Solver {
     step: u64,
     next_frame: Option<f64>,
     need_rebuild: bool,
+    /// Closing distance left before a particle added since the last rebuild (it has no pairs
+    /// listed yet) could touch anything: infinite when none is pending. Every step removes
+    /// twice the largest displacement; the list is rebuilt before it runs out.
+    pending_gap: f64,
     forces_valid: bool,
     energy_budget: f64,
     energy_scale: f64,
@@ -374,6 +386,7 @@ impl Solver {
             rule: cfg.time_step,
             hertz_v_ref: cfg.hertz_reference_speed.unwrap_or(0.0),
             guard: cfg.guard,
+            guard_every: cfg.guard.check_interval,
             phases_density: cfg.phases.iter().map(|p| p.density).collect(),
             phases_min_d: cfg.phases.iter().map(|p| p.min_diameter).collect(),
             id: Vec::new(),
@@ -418,6 +431,7 @@ impl Solver {
             step: 0,
             next_frame: None,
             need_rebuild: true,
+            pending_gap: f64::INFINITY,
             forces_valid: false,
             energy_budget: 0.0,
             energy_scale: 0.0,
@@ -652,6 +666,12 @@ impl Solver {
         }
         self.dt_sized_for = dmin;
         self.v_pred = 0.5 * self.dt;
+        self.guard_every = if self.dt > 0.0 && self.t_c.is_finite() {
+            let per_contact = (0.5 * self.t_c / self.dt).floor().max(1.0);
+            self.guard.check_interval.min(per_contact as u64)
+        } else {
+            self.guard.check_interval
+        };
         Ok(())
     }
 
@@ -664,6 +684,11 @@ impl Solver {
     /// [`SolverError::Particle`] (nothing is added then), or
     /// [`SolverError::TimeStepTooLarge`] when a user dt is now above the stability limit.
     pub fn add_particles(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
+        let n_old = self.len();
+        let (listed, skin) = (
+            !self.need_rebuild && self.list.start.len() == n_old + 1,
+            self.skin,
+        );
         let (ke, pe) = self.append(t)?;
         self.energy_budget += ke + pe;
         self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
@@ -672,8 +697,64 @@ impl Solver {
             self.set_time_step(false)?;
         }
         let pool = Arc::clone(&self.pool);
+        if listed && self.skin == skin && self.insert_pending(n_old) {
+            return Ok(());
+        }
         pool.install(|| self.rebuild());
         Ok(())
+    }
+
+    /// Take particles `n_old..` into the current lists without a rebuild, when each is clear
+    /// of every other particle: they get their wall candidates now and no pairs, and the
+    /// smallest clearance becomes the closing distance [`Solver::step`] may use up before it
+    /// rebuilds (pairs close at most at twice the largest speed). False when some particle is
+    /// not clear (a full rebuild is needed).
+    fn insert_pending(&mut self, n_old: usize) -> bool {
+        let n = self.len();
+        let mut gap = self.pending_gap;
+        for k in n_old..n {
+            let (p, r) = (self.pos[k], self.radius[k]);
+            for j in 0..k {
+                let g = (self.pos[j] - p).norm() - r - self.radius[j];
+                gap = gap.min(g);
+            }
+        }
+        if !(gap > 0.0) {
+            return false;
+        }
+        self.pending_gap = gap;
+        let last = *self.list.start.last().unwrap_or(&0);
+        let last_rev = *self.list.rev_start.last().unwrap_or(&0);
+        let mut buf = Vec::new();
+        for k in n_old..n {
+            self.list.start.push(last);
+            self.list.rev_start.push(last_rev);
+            self.x_build.push(self.pos[k]);
+            for (o, t) in self.walls_near(&self.pos[k], self.radius[k], &mut buf) {
+                self.wall_obj.push(o);
+                self.wall_tri.push(t);
+            }
+            self.wall_start.push(self.wall_obj.len() as u32);
+        }
+        self.need_rebuild = false;
+        true
+    }
+
+    /// Planes and mesh triangles within r + skin of a sphere at `p`.
+    fn walls_near(&self, p: &Vec3, r: f64, buf: &mut Vec<u32>) -> Vec<(u32, u32)> {
+        let skin = self.skin;
+        let np = self.planes.len() as u32;
+        let mut out = Vec::new();
+        for (k, pl) in self.planes.iter().enumerate() {
+            if pl.signed_distance(p) < r + skin {
+                out.push((k as u32, 0));
+            }
+        }
+        for (m, mesh) in self.meshes.iter().enumerate() {
+            mesh.triangles_within(p, r + skin, buf);
+            out.extend(buf.iter().map(|&t| (np + m as u32, t)));
+        }
+        out
     }
 
     fn fall_scale(&self, t: &ParticleTable) -> f64 {
@@ -852,31 +933,22 @@ impl Solver {
         self.list = new;
         self.pair_out.clear();
         self.pair_out.resize(self.list.pj.len(), PairOut::default());
+        // `touch` also tells the pair pass which springs may be set (it reads a spring only
+        // where the pair touched last step): mark the carried ones.
         self.pair_touch.clear();
         self.pair_touch.resize(self.list.pj.len(), 0);
+        let set = |v: Option<&Vec3>| v.is_some_and(|v| *v != Vec3::zeros());
+        for (k, t) in self.pair_touch.iter_mut().enumerate() {
+            *t = u8::from(set(self.pair_xi.get(k)) || set(self.pair_roll.get(k)));
+        }
         self.x_build.clone_from(&self.pos);
         // Wall candidates: planes and triangles within r + skin.
-        let skin = self.skin;
-        let planes = &self.planes;
-        let meshes = &self.meshes;
-        let np = planes.len() as u32;
+        let me: &Solver = self;
         let cands: Vec<Vec<(u32, u32)>> = self
             .pos
             .par_iter()
             .zip(self.radius.par_iter())
-            .map_init(Vec::new, |buf, (p, r)| {
-                let mut out = Vec::new();
-                for (k, pl) in planes.iter().enumerate() {
-                    if pl.signed_distance(p) < r + skin {
-                        out.push((k as u32, 0));
-                    }
-                }
-                for (m, mesh) in meshes.iter().enumerate() {
-                    mesh.triangles_within(p, r + skin, buf);
-                    out.extend(buf.iter().map(|&t| (np + m as u32, t)));
-                }
-                out
-            })
+            .map_init(Vec::new, |buf, (p, r)| me.walls_near(p, *r, buf))
             .collect();
         self.wall_start.clear();
         self.wall_start.push(0);
@@ -890,6 +962,7 @@ impl Solver {
             self.wall_start.push(self.wall_obj.len() as u32);
         }
         self.need_rebuild = false;
+        self.pending_gap = f64::INFINITY;
         self.rebuilds += 1;
         self.update_kin();
     }
@@ -988,7 +1061,7 @@ impl Solver {
                 .sum();
             self.energy_scale = self
                 .energy_scale
-                .max(m.kinetic + m.elastic)
+                .max(m.internal_kinetic + m.elastic)
                 .max(fall)
                 .max(1e-300);
             self.energy_ready = true;
@@ -1012,7 +1085,7 @@ impl Solver {
         self.kin.resize(self.pos.len(), Kin::default());
         self.kp.resize(self.pos.len(), [0.0; 4]);
         // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`).
-        let (max_d2, bad, v2max) = self
+        let (max_d2, bad, v2max, drift2) = self
             .pos
             .par_iter_mut()
             .zip(self.vel.par_iter_mut())
@@ -1040,19 +1113,30 @@ impl Solver {
                     (*x - x_build[i]).norm_squared(),
                     if ok { usize::MAX } else { i },
                     k.v.norm_squared(),
+                    v.norm_squared(),
                 )
             })
             .reduce(
-                || (0.0, usize::MAX, 0.0),
+                || (0.0, usize::MAX, 0.0, 0.0),
                 |a, b| {
                     (
                         if a.0 >= b.0 { a.0 } else { b.0 },
                         a.1.min(b.1),
                         if a.2 >= b.2 { a.2 } else { b.2 },
+                        if a.3 >= b.3 { a.3 } else { b.3 },
                     )
                 },
             );
         self.v_max = v2max.sqrt();
+        if self.pending_gap.is_finite() {
+            // Particles added since the rebuild have no pairs: rebuild before any pair with
+            // one of them could come within the kernel's reach (the dashpot looks dt·v_max
+            // ahead).
+            self.pending_gap -= 2.0 * drift2.sqrt() * dt;
+            if !(self.pending_gap > 1.01 * dt * self.v_max) {
+                self.need_rebuild = true;
+            }
+        }
         self.time += dt;
         self.step += 1;
         if bad != usize::MAX {
@@ -1067,7 +1151,9 @@ impl Solver {
         }
         self.compute_forces_with(true, if vv { 0.5 * dt } else { 0.0 });
         if self.step.is_multiple_of(self.guard.check_interval) {
-            self.check_guard()?;
+            self.check_guard(false)?;
+        } else if self.step.is_multiple_of(self.guard_every) {
+            self.check_guard(true)?;
         }
         Ok(())
     }
@@ -1082,7 +1168,10 @@ impl Solver {
         }
     }
 
-    fn check_guard(&mut self) -> Result<(), SolverError> {
+    /// `extra`: a check between the configured ones (short contacts, see `guard_every`):
+    /// overlap is checked, energy only while almost nothing is compressed (between contacts,
+    /// where no shadow-energy oscillation hides a gain).
+    fn check_guard(&mut self, extra: bool) -> Result<(), SolverError> {
         let m = self.measure();
         if m.max_ratio > self.guard.max_overlap_fraction {
             let (a, b) = m.worst;
@@ -1102,8 +1191,11 @@ impl Solver {
                  injected overlapping",
             ));
         }
+        if extra && m.elastic > 1e-3 * self.energy_scale {
+            return Ok(());
+        }
         let e = m.kinetic + m.potential + m.elastic;
-        self.energy_scale = self.energy_scale.max(m.kinetic + m.elastic);
+        self.energy_scale = self.energy_scale.max(m.internal_kinetic + m.elastic);
         let growth = e - self.energy_budget;
         // Inside contacts a symplectic step's energy oscillates by about ω dt √(E_el E) (the
         // shadow-energy term ½dt·F·v); allowing for it keeps the guard from tripping on that
@@ -1418,6 +1510,11 @@ fn split_by<'a, T>(mut v: &'a mut [T], start: &[u32]) -> Vec<&'a mut [T]> {
 fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, kick: f64) {
     let rot = s.rotation;
     let rolling = s.spec.rolling;
+    let pad = if N::DASHPOT_JUMPS {
+        s.dt * s.v_max
+    } else {
+        0.0
+    };
     let mut out = std::mem::take(&mut s.pair_out);
     let mut touch = std::mem::take(&mut s.pair_touch);
     let mut xis = std::mem::take(&mut s.pair_xi);
@@ -1458,14 +1555,34 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
             .for_each(|(b, (((((fs, ts), o), tch), xi), rl))| {
                 let (mut d1, mut d2) = (Vec3::zeros(), Vec3::zeros());
                 let b0 = bstart[b] as usize;
+                let (has_xi, has_roll) = (!xi.is_empty(), !rl.is_empty());
                 for (li, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
                     let i = b * BLOCK + li;
                     let (mut fi, mut ti) = (Vec3::zeros(), Vec3::zeros());
+                    let qi = sr.kp[i];
                     for p in start[i] as usize..start[i + 1] as usize {
                         let k = p - b0;
                         let j = sr.list.pj[p] as usize;
-                        let x = if xi.is_empty() { &mut d1 } else { &mut xi[k] };
-                        let r = if rl.is_empty() { &mut d2 } else { &mut rl[k] };
+                        // Most listed pairs are apart: reject them here, with the largest
+                        // reach any pair can have, before anything else is read.
+                        let qj = &sr.kp[j];
+                        let (dx, dy, dz) = (qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
+                        let reach = qi[3] + qj[3] + pad;
+                        if dx * dx + dy * dy + dz * dz >= reach * reach {
+                            if tch[k] != 0 {
+                                // It touched last step: its springs are reset.
+                                tch[k] = 0;
+                                if has_xi {
+                                    xi[k] = Vec3::zeros();
+                                }
+                                if has_roll {
+                                    rl[k] = Vec3::zeros();
+                                }
+                            }
+                            continue;
+                        }
+                        let x = if has_xi { &mut xi[k] } else { &mut d1 };
+                        let r = if has_roll { &mut rl[k] } else { &mut d2 };
                         match pair_kernel(sr, nm, tm, rolling, rot, i, j, x, r) {
                             Some((fij, tii, tjj)) => {
                                 fi += fij;
@@ -1731,15 +1848,18 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
         })
         .collect();
     let pchunks = n.div_ceil(CHUNK);
-    let particle_parts: Vec<(f64, f64, Part)> = (0..pchunks)
+    let particle_parts: Vec<(f64, f64, Vec3, f64, Part)> = (0..pchunks)
         .into_par_iter()
         .map_init(
             || (Vec::<RawBuf>::new(), Vec::<WallContact>::new()),
             |(raw, wcs), c| {
                 let (mut ke, mut pe, mut part) = (0.0, 0.0, Part::default());
+                let (mut mom, mut mass) = (Vec3::zeros(), 0.0);
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let m = s.mass[i];
                     ke += 0.5 * m * s.vel[i].norm_squared();
+                    mom += s.vel[i] * m;
+                    mass += m;
                     if rot || s.has_spin {
                         ke += 0.5 / s.inv_inertia[i] * s.omega[i].norm_squared();
                     }
@@ -1775,7 +1895,7 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
                         }
                     }
                 }
-                (ke, pe, part)
+                (ke, pe, mom, mass, part)
             },
         )
         .collect();
@@ -1784,11 +1904,22 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
     for p in pair_parts {
         part = part.merge(p);
     }
-    for (ke, pe, p) in particle_parts {
+    let (mut mom, mut mass) = (Vec3::zeros(), 0.0);
+    for (ke, pe, pm, pmass, p) in particle_parts {
         m.kinetic += ke;
         m.potential += pe;
+        mom += pm;
+        mass += pmass;
         part = part.merge(p);
     }
+    // Walls at rest set the frame; without walls, the centre of mass does.
+    m.internal_kinetic = if !(s.planes.is_empty() && s.meshes.is_empty()) {
+        m.kinetic
+    } else if mass > 0.0 {
+        (m.kinetic - 0.5 * mom.norm_squared() / mass).max(0.0)
+    } else {
+        0.0
+    };
     m.elastic = part.el;
     m.contacts = part.contacts;
     m.max_ratio = part.max_ratio;

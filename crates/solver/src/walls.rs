@@ -207,10 +207,19 @@ impl TriMesh {
             );
             let tlo = a.inf(&b).inf(&c);
             let thi = a.sup(&b).sup(&c);
+            // Only the bins the triangle passes through (its centre within the half-diagonal):
+            // a slanted sliver's bounding box covers many bins it never touches, and every
+            // particle in those would test it.
+            let half_diag = 0.5 * h * 3f64.sqrt() * (1.0 + 1e-9) + 1e-12;
             for ix in cell_of(tlo.x, 0)..=cell_of(thi.x, 0) {
                 for iy in cell_of(tlo.y, 1)..=cell_of(thi.y, 1) {
                     for iz in cell_of(tlo.z, 2)..=cell_of(thi.z, 2) {
-                        per_cell[(ix * grid_n[1] + iy) * grid_n[2] + iz].push(ti as u32);
+                        let centre =
+                            lo + Vec3::new(ix as f64 + 0.5, iy as f64 + 0.5, iz as f64 + 0.5) * h;
+                        let (q, _) = closest_point_on_triangle(&centre, &a, &b, &c);
+                        if (q - centre).norm() <= half_diag {
+                            per_cell[(ix * grid_n[1] + iy) * grid_n[2] + iz].push(ti as u32);
+                        }
                     }
                 }
             }

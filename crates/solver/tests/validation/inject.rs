@@ -95,3 +95,59 @@ fn smaller_particles_shrink_the_automatic_step_with_a_warning() {
     assert!(s.add_particles(&bad).is_err());
     assert_eq!(s.len(), n);
 }
+
+#[test]
+fn particles_added_without_a_rebuild_collide_exactly_as_after_one() {
+    // Added particles join the current lists with no pairs and the solver rebuilds before any
+    // of them could touch (the closing distance is bounded by twice the largest speed). So a
+    // stream of spheres shot at a resting row, each added a fraction of a millimetre away at
+    // 2 m/s with friction on, must give the same trajectories, bit for bit, as when every
+    // addition is followed by an immediate rebuild.
+    let run = |rebuild_at_once: bool| {
+        let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.3);
+        // A wide skin, so that the displacement trigger (skin/2 = 1 mm) comes long after the
+        // 0.2 mm gaps close: only the pending-gap bound can bring the rebuild in time.
+        cfg.skin = Some(2e-3);
+        let mut p = ParticleTable::default();
+        for k in 0..8 {
+            p.push(k, 1, 1e-3, [f64::from(k as u32) * 1.05e-3, 0.0, 0.0]);
+        }
+        let mut s = Solver::new(&cfg, &p).unwrap();
+        let mut id = 100;
+        for round in 0..8u32 {
+            let mut q = ParticleTable::default();
+            let x = f64::from(round) * 1.05e-3 + 1e-5 * f64::from(round % 3);
+            // 0.2 mm above its target, falling at 2 m/s; a neighbour 1.3 mm higher.
+            q.push_moving(id, 1, 1e-3, [x, 1.2e-3, 1e-4], [0.0, -2.0, 0.0]);
+            q.push_moving(id + 1, 1, 1e-3, [x, 2.5e-3, 0.0], [0.1, -2.5, 0.0]);
+            id += 2;
+            let before = s.rebuilds();
+            s.add_particles(&q).unwrap();
+            if rebuild_at_once {
+                s.rebuild_neighbors();
+            } else {
+                assert_eq!(
+                    s.rebuilds(),
+                    before,
+                    "the addition itself rebuilt the lists"
+                );
+            }
+            for _ in 0..60 {
+                s.step().unwrap();
+            }
+        }
+        (
+            s.positions().to_vec(),
+            s.velocities().to_vec(),
+            s.angular_velocities().to_vec(),
+        )
+    };
+    let (x1, v1, w1) = run(false);
+    let (x2, v2, w2) = run(true);
+    assert_eq!(x1, x2);
+    assert_eq!(v1, v2);
+    assert_eq!(w1, w2);
+    // And the collisions did happen: the row, at rest before, was hit and set moving (the
+    // last sphere, aimed at in the last round, not yet).
+    assert!(v1.iter().take(7).all(|v| v.y < -0.1), "{v1:?}");
+}

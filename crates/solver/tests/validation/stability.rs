@@ -173,3 +173,36 @@ fn guard_names_step_time_ids_and_cause() {
     }
     assert!(err.to_string().contains("overlap"), "{err}");
 }
+
+#[test]
+fn the_default_guard_catches_a_blown_up_rebound_inside_one_short_contact() {
+    // With the default guard (configured interval 25 steps), a contact lasting two steps used
+    // to end between two checks, and a 10:1 pair moving with the big sphere's momentum hid a
+    // rebound gain inside its common kinetic energy (the study reported e_out = 4.15 as a
+    // result). Now the guard checks at least twice per collision time and measures the gain
+    // in the centre-of-mass frame: at dt = t_c (a one-step contact that gains 72 % of the
+    // pair's energy; 1 % of the lab-frame kinetic energy) the run must stop with `Unstable`
+    // before the pair is 10 diameters apart, and well inside the stable range (t_c/20) it
+    // must not. (Between 0.45 and 0.83 t_c this pair still rebounds with e < 0.6: a contact
+    // of one or two steps has no time to blow up.)
+    let run = |factor: f64| -> Result<f64, SolverError> {
+        let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.0);
+        cfg.integrator = IntegratorKind::SymplecticEuler;
+        let (d1, d2) = (10e-3, 1e-3);
+        let probe = head_on(&cfg, d1, d2, 0.5, -0.5, (1, 1));
+        cfg.time_step = TimeStepRule::Fixed {
+            dt: probe.collision_time() / factor,
+            force: true,
+        };
+        let mut s = head_on(&cfg, d1, d2, 0.5, -0.5, (1, 1));
+        let v0 = rel_normal_speed(&s);
+        while (s.positions()[1] - s.positions()[0]).norm() < 10.0 * d1 {
+            s.step()?;
+        }
+        Ok(rel_normal_speed(&s) / v0)
+    };
+    let r = run(1.0);
+    assert!(matches!(r, Err(SolverError::Unstable { .. })), "{r:?}");
+    let e = run(20.0).unwrap();
+    assert!(e.abs() < 1.0, "e_out ratio {e}");
+}
