@@ -9,14 +9,16 @@
 //! 3. `unstable_has_no_value`: an unstable row's `value` is empty (never reported as a result).
 //! 4. `values_finite`: every other row has a finite value, and finite `wall_s` and
 //!    `particle_steps_per_s` ≥ 0 (NaN-free).
-//! 5. `error_falls_with_dt` per method and case of the binary benchmark, for the integration
+//! 5. `no_energy_gain_reported`: no binary point that is not `unstable` reports a rebound
+//!    e > √1.1 (energy gained beyond the guard's tolerance must trip the guard).
+//! 6. `error_falls_with_dt` per method and case of the binary benchmark, for the integration
 //!    errors `e_num_err` and `tc_num_err` (against the method's own closed form): over the
 //!    stable region (dt factors whose point is not unstable, from the coarsest whose error is
 //!    within [`STABLE_REGION`] to the finest), taken from coarse to fine, the error never
 //!    rises by more than [`DT_SLACK`] (absolute; the error of a second-order method may
 //!    cross zero and come back at the round-off level), and the finest error is below the
 //!    coarsest unless both are within [`DT_SLACK`].
-//! 6. `settle_converges`: per settle method family (integrator, contact, damping), the
+//! 7. `settle_converges`: per settle method family (integrator, contact, damping), the
 //!    packing-fraction error at the finest dt below the t_c/200 reference is at most the
 //!    error at the coarsest stable dt plus [`SETTLE_SLACK`] (a random pack is chaotic: runs
 //!    at different dt end in different but equally valid packs, so only the trend is tested).
@@ -33,6 +35,9 @@ pub const DT_SLACK: f64 = 2e-4;
 /// Integration error below which a binary point is in the stable region (5 %, the
 /// study's binary threshold).
 pub const STABLE_REGION: f64 = 0.05;
+/// Largest restitution a non-unstable binary point may report: √(1 + 0.1), the rebound at
+/// which the guard's default energy tolerance (10 %) is used up.
+pub const MAX_REPORTED_E: f64 = 1.0488088481701516;
 /// Absolute slack of the settling trend check (packing fraction, relative).
 pub const SETTLE_SLACK: f64 = 1e-2;
 
@@ -238,7 +243,36 @@ pub fn check_study(path: &Path) -> Result<Report, CheckError> {
         not_finite == 0,
         format!("{not_finite} non-unstable rows with an empty or non-finite number"),
     );
-    // 5. Binary integration errors fall with dt.
+    // 5. No reported binary collision created energy beyond what the guard allows: with the
+    // guard's default energy tolerance (10 % of the energy scale, the pair's kinetic energy
+    // here) a rebound can reach at most e = √1.1 ≈ 1.049 before the guard must trip.
+    let gained: Vec<String> = rows
+        .iter()
+        .filter(|r| r.benchmark == "binary" && r.status != "unstable" && r.metric == "e")
+        .filter(|r| !r.value.is_some_and(|e| e <= MAX_REPORTED_E))
+        .map(|r| {
+            format!(
+                "{}/{}/{}/{} dt=t_c/{} ratio {}: e = {:?}",
+                r.integrator, r.contact, r.damping, r.rebuild, r.dt_factor, r.size_ratio, r.value
+            )
+        })
+        .collect();
+    check(
+        &mut rep,
+        "binary",
+        "no_energy_gain_reported",
+        gained.is_empty(),
+        if gained.is_empty() {
+            format!("every stable or inaccurate rebound has e ≤ {MAX_REPORTED_E}")
+        } else {
+            format!(
+                "{} rebounds with e > {MAX_REPORTED_E}: {}",
+                gained.len(),
+                gained.join("; ")
+            )
+        },
+    );
+    // 6. Binary integration errors fall with dt.
     type Key = (String, String, String, String, String, u64, String);
     let mut groups: BTreeMap<Key, Vec<(f64, f64)>> = BTreeMap::new();
     for r in rows.iter().filter(|r| {
@@ -310,7 +344,7 @@ pub fn check_study(path: &Path) -> Result<Report, CheckError> {
             ),
         );
     }
-    // 6. Settling trend.
+    // 7. Settling trend.
     let mut settle: BTreeMap<(String, String, String), Vec<(f64, f64)>> = BTreeMap::new();
     for r in rows.iter().filter(|r| {
         r.benchmark == "settle"

@@ -32,6 +32,8 @@ fn good() -> Vec<String> {
         row(10.0, "e_num_err", "0.02", false, "stable"),
         row(50.0, "e_num_err", "0.004", false, "stable"),
         row(200.0, "e_num_err", "0.0003", false, "stable"),
+        row(10.0, "e", "0.51", false, "stable"),
+        row(5.0, "e", "0.9", false, "inaccurate"),
         "settle,euler,10.0,lsd,pair_mass,0.2,displacement,1.6,packing_err,0.01,,0.5,1.0e6,false,stable"
             .into(),
         "settle,euler,100.0,lsd,pair_mass,0.2,displacement,1.6,packing_err,0.002,,0.5,1.0e6,false,stable"
@@ -45,6 +47,7 @@ fn a_well_formed_study_passes() {
     assert!(r.passed(), "{r}");
     assert!(r.checks.iter().any(|c| c.name == "error_falls_with_dt"));
     assert!(r.checks.iter().any(|c| c.name == "settle_converges"));
+    assert!(r.checks.iter().any(|c| c.name == "no_energy_gain_reported"));
 }
 
 fn fails(name: &str, rows: Vec<String>, check: &str) {
@@ -77,6 +80,10 @@ fn each_bad_row_is_caught() {
     v[2] = row(50.0, "e_num_err", "0.02", false, "wobbly");
     fails("status.csv", v, "status_values");
     let mut v = good();
-    v[5] = "settle,euler,100.0,lsd,pair_mass,0.2,displacement,1.6,packing_err,0.05,,0.5,1.0e6,false,inaccurate".into();
+    v[7] = "settle,euler,100.0,lsd,pair_mass,0.2,displacement,1.6,packing_err,0.05,,0.5,1.0e6,false,inaccurate".into();
     fails("settle.csv", v, "settle_converges");
+    // A blow-up (e = 1.6) that the guard missed, reported as merely inaccurate.
+    let mut v = good();
+    v[5] = row(5.0, "e", "1.6", false, "inaccurate");
+    fails("gain.csv", v, "no_energy_gain_reported");
 }

@@ -339,6 +339,13 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
         out.steps as f64 / out.wall_seconds.max(1e-12)
     );
     let _ = wall;
+    eprintln!(
+        "dem-run: {} neighbour-list rebuilds (one every {:.1} steps), {} pairs listed now, {} contacts",
+        s.rebuilds(),
+        out.steps as f64 / s.rebuilds().max(1) as f64,
+        s.listed_pairs(),
+        s.stats().contacts
+    );
     eprintln!("dem-run: {} particles", s.len());
     for m in 1..=scene.phases() as u32 {
         let ds: Vec<f64> = s
