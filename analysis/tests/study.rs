@@ -87,3 +87,12 @@ fn each_bad_row_is_caught() {
     v[5] = row(5.0, "e", "1.6", false, "inaccurate");
     fails("gain.csv", v, "no_energy_gain_reported");
 }
+
+#[test]
+fn the_committed_default_study_passes_every_check() {
+    // docs/study/study_default.csv is what README's charts and defaults come from.
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../docs/study/study_default.csv");
+    let r = check_study(&p).unwrap();
+    assert!(r.passed(), "{r}");
+    assert!(r.checks.iter().any(|c| c.name == "no_energy_gain_reported"));
+}

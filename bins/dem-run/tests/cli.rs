@@ -363,6 +363,90 @@ fn the_pipeline_from_seed_lattice_gives_the_scenes_own_result() {
 }
 
 #[test]
+fn the_three_stage_pipeline_with_counts_gives_the_scenes_own_result() {
+    // psd-sample --count N | seed-lattice --count N | dem-run --init -: the diameters come
+    // from the same stream ("psd-sample", seed 4) as the scene's own seeding, and N = 3 981 is
+    // the count the scene's solids fraction gives (floor(φ V / V̄) with the exact mean volume),
+    // so every frame must be byte-identical. (A stream cut by volume instead, `--volume`,
+    // ends at the shortest run reaching it — one particle fewer or more than the floor.)
+    let (Some(psd_sample), Some(seed_lattice)) = (sibling("psd-sample"), sibling("seed-lattice"))
+    else {
+        // Only built by `cargo test --workspace`.
+        return;
+    };
+    let dir = scratch("pipeline3");
+    let own = dir.join("own");
+    ok(&dem_run()
+        .arg(SCENE)
+        .args(["--end-time", "0.01", "--seed", "4", "--snapshots"])
+        .arg(&own)
+        .output()
+        .unwrap());
+    let fr_own = frames(&own);
+    let mut sample = Command::new(psd_sample)
+        .args([
+            "normal", "--mean", "2e-3", "--stdev", "2e-4", "--min", "1e-3", "--max", "3e-3",
+            "--count", "3981", "--seed", "4",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let mut seed = Command::new(seed_lattice)
+        .current_dir(repo())
+        .args([
+            "--seed",
+            "4",
+            "--stl",
+            "data/geometry/hopper.stl",
+            "--lattice",
+            "hex",
+            "--count",
+            "3981",
+            "--d-max",
+            "3e-3",
+            "--region-volume",
+            "1.7178e-3",
+            "--wall-clearance",
+            "4.2e-3",
+            "--quiet",
+        ])
+        .stdin(sample.stdout.take().unwrap())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let via = dir.join("via");
+    let o = dem_run()
+        .arg(SCENE)
+        .args([
+            "--end-time",
+            "0.01",
+            "--seed",
+            "4",
+            "--init",
+            "-",
+            "--snapshots",
+        ])
+        .arg(&via)
+        .stdin(seed.stdout.take().unwrap())
+        .output()
+        .unwrap();
+    assert!(sample.wait().unwrap().success());
+    assert!(seed.wait().unwrap().success());
+    ok(&o);
+    let fr_via = frames(&via);
+    assert_eq!(fr_via.len(), fr_own.len());
+    assert!(fr_own.len() >= 2);
+    for ((_, _, a, _), (_, _, b, _)) in fr_own.iter().zip(&fr_via) {
+        assert_eq!(
+            std::fs::read(own.join(a)).unwrap(),
+            std::fs::read(via.join(b)).unwrap(),
+            "{a}"
+        );
+    }
+}
+
+#[test]
 fn ctrl_c_stops_cleanly_with_valid_outputs() {
     let dir = scratch("ctrl-c");
     let (rrd, hist) = (dir.join("r.rrd"), dir.join("h.csv"));
