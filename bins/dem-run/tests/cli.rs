@@ -275,9 +275,8 @@ fn same_seed_gives_byte_identical_csv_outputs_on_any_thread_count() {
     assert_ne!(a, go("d", "2", "6"), "another seed, another run");
 }
 
-#[test]
-fn the_pipeline_from_seed_lattice_gives_the_scenes_own_result() {
-    let dir = scratch("pipeline");
+/// The tutorial scene's own run to 0.01 s, seed 4, snapshots in `dir/own`.
+fn own_run(dir: &Path) -> PathBuf {
     let own = dir.join("own");
     ok(&dem_run()
         .arg(SCENE)
@@ -285,20 +284,65 @@ fn the_pipeline_from_seed_lattice_gives_the_scenes_own_result() {
         .arg(&own)
         .output()
         .unwrap());
-    let fr_own = frames(&own);
+    own
+}
+
+/// The same run with its particles from `init` (`--init -` reads `stdin`), snapshots in
+/// `dir/via`.
+fn via_run(dir: &Path, init: &Path, stdin: Stdio) -> (PathBuf, Output) {
+    let via = dir.join("via");
+    let o = dem_run()
+        .arg(SCENE)
+        .args(["--end-time", "0.01", "--seed", "4", "--init"])
+        .arg(init)
+        .arg("--snapshots")
+        .arg(&via)
+        .stdin(stdin)
+        .output()
+        .unwrap();
+    (via, o)
+}
+
+/// Every snapshot of `a` and `b` byte-identical, frame for frame (at least two frames).
+fn assert_same_frames(a: &Path, b: &Path) {
+    let (fa, fb) = (frames(a), frames(b));
+    assert_eq!(fa.len(), fb.len());
+    assert!(fa.len() >= 2);
+    for ((_, _, x, _), (_, _, y, _)) in fa.iter().zip(&fb) {
+        assert_eq!(
+            std::fs::read(a.join(x)).unwrap(),
+            std::fs::read(b.join(y)).unwrap(),
+            "{x}"
+        );
+    }
+}
+
+/// seed-lattice's arguments for the scene's bed (after the diameter source).
+const BED_ARGS: [&str; 11] = [
+    "--seed",
+    "4",
+    "--stl",
+    "data/geometry/hopper.stl",
+    "--lattice",
+    "hex",
+    "--region-volume",
+    "1.7178e-3",
+    "--wall-clearance",
+    "4.2e-3",
+    "--quiet",
+];
+
+#[test]
+fn the_pipeline_from_seed_lattice_gives_the_scenes_own_result() {
+    let dir = scratch("pipeline");
+    let own = own_run(&dir);
     let Some(seed_lattice) = sibling("seed-lattice") else {
         // Built by `cargo test --workspace`; with `-p dem-run` alone, test `--init FILE`
         // with the scene's own seeding (frame 0) instead.
+        let fr_own = frames(&own);
         let init = own.join(&fr_own[0].2);
-        let via = dir.join("via-file");
-        ok(&dem_run()
-            .arg(SCENE)
-            .args(["--end-time", "0.01", "--seed", "4", "--snapshots"])
-            .arg(&via)
-            .arg("--init")
-            .arg(&init)
-            .output()
-            .unwrap());
+        let (via, o) = via_run(&dir, &init, Stdio::null());
+        ok(&o);
         let fr_via = frames(&via);
         assert_eq!(
             std::fs::read(own.join(&fr_own[1].2)).unwrap(),
@@ -313,53 +357,15 @@ fn the_pipeline_from_seed_lattice_gives_the_scenes_own_result() {
             "--psd", "normal", "--mean", "2e-3", "--stdev", "2e-4", "--min", "1e-3", "--max",
             "3e-3",
         ])
-        .args([
-            "--seed",
-            "4",
-            "--stl",
-            "data/geometry/hopper.stl",
-            "--lattice",
-            "hex",
-            "--solids-fraction",
-            "0.01",
-        ])
-        .args([
-            "--region-volume",
-            "1.7178e-3",
-            "--wall-clearance",
-            "4.2e-3",
-            "--quiet",
-        ])
+        .args(BED_ARGS)
+        .args(["--solids-fraction", "0.01"])
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    let via = dir.join("via");
-    let o = dem_run()
-        .arg(SCENE)
-        .args([
-            "--end-time",
-            "0.01",
-            "--seed",
-            "4",
-            "--init",
-            "-",
-            "--snapshots",
-        ])
-        .arg(&via)
-        .stdin(seed.stdout.take().unwrap())
-        .output()
-        .unwrap();
+    let (via, o) = via_run(&dir, Path::new("-"), seed.stdout.take().unwrap().into());
     assert!(seed.wait().unwrap().success());
     ok(&o);
-    let fr_via = frames(&via);
-    assert_eq!(fr_via.len(), fr_own.len());
-    for ((_, _, a, _), (_, _, b, _)) in fr_own.iter().zip(&fr_via) {
-        assert_eq!(
-            std::fs::read(own.join(a)).unwrap(),
-            std::fs::read(via.join(b)).unwrap(),
-            "{a}"
-        );
-    }
+    assert_same_frames(&own, &via);
 }
 
 #[test]
@@ -375,14 +381,7 @@ fn the_three_stage_pipeline_with_counts_gives_the_scenes_own_result() {
         return;
     };
     let dir = scratch("pipeline3");
-    let own = dir.join("own");
-    ok(&dem_run()
-        .arg(SCENE)
-        .args(["--end-time", "0.01", "--seed", "4", "--snapshots"])
-        .arg(&own)
-        .output()
-        .unwrap());
-    let fr_own = frames(&own);
+    let own = own_run(&dir);
     let mut sample = Command::new(psd_sample)
         .args([
             "normal", "--mean", "2e-3", "--stdev", "2e-4", "--min", "1e-3", "--max", "3e-3",
@@ -394,56 +393,17 @@ fn the_three_stage_pipeline_with_counts_gives_the_scenes_own_result() {
         .unwrap();
     let mut seed = Command::new(seed_lattice)
         .current_dir(repo())
-        .args([
-            "--seed",
-            "4",
-            "--stl",
-            "data/geometry/hopper.stl",
-            "--lattice",
-            "hex",
-            "--count",
-            "3981",
-            "--d-max",
-            "3e-3",
-            "--region-volume",
-            "1.7178e-3",
-            "--wall-clearance",
-            "4.2e-3",
-            "--quiet",
-        ])
+        .args(BED_ARGS)
+        .args(["--count", "3981", "--d-max", "3e-3"])
         .stdin(sample.stdout.take().unwrap())
         .stdout(Stdio::piped())
         .spawn()
         .unwrap();
-    let via = dir.join("via");
-    let o = dem_run()
-        .arg(SCENE)
-        .args([
-            "--end-time",
-            "0.01",
-            "--seed",
-            "4",
-            "--init",
-            "-",
-            "--snapshots",
-        ])
-        .arg(&via)
-        .stdin(seed.stdout.take().unwrap())
-        .output()
-        .unwrap();
+    let (via, o) = via_run(&dir, Path::new("-"), seed.stdout.take().unwrap().into());
     assert!(sample.wait().unwrap().success());
     assert!(seed.wait().unwrap().success());
     ok(&o);
-    let fr_via = frames(&via);
-    assert_eq!(fr_via.len(), fr_own.len());
-    assert!(fr_own.len() >= 2);
-    for ((_, _, a, _), (_, _, b, _)) in fr_own.iter().zip(&fr_via) {
-        assert_eq!(
-            std::fs::read(own.join(a)).unwrap(),
-            std::fs::read(via.join(b)).unwrap(),
-            "{a}"
-        );
-    }
+    assert_same_frames(&own, &via);
 }
 
 #[test]

@@ -106,7 +106,6 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
         packed[slot] = [pos[i].x, pos[i].y, pos[i].z, radius[i]];
         fill[c as usize] += 1;
     }
-    drop(fill);
     let nblocks = n.div_ceil(BUILD_BLOCK);
     // Per block: partners of each owner (sorted), and the owners' counts.
     let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..nblocks)
@@ -160,7 +159,6 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
             i += 1;
         }
     }
-    drop(blocks);
     let mut rev_start = vec![0u32; n + 1];
     for &j in &pj {
         rev_start[j as usize + 1] += 1;

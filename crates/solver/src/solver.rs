@@ -685,10 +685,9 @@ impl Solver {
     /// [`SolverError::TimeStepTooLarge`] when a user dt is now above the stability limit.
     pub fn add_particles(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
         let n_old = self.len();
-        let (listed, skin) = (
-            !self.need_rebuild && self.list.start.len() == n_old + 1,
-            self.skin,
-        );
+        // The current lists can take the new particles unless a rebuild was due anyway or
+        // the new time step changes the skin.
+        let (listed, skin) = (!self.need_rebuild, self.skin);
         let (ke, pe) = self.append(t)?;
         self.energy_budget += ke + pe;
         self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
@@ -696,10 +695,10 @@ impl Solver {
         if dmin.iter().zip(&self.dt_sized_for).any(|(a, b)| a < b) {
             self.set_time_step(false)?;
         }
-        let pool = Arc::clone(&self.pool);
         if listed && self.skin == skin && self.insert_pending(n_old) {
             return Ok(());
         }
+        let pool = Arc::clone(&self.pool);
         pool.install(|| self.rebuild());
         Ok(())
     }
@@ -711,14 +710,9 @@ impl Solver {
     /// not clear (a full rebuild is needed).
     fn insert_pending(&mut self, n_old: usize) -> bool {
         let n = self.len();
-        let mut gap = self.pending_gap;
-        for k in n_old..n {
-            let (p, r) = (self.pos[k], self.radius[k]);
-            for j in 0..k {
-                let g = (self.pos[j] - p).norm() - r - self.radius[j];
-                gap = gap.min(g);
-            }
-        }
+        let gap = (n_old..n).fold(self.pending_gap, |g, k| {
+            g.min(self.clearance(&self.pos[k], self.radius[k], k))
+        });
         if !(gap > 0.0) {
             return false;
         }
@@ -766,12 +760,7 @@ impl Solver {
 
     /// Whether a sphere of radius `r` centred at `p` overlaps no particle and no wall.
     pub fn has_room(&self, p: &Vec3, r: f64) -> bool {
-        if self
-            .pos
-            .iter()
-            .zip(&self.radius)
-            .any(|(q, rq)| (q - p).norm_squared() < (r + rq) * (r + rq))
-        {
+        if !(self.clearance(p, r, self.len()) >= 0.0) {
             return false;
         }
         if self.planes.iter().any(|pl| pl.signed_distance(p) < r) {
@@ -785,6 +774,16 @@ impl Solver {
             }
         }
         true
+    }
+
+    /// Smallest surface gap between a sphere (centre `p`, radius `r`) and the first `upto`
+    /// particles, m (negative when overlapping; infinite when there are none).
+    fn clearance(&self, p: &Vec3, r: f64, upto: usize) -> f64 {
+        self.pos[..upto]
+            .iter()
+            .zip(&self.radius)
+            .map(|(q, rq)| (q - p).norm() - r - rq)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Current time step, s.
@@ -1369,26 +1368,26 @@ impl LawVisitor for MeasureVisitor<'_> {
 // which otherwise makes the dashpot's restitution wrong to first order in dt (13 % at e = 0.1,
 // dt = t_c/50, measured).
 
-/// Geometry of a pair, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
+/// Centre-to-centre vector from `i` to `j` and its squared length (from `kp`).
+#[inline]
+fn separation(qi: &[f64; 4], qj: &[f64; 4]) -> (Vec3, f64) {
+    let d = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
+    (d, d.norm_squared())
+}
+
+/// Geometry of a pair given its separation, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
 /// returned too (negative overlap), for the linear dashpot's start/end fraction.
 #[inline]
 fn pair_geometry(
     s: &Solver,
     i: usize,
     j: usize,
+    (d, dist2): (Vec3, f64),
     rot: bool,
     margin: bool,
 ) -> Option<(ContactGeometry, f64, f64)> {
-    let (qi, qj) = (&s.kp[i], &s.kp[j]);
-    let d = Vec3::new(qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
-    let dist2 = d.norm_squared();
-    let (ri, rj) = (qi[3], qj[3]);
+    let (ri, rj) = (s.kp[i][3], s.kp[j][3]);
     let rs = ri + rj;
-    // Cheap reject first (most listed pairs are apart), with the largest possible reach.
-    let reach_max = if margin { rs + s.dt * s.v_max } else { rs };
-    if dist2 >= reach_max * reach_max {
-        return None;
-    }
     let (ki, kj) = (&s.kin[i], &s.kin[j]);
     let mut v = ki.v - kj.v;
     let dist = dist2.sqrt();
@@ -1442,20 +1441,13 @@ fn pair_kernel<N: NormalModel, T: TangentialModel>(
     rot: bool,
     i: usize,
     j: usize,
+    sep: (Vec3, f64),
     xi: &mut Vec3,
     roll: &mut Vec3,
 ) -> Option<(Vec3, Vec3, Vec3)> {
     let z = Vec3::zeros();
-    let Some((g, ai, aj)) = pair_geometry(s, i, j, rot, N::DASHPOT_JUMPS) else {
-        // Apart: the springs are reset (written only when they were set).
-        if T::HISTORY && *xi != z {
-            *xi = z;
-        }
-        if rolling.has_history() && *roll != z {
-            *roll = z;
-        }
-        return None;
-    };
+    // Apart: None (the caller resets the springs).
+    let (g, ai, aj) = pair_geometry(s, i, j, sep, rot, N::DASHPOT_JUMPS)?;
     let pp = pair_params(s, i, j);
     let nf = nm.force(pp, &g);
     let mut f = g.normal * (-nf.total);
@@ -1566,11 +1558,25 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                         // Most listed pairs are apart: reject them here, with the largest
                         // reach any pair can have, before anything else is read.
                         let qj = &sr.kp[j];
-                        let (dx, dy, dz) = (qj[0] - qi[0], qj[1] - qi[1], qj[2] - qi[2]);
+                        let sep = separation(&qi, qj);
                         let reach = qi[3] + qj[3] + pad;
-                        if dx * dx + dy * dy + dz * dz >= reach * reach {
-                            if tch[k] != 0 {
-                                // It touched last step: its springs are reset.
+                        let hit = if sep.1 < reach * reach {
+                            let x = if has_xi { &mut xi[k] } else { &mut d1 };
+                            let r = if has_roll { &mut rl[k] } else { &mut d2 };
+                            pair_kernel(sr, nm, tm, rolling, rot, i, j, sep, x, r)
+                        } else {
+                            None
+                        };
+                        match hit {
+                            Some((fij, tii, tjj)) => {
+                                fi += fij;
+                                ti += tii;
+                                o[k] = PairOut { f: fij, tj: tjj };
+                                tch[k] = 1;
+                            }
+                            // Apart; if it touched last step, its springs are reset (a spring
+                            // is only ever set while `tch` is 1).
+                            None if tch[k] != 0 => {
                                 tch[k] = 0;
                                 if has_xi {
                                     xi[k] = Vec3::zeros();
@@ -1579,18 +1585,7 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                                     rl[k] = Vec3::zeros();
                                 }
                             }
-                            continue;
-                        }
-                        let x = if has_xi { &mut xi[k] } else { &mut d1 };
-                        let r = if has_roll { &mut rl[k] } else { &mut d2 };
-                        match pair_kernel(sr, nm, tm, rolling, rot, i, j, x, r) {
-                            Some((fij, tii, tjj)) => {
-                                fi += fij;
-                                ti += tii;
-                                o[k] = PairOut { f: fij, tj: tjj };
-                                tch[k] = 1;
-                            }
-                            None => tch[k] = 0,
+                            None => {}
                         }
                     }
                     *f = fi;
@@ -1830,7 +1825,8 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
             for p in c * CHUNK..((c + 1) * CHUNK).min(np) {
                 let i = s.list.pi[p] as usize;
                 let j = s.list.pj[p] as usize;
-                if let Some((g, _, _)) = pair_geometry(s, i, j, rot, false) {
+                let sep = separation(&s.kp[i], &s.kp[j]);
+                if let Some((g, _, _)) = pair_geometry(s, i, j, sep, rot, false) {
                     let pp = pair_params(s, i, j);
                     part.contacts += 1;
                     part.el += nm.energy(pp, g.overlap, g.r_eff);
