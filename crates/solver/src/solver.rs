@@ -1092,6 +1092,7 @@ impl Solver {
             .zip(self.kin.par_iter_mut())
             .zip(self.kp.par_iter_mut())
             .enumerate()
+            .with_max_len(GRAIN)
             .map(|(i, ((((x, v), w), k), q))| {
                 let (f, im) = (force[i], inv_mass[i]);
                 *v += f * (im * kick);
@@ -1375,9 +1376,13 @@ fn separation(qi: &[f64; 4], qj: &[f64; 4]) -> (Vec3, f64) {
     (d, d.norm_squared())
 }
 
+// The pair kernel's parts are `inline(always)`: left to LLVM, `pair_geometry` and the spring
+// stayed out-of-line calls returning a 15-f64 struct through memory (11 % more instructions on
+// the 10⁴ bed, callgrind; 9 % more wall time on the tutorial).
+
 /// Geometry of a pair given its separation, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
 /// returned too (negative overlap), for the linear dashpot's start/end fraction.
-#[inline]
+#[inline(always)]
 fn pair_geometry(
     s: &Solver,
     i: usize,
@@ -1424,14 +1429,14 @@ fn pair_geometry(
     ))
 }
 
-#[inline]
+#[inline(always)]
 fn pair_params(s: &Solver, i: usize, j: usize) -> &PairParams {
     let n = s.table.n;
     &s.table.pp[s.kin[i].phase as usize * n + s.kin[j].phase as usize]
 }
 
 /// Force on the owner, owner torque and partner torque of pair `p`.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn pair_kernel<N: NormalModel, T: TangentialModel>(
     s: &Solver,
@@ -1485,6 +1490,11 @@ fn pair_kernel<N: NormalModel, T: TangentialModel>(
 
 /// Owners per block of the pair pass (fixed, so results do not depend on the threads).
 const BLOCK: usize = 256;
+
+/// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
+/// default splitting leaves about four pieces for two threads, too few to even out a bed
+/// beside free-falling particles).
+const GRAIN: usize = 256;
 
 /// Split `v` into consecutive slices of the lengths given by CSR offsets `start`.
 fn split_by<'a, T>(mut v: &'a mut [T], start: &[u32]) -> Vec<&'a mut [T]> {
@@ -1544,6 +1554,7 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
             .zip(xi_b)
             .zip(roll_b)
             .enumerate()
+            .with_max_len(1)
             .for_each(|(b, (((((fs, ts), o), tch), xi), rl))| {
                 let (mut d1, mut d2) = (Vec3::zeros(), Vec3::zeros());
                 let b0 = bstart[b] as usize;
@@ -1611,6 +1622,7 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
             .zip(vel.par_iter_mut())
             .zip(omega.par_iter_mut())
             .enumerate()
+            .with_max_len(GRAIN)
             .for_each_init(
                 || {
                     (

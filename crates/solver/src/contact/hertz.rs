@@ -16,7 +16,7 @@ pub struct Hertz;
 
 impl NormalModel for Hertz {
     const DASHPOT_JUMPS: bool = false;
-    #[inline]
+    #[inline(always)]
     fn force(&self, p: &PairParams, g: &ContactGeometry) -> NormalForce {
         let d = g.overlap.max(0.0);
         let sqrt_rd = (g.r_eff * d).sqrt();
@@ -30,7 +30,7 @@ impl NormalModel for Hertz {
             damping: eta,
         }
     }
-    #[inline]
+    #[inline(always)]
     fn energy(&self, p: &PairParams, delta: f64, r_eff: f64) -> f64 {
         let d = delta.max(0.0);
         // ∫ K δ^{3/2} dδ = 2/5 K δ^{5/2}

@@ -16,7 +16,7 @@ pub struct Hooke {
 
 impl NormalModel for Hooke {
     const DASHPOT_JUMPS: bool = true;
-    #[inline]
+    #[inline(always)]
     fn force(&self, p: &PairParams, g: &ContactGeometry) -> NormalForce {
         let eta = if self.mfix {
             p.eta_n_nominal

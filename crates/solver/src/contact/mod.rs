@@ -134,7 +134,7 @@ pub fn hertz_contact_time(m_eff: f64, r_eff: f64, e_star: f64, v: f64) -> f64 {
 /// Project the spring onto the plane normal to `n`, keeping its length (so a rotating contact
 /// keeps its stored force instead of tilting it out of the tangent plane, which MFiX does not
 /// correct).
-#[inline]
+#[inline(always)]
 pub fn rotate_onto_plane(xi: &mut Vec3, n: &Vec3) {
     let len2 = xi.norm_squared();
     if len2 == 0.0 {

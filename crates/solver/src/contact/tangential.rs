@@ -31,7 +31,7 @@ impl TangentialModel for NoFriction {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn spring_force(
     kt: f64,
     p: &PairParams,
@@ -61,7 +61,7 @@ pub struct LinearHistory;
 impl TangentialModel for LinearHistory {
     const HISTORY: bool = true;
     const ACTIVE: bool = true;
-    #[inline]
+    #[inline(always)]
     fn force(&self, p: &PairParams, g: &ContactGeometry, nf: &NormalForce, xi: &mut Vec3) -> Vec3 {
         spring_force(p.kt, p, g, nf, xi)
     }
@@ -77,7 +77,7 @@ pub struct Mindlin;
 impl TangentialModel for Mindlin {
     const HISTORY: bool = true;
     const ACTIVE: bool = true;
-    #[inline]
+    #[inline(always)]
     fn force(&self, p: &PairParams, g: &ContactGeometry, nf: &NormalForce, xi: &mut Vec3) -> Vec3 {
         let kt = 8.0 * p.g_star * (g.r_eff * g.overlap.max(0.0)).sqrt();
         spring_force(kt, p, g, nf, xi)
