@@ -110,6 +110,7 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
     // Per block: partners of each owner (sorted), and the owners' counts.
     let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..nblocks)
         .into_par_iter()
+        .with_max_len(1)
         .map(|b| {
             let mut pj = Vec::new();
             let mut counts = Vec::with_capacity(BUILD_BLOCK);

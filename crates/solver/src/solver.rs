@@ -947,6 +947,7 @@ impl Solver {
             .pos
             .par_iter()
             .zip(self.radius.par_iter())
+            .with_max_len(GRAIN)
             .map_init(Vec::new, |buf, (p, r)| me.walls_near(p, *r, buf))
             .collect();
         self.wall_start.clear();
