@@ -7,8 +7,10 @@
 //! rebuild, so particles injected later that are bigger than any before are found; MFiX sizes
 //! its grid before the inlet PSD is known) and its cost stays linear in N.
 //!
-//! The list holds every pair closer than r_i + r_j + skin; it is rebuilt when any particle has
-//! moved more than skin/2 since the last build, or particles were added. Pairs are stored in
+//! The list holds every pair closer than r_i + r_j + h_i + h_j, where h_k is particle k's
+//! half-skin; it is rebuilt when any particle has moved more than its own h_k since the last
+//! build (then d_i + d_j ≤ h_i + h_j for every pair, so no pair left out can touch), or
+//! particles were added. With one skin for all, h = skin/2. Pairs are stored in
 //! CSR order (by owner, partners sorted), with a reverse index (pairs by partner) so forces can
 //! be summed per particle in a fixed order: results do not depend on the number of threads.
 
@@ -38,17 +40,18 @@ fn owns(i: usize, j: usize, ri: f64, rj: f64) -> bool {
 /// Owners per work block of the build (fixed: the list does not depend on the threads).
 const BUILD_BLOCK: usize = 128;
 
-/// Build the half list of all pairs closer than r_i + r_j + skin.
+/// Build the half list of all pairs closer than r_i + r_j + h_i + h_j, h the particles'
+/// half-skins (all equal to skin/2 for a uniform skin).
 ///
-/// The cell size is the reach of a median particle, 2 r_med + skin: an owner scans the cells
-/// overlapping the box [p − R, p + R] of its own reach R = 2 r_i + skin (its partners are no
-/// bigger than itself), so a typical owner scans a (2R + c)³ box — about 6 times the volume of
+/// The cell size is the reach of a median particle, 2 (r_med + h_min): an owner scans the cells
+/// overlapping the box [p − R, p + R] of its own reach R = 2 r_i + 2h for a uniform skin (its
+/// partners are no bigger than itself), so a typical owner scans a (2R + c)³ box — about 6 times the volume of
 /// its reach sphere — whatever the largest diameter present, and a big owner scans further.
 /// (Sizing cells from the largest particles makes every small owner scan their huge cells:
 /// with the tutorial's 8 mm inlet particles over a bed of 2 mm ones that was 20 times the
 /// volume and half of the run time.) Positions are copied into cell order first, so the scan
 /// reads contiguous memory.
-pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
+pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList {
     let n = pos.len();
     if n == 0 {
         return PairList {
@@ -68,7 +71,28 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
     let (_, r50, _) = rs.select_nth_unstable_by(k50, f64::total_cmp);
     let r50 = *r50;
     let ext = hi - lo;
-    let mut cell = 2.0 * r50 + skin;
+    let h_min = half_skin.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut cell = 2.0 * (r50 + h_min);
+    // An owner's partners are no bigger than itself, but one may carry a wider skin: the scan
+    // reach of owner i is r_i + h_i + max{r_j + h_j : r_j ≤ r_i}, the last term bounded per
+    // radius bin (a prefix maximum over bins of ascending radius; a bin's maximum covers its
+    // members bigger than the owner too, which only widens the scan).
+    const NBIN: usize = 256;
+    let (r_lo, r_hi) = radius
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &r| {
+            (a.min(r), b.max(r))
+        });
+    let bin_w = ((r_hi - r_lo) / NBIN as f64).max(f64::MIN_POSITIVE);
+    let bin_of = |r: f64| (((r - r_lo) / bin_w) as usize).min(NBIN - 1);
+    let mut reach_of_bin = [0.0f64; NBIN];
+    for (&r, &h) in radius.iter().zip(half_skin) {
+        let b = bin_of(r);
+        reach_of_bin[b] = reach_of_bin[b].max(r + h);
+    }
+    for b in 1..NBIN {
+        reach_of_bin[b] = reach_of_bin[b].max(reach_of_bin[b - 1]);
+    }
     let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor() as usize + 1);
     let mut nd = dims(cell);
     // Bound the grid (a stray particle far away must not blow up memory; the prefix sum over
@@ -100,10 +124,12 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
     let mut fill = cell_start.clone();
     let mut sorted = vec![0u32; n];
     let mut packed = vec![[0.0f64; 4]; n];
+    let mut packed_h = vec![0.0f64; n];
     for (i, &c) in cells.iter().enumerate() {
         let slot = fill[c as usize] as usize;
         sorted[slot] = i as u32;
         packed[slot] = [pos[i].x, pos[i].y, pos[i].z, radius[i]];
+        packed_h[slot] = half_skin[i];
         fill[c as usize] += 1;
     }
     let nblocks = n.div_ceil(BUILD_BLOCK);
@@ -116,8 +142,8 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
             let mut counts = Vec::with_capacity(BUILD_BLOCK);
             for i in b * BUILD_BLOCK..((b + 1) * BUILD_BLOCK).min(n) {
                 let p = pos[i];
-                let ri = radius[i];
-                let reach = 2.0 * ri + skin;
+                let (ri, hi) = (radius[i], half_skin[i]);
+                let reach = ri + hi + reach_of_bin[bin_of(ri)];
                 let first = pj.len();
                 let (x0, x1) = (coord(p.x - reach, 0), coord(p.x + reach, 0));
                 let (y0, y1) = (coord(p.y - reach, 1), coord(p.y + reach, 1));
@@ -127,12 +153,14 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], skin: f64) -> PairList {
                         // Cells along z are contiguous in the cell order: one slice per row.
                         let a = cell_start[lin([ix, iy, z0])] as usize;
                         let e = cell_start[lin([ix, iy, z1]) + 1] as usize;
-                        for (q, &j) in packed[a..e].iter().zip(&sorted[a..e]) {
+                        for ((q, &j), &hj) in
+                            packed[a..e].iter().zip(&sorted[a..e]).zip(&packed_h[a..e])
+                        {
                             let rj = q[3];
                             if !owns(i, j as usize, ri, rj) {
                                 continue;
                             }
-                            let cut = ri + rj + skin;
+                            let cut = ri + rj + hi + hj;
                             let (dx, dy, dz) = (q[0] - p.x, q[1] - p.y, q[2] - p.z);
                             if dx * dx + dy * dy + dz * dz < cut * cut {
                                 pj.push(j);
@@ -283,7 +311,7 @@ mod tests {
                 );
             }
             let skin = 0.2e-3;
-            let l = build(&pos, &rad, skin);
+            let l = build(&pos, &rad, &vec![0.5 * skin; n]);
             let got: Vec<(u32, u32)> = l.pi.iter().zip(&l.pj).map(|(&a, &b)| (a, b)).collect();
             let mut got_sorted = got.clone();
             got_sorted.sort_unstable();
@@ -298,6 +326,56 @@ mod tests {
     }
 
     #[test]
+    fn per_particle_skins_find_exactly_the_brute_force_pairs() {
+        // Half-skins from 0 to 8× the smallest, on particles of any size (big and fast, small
+        // and fast, big and slow): the list must hold exactly the pairs closer than
+        // r_i + r_j + h_i + h_j.
+        let mut rng = stream(12, "neighbor-skin-test");
+        for ratio in [1.0, 3.0, 10.0] {
+            let n = 600;
+            let mut pos = Vec::new();
+            let mut rad = Vec::new();
+            let mut h = Vec::new();
+            for k in 0..n {
+                let r = if k % 20 == 0 {
+                    0.5e-3 * ratio
+                } else {
+                    0.5e-3 * (1.0 + 0.2 * rng.random::<f64>())
+                };
+                rad.push(r);
+                h.push(if k % 7 == 0 {
+                    0.1e-3 * (1.0 + 7.0 * rng.random::<f64>())
+                } else {
+                    0.1e-3
+                });
+                pos.push(
+                    Vec3::new(
+                        rng.random::<f64>(),
+                        rng.random::<f64>(),
+                        rng.random::<f64>(),
+                    ) * 0.03,
+                );
+            }
+            let l = build(&pos, &rad, &h);
+            let mut got: Vec<(u32, u32)> = l.pi.iter().zip(&l.pj).map(|(&a, &b)| (a, b)).collect();
+            got.sort_unstable();
+            let mut want = Vec::new();
+            for i in 0..n {
+                for j in 0..n {
+                    if i != j && owns(i, j, rad[i], rad[j]) {
+                        let c = rad[i] + rad[j] + h[i] + h[j];
+                        if (pos[i] - pos[j]).norm_squared() < c * c {
+                            want.push((i as u32, j as u32));
+                        }
+                    }
+                }
+            }
+            want.sort_unstable();
+            assert_eq!(got, want, "ratio {ratio}");
+        }
+    }
+
+    #[test]
     fn history_is_carried_over_for_surviving_pairs() {
         let pos = vec![
             Vec3::new(0.0, 0.0, 0.0),
@@ -305,11 +383,11 @@ mod tests {
             Vec3::new(3.0e-3, 0.0, 0.0),
         ];
         let rad = vec![1e-3; 3];
-        let a = build(&pos, &rad, 1e-4);
+        let a = build(&pos, &rad, &[0.5e-4; 3]);
         let hist: Vec<u32> = (0..a.pj.len() as u32).map(|k| k + 100).collect();
         let mut pos2 = pos.clone();
         pos2[2].x = 10.0; // pair (1,2) breaks
-        let b = build(&pos2, &rad, 1e-4);
+        let b = build(&pos2, &rad, &[0.5e-4; 3]);
         let h2 = carry_history(&a, &hist, &b, None);
         assert_eq!(b.pj.len(), 1);
         assert_eq!(h2[0], hist[0]);

@@ -243,6 +243,8 @@ pub struct Solver {
     /// Largest |v| in `kin` (bounds the dashpot reach of any pair).
     v_max: f64,
     x_build: Vec<Vec3>,
+    /// Each particle's half-skin since the last rebuild (see [`Solver::half_skins`]).
+    half_skin: Vec<f64>,
     skin: f64,
     skin_fixed: bool,
     wall_start: Vec<u32>,
@@ -412,6 +414,7 @@ impl Solver {
             kp: Vec::new(),
             v_max: 0.0,
             x_build: Vec::new(),
+            half_skin: Vec::new(),
             skin: cfg.skin.unwrap_or(0.0),
             skin_fixed: cfg.skin.is_some(),
             wall_start: vec![0],
@@ -724,7 +727,9 @@ impl Solver {
             self.list.start.push(last);
             self.list.rev_start.push(last_rev);
             self.x_build.push(self.pos[k]);
-            for (o, t) in self.walls_near(&self.pos[k], self.radius[k], &mut buf) {
+            let h = 0.5 * self.skin;
+            self.half_skin.push(h);
+            for (o, t) in self.walls_near(&self.pos[k], self.radius[k], h, &mut buf) {
                 self.wall_obj.push(o);
                 self.wall_tri.push(t);
             }
@@ -734,9 +739,9 @@ impl Solver {
         true
     }
 
-    /// Planes and mesh triangles within r + skin of a sphere at `p`.
-    fn walls_near(&self, p: &Vec3, r: f64, buf: &mut Vec<u32>) -> Vec<(u32, u32)> {
-        let skin = self.skin;
+    /// Planes and mesh triangles within r + 2h of a sphere at `p` with half-skin `h`.
+    fn walls_near(&self, p: &Vec3, r: f64, h: f64, buf: &mut Vec<u32>) -> Vec<(u32, u32)> {
+        let skin = 2.0 * h;
         let np = self.planes.len() as u32;
         let mut out = Vec::new();
         for (k, pl) in self.planes.iter().enumerate() {
@@ -919,8 +924,44 @@ impl Solver {
         }
     }
 
+    /// Half-skins for the next list: skin/2, widened for the particles faster than the 90th
+    /// percentile speed v_q in proportion to their speed, up to 4× (h = skin/2 · clamp(|v|/v_q,
+    /// 1, 4)). The list is rebuilt when any particle has moved more than its own half-skin, so
+    /// with one skin the fastest few set the rebuild rate (the tutorial's inlet particles
+    /// falling onto a bed at rest: one rebuild per 30 steps); with these, a particle at v_q
+    /// and one at up to 4 v_q use up their skins at the same time. Which pairs are listed
+    /// changes, not which touch: results are identical to a uniform skin's.
+    fn half_skins(&self) -> Vec<f64> {
+        let s0 = 0.5 * self.skin;
+        let n = self.len();
+        let mut speed: Vec<f64> = self.vel.iter().map(|v| v.norm()).collect();
+        if n < 10 {
+            return vec![s0; n];
+        }
+        let k = (9 * n) / 10;
+        let (_, vq, _) = speed.select_nth_unstable_by(k, f64::total_cmp);
+        let vq = *vq;
+        if !(vq > 0.0 && vq.is_finite()) {
+            return vec![s0; n];
+        }
+        self.vel
+            .iter()
+            .map(|v| {
+                let f = v.norm() / vq;
+                s0 * if f > 4.0 {
+                    4.0
+                } else if f > 1.0 {
+                    f
+                } else {
+                    1.0
+                }
+            })
+            .collect()
+    }
+
     fn rebuild(&mut self) {
-        let new = neighbor::build(&self.pos, &self.radius, self.skin);
+        self.half_skin = self.half_skins();
+        let new = neighbor::build(&self.pos, &self.radius, &self.half_skin);
         if self.spec.tangential != TangentialKind::None {
             self.pair_xi = neighbor::carry_history(&self.list, &self.pair_xi, &new, None);
             self.pair_xi.resize(new.pj.len(), Vec3::zeros());
@@ -947,8 +988,9 @@ impl Solver {
             .pos
             .par_iter()
             .zip(self.radius.par_iter())
+            .zip(self.half_skin.par_iter())
             .with_max_len(GRAIN)
-            .map_init(Vec::new, |buf, (p, r)| me.walls_near(p, *r, buf))
+            .map_init(Vec::new, |buf, ((p, r), h)| me.walls_near(p, *r, *h, buf))
             .collect();
         self.wall_start.clear();
         self.wall_start.push(0);
@@ -1070,22 +1112,22 @@ impl Solver {
         let rot = self.rotation;
         let vv = self.integrator == IntegratorKind::VelocityVerlet;
         let kick = if vv { 0.5 * dt } else { dt };
-        let half_skin2 = (0.5 * self.skin).powi(2);
         // Kick (full for Euler, half for Verlet) and drift; find the largest displacement and
         // the first non-finite particle.
         let c = self.v_pred;
-        let (force, torque, inv_mass, inv_inertia, x_build) = (
+        let (force, torque, inv_mass, inv_inertia, x_build, half_skin) = (
             &self.force,
             &self.torque,
             &self.inv_mass,
             &self.inv_inertia,
             &self.x_build,
+            &self.half_skin,
         );
         let (mass, phase1, radius) = (&self.mass, &self.phase1, &self.radius);
         self.kin.resize(self.pos.len(), Kin::default());
         self.kp.resize(self.pos.len(), [0.0; 4]);
         // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`).
-        let (max_d2, bad, v2max, drift2) = self
+        let (excess, bad, v2max, drift2) = self
             .pos
             .par_iter_mut()
             .zip(self.vel.par_iter_mut())
@@ -1111,7 +1153,8 @@ impl Solver {
                 // NaN and ±inf propagate through the sum.
                 let ok = (x.x + x.y + x.z + v.x + v.y + v.z).is_finite();
                 (
-                    (*x - x_build[i]).norm_squared(),
+                    // > 0: moved beyond its half-skin.
+                    (*x - x_build[i]).norm_squared() - half_skin[i] * half_skin[i],
                     if ok { usize::MAX } else { i },
                     k.v.norm_squared(),
                     v.norm_squared(),
@@ -1147,7 +1190,7 @@ impl Solver {
                 "time step too large for the stiffest contact, or a non-finite input",
             ));
         }
-        if !(max_d2 <= half_skin2) {
+        if !(excess <= 0.0) {
             self.need_rebuild = true;
         }
         self.compute_forces_with(true, if vv { 0.5 * dt } else { 0.0 });

@@ -151,3 +151,70 @@ fn particles_added_without_a_rebuild_collide_exactly_as_after_one() {
     // last sphere, aimed at in the last round, not yet).
     assert!(v1.iter().take(7).all(|v| v.y < -0.1), "{v1:?}");
 }
+
+#[test]
+fn per_particle_skins_leave_trajectories_exactly_as_a_fresh_list_every_step() {
+    // The list gives fast particles wider skins (up to 4× skin/2, by speed against the 90th
+    // percentile), so that a few fast ones no longer set the rebuild rate. Which pairs are
+    // listed changes, never which touch: a resting bed on a floor bombarded by fast spheres,
+    // with friction, must follow the same trajectories, bit for bit, with a narrow skin, a wide
+    // one, and a list rebuilt from scratch every step.
+    let run = |skin: f64, every_step: bool| {
+        let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.3);
+        cfg.skin = Some(skin);
+        cfg.planes.push(PlaneWall {
+            point: Vec3::zeros(),
+            normal: Vec3::new(0.0, 0.0, 1.0),
+        });
+        let mut p = ParticleTable::default();
+        let mut id = 0;
+        for i in 0..10 {
+            for j in 0..10 {
+                p.push(
+                    id,
+                    1,
+                    1e-3,
+                    [f64::from(i) * 1.02e-3, f64::from(j) * 1.02e-3, 0.5e-3],
+                );
+                id += 1;
+            }
+        }
+        for k in 0..12u32 {
+            let (x, y) = (f64::from(k % 4) * 2.5e-3, f64::from(k / 4) * 3.1e-3);
+            p.push_moving(
+                id,
+                1,
+                1e-3,
+                [x + 0.3e-3, y + 0.2e-3, 3e-3 + 0.7e-3 * f64::from(k)],
+                [0.05 * f64::from(k % 3), -0.1, -2.0 - 0.1 * f64::from(k)],
+            );
+            id += 1;
+        }
+        let mut s = Solver::new(&cfg, &p).unwrap();
+        for _ in 0..3000 {
+            if every_step {
+                s.rebuild_neighbors();
+            }
+            s.step().unwrap();
+        }
+        (
+            s.positions().to_vec(),
+            s.velocities().to_vec(),
+            s.angular_velocities().to_vec(),
+            s.rebuilds(),
+        )
+    };
+    let (x0, v0, w0, _) = run(1e-4, true);
+    let (x1, v1, w1, r1) = run(1e-4, false);
+    let (x2, v2, w2, r2) = run(6e-4, false);
+    assert_eq!(x0, x1);
+    assert_eq!(v0, v1);
+    assert_eq!(w0, w1);
+    assert_eq!(x0, x2);
+    assert_eq!(v0, v2);
+    assert_eq!(w0, w2);
+    // The bed was hit (some bed sphere moves) and the lists were rebuilt, far less often with
+    // the wide skin.
+    assert!(v1.iter().take(100).any(|v| v.norm() > 0.05), "bed not hit");
+    assert!(r1 > 10 && r2 < r1, "rebuilds {r1} (narrow) vs {r2} (wide)");
+}
