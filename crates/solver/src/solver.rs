@@ -245,6 +245,11 @@ pub struct Solver {
     x_build: Vec<Vec3>,
     /// Each particle's half-skin since the last rebuild (see [`Solver::half_skins`]).
     half_skin: Vec<f64>,
+    /// The pair pass's look-ahead at the last force evaluation (the linear dashpot's dt·v_max,
+    /// 0 for Hertz): a particle triggers a rebuild once it has moved more than its half-skin
+    /// less this, so that no left-out pair can come within the look-ahead either (twice the
+    /// half-look-ahead each of two particles needs: margin for v_max growing by a step).
+    look_ahead: f64,
     skin: f64,
     skin_fixed: bool,
     wall_start: Vec<u32>,
@@ -415,6 +420,7 @@ impl Solver {
             v_max: 0.0,
             x_build: Vec::new(),
             half_skin: Vec::new(),
+            look_ahead: 0.0,
             skin: cfg.skin.unwrap_or(0.0),
             skin_fixed: cfg.skin.is_some(),
             wall_start: vec![0],
@@ -1115,6 +1121,7 @@ impl Solver {
         // Kick (full for Euler, half for Verlet) and drift; find the largest displacement and
         // the first non-finite particle.
         let c = self.v_pred;
+        let look = self.look_ahead;
         let (force, torque, inv_mass, inv_inertia, x_build, half_skin) = (
             &self.force,
             &self.torque,
@@ -1153,8 +1160,8 @@ impl Solver {
                 // NaN and ±inf propagate through the sum.
                 let ok = (x.x + x.y + x.z + v.x + v.y + v.z).is_finite();
                 (
-                    // > 0: moved beyond its half-skin.
-                    (*x - x_build[i]).norm_squared() - half_skin[i] * half_skin[i],
+                    // > 0: moved beyond its half-skin (less the pair pass's look-ahead).
+                    (*x - x_build[i]).norm_squared() - (half_skin[i] - look).max(0.0).powi(2),
                     if ok { usize::MAX } else { i },
                     k.v.norm_squared(),
                     v.norm_squared(),
@@ -1561,6 +1568,7 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
     } else {
         0.0
     };
+    s.look_ahead = pad;
     let mut out = std::mem::take(&mut s.pair_out);
     let mut touch = std::mem::take(&mut s.pair_touch);
     let mut xis = std::mem::take(&mut s.pair_xi);
