@@ -270,12 +270,13 @@ mod tests {
     use polydem_core::rng::stream;
     use rand::RngExt as _;
 
-    fn brute(pos: &[Vec3], radius: &[f64], skin: f64) -> Vec<(u32, u32)> {
+    /// Pairs closer than r_i + r_j + h_i + h_j, by O(N²) search, sorted.
+    fn brute(pos: &[Vec3], radius: &[f64], h: &[f64]) -> Vec<(u32, u32)> {
         let mut v = Vec::new();
         for i in 0..pos.len() {
             for j in 0..pos.len() {
                 if i != j && owns(i, j, radius[i], radius[j]) {
-                    let c = radius[i] + radius[j] + skin;
+                    let c = radius[i] + radius[j] + h[i] + h[j];
                     if (pos[i] - pos[j]).norm_squared() < c * c {
                         v.push((i as u32, j as u32));
                     }
@@ -286,6 +287,34 @@ mod tests {
         v
     }
 
+    /// `n` spheres at random in a 30 mm box, radii 0.5–0.6 mm with every 20th `ratio` × 0.5 mm.
+    fn random_box(rng: &mut impl rand::Rng, n: usize, ratio: f64) -> (Vec<Vec3>, Vec<f64>) {
+        let mut pos = Vec::new();
+        let mut rad = Vec::new();
+        for k in 0..n {
+            let r = if k % 20 == 0 {
+                0.5e-3 * ratio
+            } else {
+                0.5e-3 * (1.0 + 0.2 * rng.random::<f64>())
+            };
+            rad.push(r);
+            pos.push(
+                Vec3::new(
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                    rng.random::<f64>(),
+                ) * 0.03,
+            );
+        }
+        (pos, rad)
+    }
+
+    fn listed(l: &PairList) -> Vec<(u32, u32)> {
+        let mut got: Vec<(u32, u32)> = l.pi.iter().zip(&l.pj).map(|(&a, &b)| (a, b)).collect();
+        got.sort_unstable();
+        got
+    }
+
     #[test]
     fn cell_list_finds_exactly_the_brute_force_pairs_for_wide_size_ratios() {
         // Diameter ratios 1, 3, 10 and 30, random positions in a box: the list must equal the
@@ -293,29 +322,10 @@ mod tests {
         let mut rng = stream(11, "neighbor-test");
         for ratio in [1.0, 3.0, 10.0, 30.0] {
             let n = 600;
-            let mut pos = Vec::new();
-            let mut rad = Vec::new();
-            for k in 0..n {
-                let r = if k % 20 == 0 {
-                    0.5e-3 * ratio
-                } else {
-                    0.5e-3 * (1.0 + 0.2 * rng.random::<f64>())
-                };
-                rad.push(r);
-                pos.push(
-                    Vec3::new(
-                        rng.random::<f64>(),
-                        rng.random::<f64>(),
-                        rng.random::<f64>(),
-                    ) * 0.03,
-                );
-            }
-            let skin = 0.2e-3;
-            let l = build(&pos, &rad, &vec![0.5 * skin; n]);
-            let got: Vec<(u32, u32)> = l.pi.iter().zip(&l.pj).map(|(&a, &b)| (a, b)).collect();
-            let mut got_sorted = got.clone();
-            got_sorted.sort_unstable();
-            assert_eq!(got_sorted, brute(&pos, &rad, skin), "ratio {ratio}");
+            let (pos, rad) = random_box(&mut rng, n, ratio);
+            let h = vec![0.1e-3; n]; // skin 0.2 mm
+            let l = build(&pos, &rad, &h);
+            assert_eq!(listed(&l), brute(&pos, &rad, &h), "ratio {ratio}");
             // Reverse index covers every pair once.
             let mut seen = vec![0u8; l.pj.len()];
             for &p in &l.rev {
@@ -327,51 +337,27 @@ mod tests {
 
     #[test]
     fn per_particle_skins_find_exactly_the_brute_force_pairs() {
-        // Half-skins from 0 to 8× the smallest, on particles of any size (big and fast, small
+        // Half-skins from 1 to 8× the smallest, on particles of any size (big and fast, small
         // and fast, big and slow): the list must hold exactly the pairs closer than
         // r_i + r_j + h_i + h_j.
         let mut rng = stream(12, "neighbor-skin-test");
         for ratio in [1.0, 3.0, 10.0] {
             let n = 600;
-            let mut pos = Vec::new();
-            let mut rad = Vec::new();
-            let mut h = Vec::new();
-            for k in 0..n {
-                let r = if k % 20 == 0 {
-                    0.5e-3 * ratio
-                } else {
-                    0.5e-3 * (1.0 + 0.2 * rng.random::<f64>())
-                };
-                rad.push(r);
-                h.push(if k % 7 == 0 {
-                    0.1e-3 * (1.0 + 7.0 * rng.random::<f64>())
-                } else {
-                    0.1e-3
-                });
-                pos.push(
-                    Vec3::new(
-                        rng.random::<f64>(),
-                        rng.random::<f64>(),
-                        rng.random::<f64>(),
-                    ) * 0.03,
-                );
-            }
-            let l = build(&pos, &rad, &h);
-            let mut got: Vec<(u32, u32)> = l.pi.iter().zip(&l.pj).map(|(&a, &b)| (a, b)).collect();
-            got.sort_unstable();
-            let mut want = Vec::new();
-            for i in 0..n {
-                for j in 0..n {
-                    if i != j && owns(i, j, rad[i], rad[j]) {
-                        let c = rad[i] + rad[j] + h[i] + h[j];
-                        if (pos[i] - pos[j]).norm_squared() < c * c {
-                            want.push((i as u32, j as u32));
-                        }
+            let (pos, rad) = random_box(&mut rng, n, ratio);
+            let h: Vec<f64> = (0..n)
+                .map(|k| {
+                    if k % 7 == 0 {
+                        0.1e-3 * (1.0 + 7.0 * rng.random::<f64>())
+                    } else {
+                        0.1e-3
                     }
-                }
-            }
-            want.sort_unstable();
-            assert_eq!(got, want, "ratio {ratio}");
+                })
+                .collect();
+            assert_eq!(
+                listed(&build(&pos, &rad, &h)),
+                brute(&pos, &rad, &h),
+                "ratio {ratio}"
+            );
         }
     }
 

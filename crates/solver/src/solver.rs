@@ -243,7 +243,7 @@ pub struct Solver {
     /// Largest |v| in `kin` (bounds the dashpot reach of any pair).
     v_max: f64,
     x_build: Vec<Vec3>,
-    /// Each particle's half-skin since the last rebuild (see [`Solver::half_skins`]).
+    /// Each particle's half-skin since the last rebuild (see `half_skins`).
     half_skin: Vec<f64>,
     /// The pair pass's look-ahead at the last force evaluation (the linear dashpot's dt·v_max,
     /// 0 for Hertz): a particle triggers a rebuild once it has moved more than its half-skin
@@ -939,28 +939,22 @@ impl Solver {
     /// changes, not which touch: results are identical to a uniform skin's.
     fn half_skins(&self) -> Vec<f64> {
         let s0 = 0.5 * self.skin;
-        let n = self.len();
-        let mut speed: Vec<f64> = self.vel.iter().map(|v| v.norm()).collect();
+        let speed: Vec<f64> = self.vel.iter().map(|v| v.norm()).collect();
+        let n = speed.len();
         if n < 10 {
             return vec![s0; n];
         }
-        let k = (9 * n) / 10;
-        let (_, vq, _) = speed.select_nth_unstable_by(k, f64::total_cmp);
-        let vq = *vq;
+        let mut order = speed.clone();
+        let (_, &mut vq, _) = order.select_nth_unstable_by((9 * n) / 10, f64::total_cmp);
         if !(vq > 0.0 && vq.is_finite()) {
             return vec![s0; n];
         }
-        self.vel
+        // A NaN speed (caught by the guard) keeps skin/2.
+        speed
             .iter()
-            .map(|v| {
-                let f = v.norm() / vq;
-                s0 * if f > 4.0 {
-                    4.0
-                } else if f > 1.0 {
-                    f
-                } else {
-                    1.0
-                }
+            .map(|&v| {
+                let f = v / vq;
+                s0 * if f > 1.0 { f.min(4.0) } else { 1.0 }
             })
             .collect()
     }
@@ -1118,8 +1112,8 @@ impl Solver {
         let rot = self.rotation;
         let vv = self.integrator == IntegratorKind::VelocityVerlet;
         let kick = if vv { 0.5 * dt } else { dt };
-        // Kick (full for Euler, half for Verlet) and drift; find the largest displacement and
-        // the first non-finite particle.
+        // Kick (full for Euler, half for Verlet) and drift; find whether any particle has
+        // outrun its half-skin, and the first non-finite particle.
         let c = self.v_pred;
         let look = self.look_ahead;
         let (force, torque, inv_mass, inv_inertia, x_build, half_skin) = (
