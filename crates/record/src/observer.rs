@@ -53,15 +53,23 @@ impl std::fmt::Debug for HistSpec {
     }
 }
 
+/// A frame's particle indices in id order: outputs follow ids, not the solver's order (which a
+/// spatial sort changes, see `SolverConfig::sort_every`), so even their sums do not depend on it.
+fn id_order(frame: &FrameView<'_>) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..frame.ids.len()).collect();
+    order.sort_unstable_by_key(|&k| frame.ids[k]);
+    order
+}
+
 /// The histograms of every spec'd phase of a frame, in the order of `specs`.
 pub fn frame_histograms(specs: &[HistSpec], frame: &FrameView<'_>) -> Vec<Histogram> {
     let mut hs: Vec<Histogram> = specs
         .iter()
         .map(|s| Histogram::new(s.lo, s.hi, s.bins))
         .collect();
-    for (ph, d) in frame.phase.iter().zip(frame.diameter) {
-        if let Some(k) = specs.iter().position(|s| s.phase == *ph) {
-            hs[k].add(*d);
+    for i in id_order(frame) {
+        if let Some(k) = specs.iter().position(|s| s.phase == frame.phase[i]) {
+            hs[k].add(frame.diameter[i]);
         }
     }
     hs
@@ -227,14 +235,17 @@ impl SnapshotCsv {
     }
 }
 
-/// The particles of a frame as a table (spins included when the frame has them).
+/// The particles of a frame as a table, rows in id order; spins included when the frame has
+/// them.
 pub fn frame_table(f: &FrameView<'_>) -> ParticleTable {
     let n = f.ids.len();
-    let c = |k: usize, v: &[polydem_core::Vec3]| v.iter().map(|p| p[k]).collect::<Vec<f64>>();
+    let order = id_order(f);
+    let c =
+        |k: usize, v: &[polydem_core::Vec3]| order.iter().map(|&i| v[i][k]).collect::<Vec<f64>>();
     ParticleTable {
-        id: f.ids.to_vec(),
-        phase: f.phase.to_vec(),
-        d: f.diameter.to_vec(),
+        id: order.iter().map(|&i| f.ids[i]).collect(),
+        phase: order.iter().map(|&i| f.phase[i]).collect(),
+        d: order.iter().map(|&i| f.diameter[i]).collect(),
         x: c(0, f.position),
         y: c(1, f.position),
         z: c(2, f.position),

@@ -743,6 +743,9 @@ impl Scene {
         };
         cfg.threads = f.run.threads;
         cfg.skin = f.run.skin;
+        // Renumber the particles in cell order every 1000 steps (as LIGGGHTS' `atom_modify
+        // sort` does by default): outputs go by id, so only the speed shows it.
+        cfg.sort_every = 1000;
         cfg.planes = f
             .geometry
             .planes

@@ -2,18 +2,23 @@
 //! ratio 3), and microbenchmarks of the contact kernel and the neighbour rebuild.
 //!
 //! ```text
-//! cargo run --release -p polydem-solver --example bench_bed -- bed N MODEL THREADS STEPS
+//! cargo run --release -p polydem-solver --example bench_bed -- bed N MODEL THREADS STEPS [DT SKIN]
 //! cargo run --release -p polydem-solver --example bench_bed -- kernels THREADS
 //! ```
 //! MODEL is `lsd` (kn = 1000 N/m, e = 0.5, μ = 0.5, kt = 2/7 kn) or `hertz` (E = 10 MPa,
-//! ν = 0.3, e = 0.5, μ = 0.5, Mindlin). The bed is poured once into a box of planes under
+//! ν = 0.3, e = 0.5, μ = 0.5, Mindlin) or `lsd-mfix`: the contact law of the LIGGGHTS
+//! peer (`scripts/bench_bed_vs_liggghts.sh`): `lsd` with MFiX's nominal-mass damping from a
+//! 2 mm reference diameter, velocity Verlet, and DT (s) and SKIN (m) as given. The bed is poured once into a box of planes under
 //! 10 g with e = 0.2 (12 000 steps at t_c/15, then 6000 at 1 g) and cached as `/tmp/polydem_bed_N.csv`;
-//! the timed run is at 1 g with dt = t_c/50 after 200 warm-up steps.
+//! the timed run is at 1 g with dt = t_c/50 after 200 warm-up steps. The particles are sorted
+//! spatially every 1000 steps (`POLYDEM_SORT_EVERY=0` turns it off, for comparison).
 
 use std::time::Instant;
 
 use polydem_core::{ParticleTable, Vec3};
-use polydem_solver::{ContactConfig, PhaseMaterial, PlaneWall, Solver, SolverConfig, TimeStepRule};
+use polydem_solver::{
+    ContactConfig, IntegratorKind, PhaseMaterial, PlaneWall, Solver, SolverConfig, TimeStepRule,
+};
 use rand::RngExt as _;
 
 const D_MIN: f64 = 1e-3;
@@ -114,17 +119,42 @@ fn settled_bed(n: usize) -> Result<ParticleTable, Box<dyn std::error::Error>> {
     Ok(out)
 }
 
+/// `lsd` as `in.hopper` runs it in LIGGGHTS (`hooke/stiffness`, `absolute_damping on`): one
+/// damping coefficient per phase pair from the 2 mm reference mass, velocity Verlet.
+fn lsd_mfix(dt: f64, skin: f64) -> SolverConfig {
+    let mut ph = PhaseMaterial::new(2500.0);
+    ph.reference_diameter = Some(2e-3);
+    let mut contact = ContactConfig::lsd(1000.0, 0.5, 0.5);
+    contact.damping = "mfix".into();
+    let mut c = SolverConfig::new(vec![ph], contact);
+    c.integrator = IntegratorKind::VelocityVerlet;
+    c.time_step = TimeStepRule::Fixed { dt, force: false };
+    c.skin = Some(skin);
+    c
+}
+
+fn sort_every() -> Result<u64, std::num::ParseIntError> {
+    std::env::var("POLYDEM_SORT_EVERY").map_or(Ok(1000), |v| v.parse())
+}
+
 fn bed(
     n: usize,
     model: &str,
     threads: usize,
     steps: usize,
+    dt_skin: Option<(f64, f64)>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let p = settled_bed(n)?;
-    let mut cfg = if model == "hertz" { hertz() } else { lsd(0.5) };
+    let mut cfg = match (model, dt_skin) {
+        ("hertz", _) => hertz(),
+        ("lsd-mfix", Some((dt, skin))) => lsd_mfix(dt, skin),
+        ("lsd-mfix", None) => return Err("lsd-mfix needs DT and SKIN".into()),
+        _ => lsd(0.5),
+    };
     boxed(&mut cfg, base_side(n));
     cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
     cfg.threads = threads;
+    cfg.sort_every = sort_every()?;
     let mut s = Solver::new(&cfg, &p)?;
     s.run_steps(200)?;
     let t0 = Instant::now();
@@ -132,11 +162,13 @@ fn bed(
     let wall = t0.elapsed().as_secs_f64();
     let st = s.stats();
     println!(
-        "BED n {n} model {model} threads {threads} steps {steps} wall_s {wall:.3} psteps_per_s {:.4e} contacts_per_particle {:.2} listed_pairs {} dt {:.3e}",
+        "BED n {n} model {model} threads {threads} steps {steps} wall_s {wall:.3} psteps_per_s {:.4e} contacts_per_particle {:.2} listed_pairs {} dt {:.3e} rebuilds {} ke {:.6e}",
         n as f64 * steps as f64 / wall,
         st.contacts as f64 / n as f64,
         s.listed_pairs(),
-        s.dt()
+        s.dt(),
+        s.rebuilds(),
+        st.kinetic_energy
     );
     Ok(())
 }
@@ -148,6 +180,7 @@ fn kernels(threads: usize) -> Result<(), Box<dyn std::error::Error>> {
         boxed(&mut cfg, base_side(n));
         cfg.gravity = Vec3::new(0.0, 0.0, -9.80665);
         cfg.threads = threads;
+        cfg.sort_every = sort_every()?;
         let mut s = Solver::new(&cfg, &p)?;
         let reps = (2_000_000 / n).max(3);
         // Inside the pool: the loop itself does not pay a thread hand-over per call.
@@ -184,10 +217,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             a.get(3).map_or("lsd", String::as_str),
             a.get(4).map_or(Ok(1), |s| s.parse())?,
             a.get(5).map_or(Ok(1000), |s| s.parse())?,
+            match (a.get(6), a.get(7)) {
+                (Some(dt), Some(skin)) => Some((dt.parse()?, skin.parse()?)),
+                _ => None,
+            },
         ),
         Some("kernels") => kernels(a.get(2).map_or(Ok(1), |s| s.parse())?),
         _ => {
-            eprintln!("usage: bench_bed bed N MODEL THREADS STEPS | kernels THREADS");
+            eprintln!("usage: bench_bed bed N MODEL THREADS STEPS [DT SKIN] | kernels THREADS");
             Ok(())
         }
     }

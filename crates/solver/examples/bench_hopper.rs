@@ -65,6 +65,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     cfg.time_step = TimeStepRule::Fixed { dt, force: false };
     cfg.skin = Some(skin);
     cfg.threads = threads;
+    // Spatial sort every 1000 steps, as LIGGGHTS' default `atom_modify sort 1000`.
+    cfg.sort_every = 1000;
     cfg.meshes.push(MeshWallConfig {
         mesh,
         one_sided: true,

@@ -255,6 +255,13 @@ pub struct SolverConfig {
     pub skin: Option<f64>,
     /// Number of threads of the solver's own pool (1 = no pool).
     pub threads: usize,
+    /// Steps between spatial sorts of the particles (0 = never, the default): when the solver
+    /// is built, and then at the first neighbour rebuild of a step that many steps after the
+    /// last sort, the particles are renumbered in cell order, so neighbours in space are
+    /// neighbours in memory. The solver's index order then differs from the input's and
+    /// changes at those rebuilds (ids do not); without it indices stay as given. Particles
+    /// added by [`crate::Solver::add_particles`] always come last until the next step.
+    pub sort_every: u64,
     /// Stability guard.
     pub guard: GuardConfig,
     /// Plane walls.
@@ -276,6 +283,7 @@ impl SolverConfig {
             hertz_reference_speed: None,
             skin: None,
             threads: 1,
+            sort_every: 0,
             guard: GuardConfig::default(),
             planes: Vec::new(),
             meshes: Vec::new(),

@@ -40,6 +40,89 @@ fn owns(i: usize, j: usize, ri: f64, rj: f64) -> bool {
 /// Owners per work block of the build (fixed: the list does not depend on the threads).
 const BUILD_BLOCK: usize = 128;
 
+/// The cell grid of a build: cubes of the median particle's reach, 2 (r_med + h_min), over the
+/// particles' bounding box, ordered x-major (cells along z contiguous).
+struct Grid {
+    lo: Vec3,
+    inv_cell: f64,
+    nd: [usize; 3],
+}
+
+impl Grid {
+    fn new(pos: &[Vec3], radius: &[f64], h_min: f64) -> Self {
+        let n = pos.len();
+        let mut lo = Vec3::repeat(f64::INFINITY);
+        let mut hi = Vec3::repeat(f64::NEG_INFINITY);
+        for p in pos {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let mut rs: Vec<f64> = radius.to_vec();
+        let k50 = rs.len() / 2;
+        let (_, r50, _) = rs.select_nth_unstable_by(k50, f64::total_cmp);
+        let r50 = *r50;
+        let ext = hi - lo;
+        let mut cell = 2.0 * (r50 + h_min);
+        let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor() as usize + 1);
+        let mut nd = dims(cell);
+        // Bound the grid (a stray particle far away must not blow up memory; the prefix sum
+        // over cells is then at most a few passes over the particles). Correctness does not
+        // depend on the cell size.
+        let max_cells = (64.0 * n as f64 + 4096.0).min(16_777_216.0);
+        while (nd[0] as f64) * (nd[1] as f64) * (nd[2] as f64) > max_cells {
+            cell *= 1.25;
+            nd = dims(cell);
+        }
+        Self {
+            lo,
+            inv_cell: 1.0 / cell,
+            nd,
+        }
+    }
+
+    #[inline]
+    fn coord(&self, x: f64, k: usize) -> usize {
+        (((x - self.lo[k]) * self.inv_cell).floor().max(0.0) as usize).min(self.nd[k] - 1)
+    }
+
+    #[inline]
+    fn lin(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.nd[1] + c[1]) * self.nd[2] + c[2]
+    }
+
+    /// Each particle's cell, and the CSR offsets of the cells (len cells + 1).
+    fn bin(&self, pos: &[Vec3]) -> (Vec<u32>, Vec<u32>) {
+        let cells: Vec<u32> = pos
+            .par_iter()
+            .map(|p| self.lin([self.coord(p.x, 0), self.coord(p.y, 1), self.coord(p.z, 2)]) as u32)
+            .collect();
+        let ncell = self.nd[0] * self.nd[1] * self.nd[2];
+        let mut cell_start = vec![0u32; ncell + 1];
+        for &c in &cells {
+            cell_start[c as usize + 1] += 1;
+        }
+        for k in 0..ncell {
+            cell_start[k + 1] += cell_start[k];
+        }
+        (cells, cell_start)
+    }
+}
+
+/// The particles in the build's cell order (new index → old index; by index within a cell),
+/// for a spatial sort: particles that are neighbours in space become neighbours in memory.
+pub(crate) fn cell_order(pos: &[Vec3], radius: &[f64], half_skin: f64) -> Vec<u32> {
+    if pos.is_empty() {
+        return Vec::new();
+    }
+    let (cells, mut fill) = Grid::new(pos, radius, half_skin).bin(pos);
+    let mut order = vec![0u32; pos.len()];
+    for (i, &c) in cells.iter().enumerate() {
+        order[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    order
+}
+
 /// Build the half list of all pairs closer than r_i + r_j + h_i + h_j, h the particles'
 /// half-skins (all equal to skin/2 for a uniform skin).
 ///
@@ -60,19 +143,8 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
             ..Default::default()
         };
     }
-    let mut lo = Vec3::repeat(f64::INFINITY);
-    let mut hi = Vec3::repeat(f64::NEG_INFINITY);
-    for p in pos {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
-    let mut rs: Vec<f64> = radius.to_vec();
-    let k50 = rs.len() / 2;
-    let (_, r50, _) = rs.select_nth_unstable_by(k50, f64::total_cmp);
-    let r50 = *r50;
-    let ext = hi - lo;
     let h_min = half_skin.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut cell = 2.0 * (r50 + h_min);
+    let grid = Grid::new(pos, radius, h_min);
     // An owner's partners are no bigger than itself, but one may carry a wider skin: the scan
     // reach of owner i is r_i + h_i + max{r_j + h_j : r_j ≤ r_i}, the last term bounded per
     // radius bin (a prefix maximum over bins of ascending radius; a bin's maximum covers its
@@ -93,33 +165,9 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
     for b in 1..NBIN {
         reach_of_bin[b] = reach_of_bin[b].max(reach_of_bin[b - 1]);
     }
-    let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor() as usize + 1);
-    let mut nd = dims(cell);
-    // Bound the grid (a stray particle far away must not blow up memory; the prefix sum over
-    // cells is then at most a few passes over the particles). Correctness does not depend on
-    // the cell size.
-    let max_cells = (64.0 * n as f64 + 4096.0).min(16_777_216.0);
-    while (nd[0] as f64) * (nd[1] as f64) * (nd[2] as f64) > max_cells {
-        cell *= 1.25;
-        nd = dims(cell);
-    }
-    let inv_cell = 1.0 / cell;
-    let ncell = nd[0] * nd[1] * nd[2];
-    let coord = |x: f64, k: usize| -> usize {
-        (((x - lo[k]) * inv_cell).floor().max(0.0) as usize).min(nd[k] - 1)
-    };
-    let lin = |c: [usize; 3]| (c[0] * nd[1] + c[1]) * nd[2] + c[2];
-    let cells: Vec<u32> = pos
-        .par_iter()
-        .map(|p| lin([coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)]) as u32)
-        .collect();
-    let mut cell_start = vec![0u32; ncell + 1];
-    for &c in &cells {
-        cell_start[c as usize + 1] += 1;
-    }
-    for k in 0..ncell {
-        cell_start[k + 1] += cell_start[k];
-    }
+    let coord = |x: f64, k: usize| grid.coord(x, k);
+    let lin = |c: [usize; 3]| grid.lin(c);
+    let (cells, cell_start) = grid.bin(pos);
     // Cell-ordered copies: index, and position + radius packed.
     let mut fill = cell_start.clone();
     let mut sorted = vec![0u32; n];
@@ -264,6 +312,42 @@ pub(crate) fn carry_history<T: Copy + Default + Send + Sync>(
     h
 }
 
+/// Carry per-pair history from `old` to `new` across a renumbering of the particles:
+/// `new_of_old[i]` is old particle i's new index, `radius` is by new index. A pair whose owner
+/// changes (equal radii whose index order flipped) takes the negated value, since springs are
+/// the owner's displacement relative to the partner. Only non-default values are carried.
+pub(crate) fn carry_history_renumbered<T>(
+    old: &PairList,
+    old_hist: &[T],
+    new: &PairList,
+    new_of_old: &[u32],
+    radius: &[f64],
+) -> Vec<T>
+where
+    T: Copy + Default + PartialEq + std::ops::Neg<Output = T>,
+{
+    let mut h = vec![T::default(); new.pj.len()];
+    for (p, &v) in old_hist.iter().enumerate() {
+        if v == T::default() {
+            continue;
+        }
+        let (a, b) = (
+            new_of_old[old.pi[p] as usize] as usize,
+            new_of_old[old.pj[p] as usize] as usize,
+        );
+        let (o, q, v) = if owns(a, b, radius[a], radius[b]) {
+            (a, b, v)
+        } else {
+            (b, a, -v)
+        };
+        let (s, e) = (new.start[o] as usize, new.start[o + 1] as usize);
+        if let Ok(k) = new.pj[s..e].binary_search(&(q as u32)) {
+            h[s + k] = v;
+        }
+    }
+    h
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -377,5 +461,79 @@ mod tests {
         let h2 = carry_history(&a, &hist, &b, None);
         assert_eq!(b.pj.len(), 1);
         assert_eq!(h2[0], hist[0]);
+    }
+
+    #[test]
+    fn springs_follow_a_renumbering_and_change_sign_with_their_owner() {
+        // Equal radii (ownership by index, so a renumbering hands many pairs to the other
+        // particle) and a random permutation. Each old pair's spring is a value unique to the
+        // pair and odd in its orientation, g(a, b) = −g(b, a) (a, b: particle labels), so the
+        // carried list must hold g(owner, partner) for every surviving pair and 0 for new ones.
+        let mut rng = stream(11, "renumber");
+        let (pos, _) = random_box(&mut rng, 1500, 1.0);
+        let rad = vec![0.8e-3; pos.len()];
+        let h = vec![0.1e-3; pos.len()];
+        let g = |a: usize, b: usize| {
+            let (lo, hi) = (a.min(b) as f64, a.max(b) as f64);
+            let s = if a < b { 1.0 } else { -1.0 };
+            Vec3::new(s * (lo * 1000.0 + hi), s * lo, s * hi)
+        };
+        let old = build(&pos, &rad, &h);
+        let hist: Vec<Vec3> = (0..old.pj.len())
+            .map(|p| g(old.pi[p] as usize, old.pj[p] as usize))
+            .collect();
+        // new index k holds old particle order[k]; the new positions move a little.
+        let mut order: Vec<u32> = (0..pos.len() as u32).collect();
+        for k in (1..order.len()).rev() {
+            order.swap(k, rng.random_range(0..=k));
+        }
+        let mut new_of_old = vec![0u32; pos.len()];
+        for (k, &o) in order.iter().enumerate() {
+            new_of_old[o as usize] = k as u32;
+        }
+        let pos2: Vec<Vec3> = order
+            .iter()
+            .map(|&o| {
+                let d: [f64; 3] = rng.random();
+                pos[o as usize] + Vec3::new(d[0] - 0.5, d[1] - 0.5, d[2] - 0.5) * 0.6e-3
+            })
+            .collect();
+        let new = build(&pos2, &rad, &h);
+        let carried = carry_history_renumbered(&old, &hist, &new, &new_of_old, &rad);
+        let old_pairs: std::collections::HashSet<(u32, u32)> = listed(&old).into_iter().collect();
+        let (mut kept, mut flipped, mut fresh) = (0, 0, 0);
+        for p in 0..new.pj.len() {
+            let (a, b) = (order[new.pi[p] as usize], order[new.pj[p] as usize]);
+            if old_pairs.contains(&(a, b)) || old_pairs.contains(&(b, a)) {
+                assert_eq!(carried[p], g(a as usize, b as usize), "pair {a}-{b}");
+                kept += 1;
+                flipped += usize::from(old_pairs.contains(&(b, a)));
+            } else {
+                assert_eq!(carried[p], Vec3::zeros());
+                fresh += 1;
+            }
+        }
+        assert!(
+            kept > 300 && flipped > 100 && fresh > 50,
+            "{kept} {flipped} {fresh}"
+        );
+    }
+
+    #[test]
+    fn cell_order_is_a_permutation_that_visits_cells_in_order() {
+        let mut rng = stream(12, "cell-order");
+        let (pos, rad) = random_box(&mut rng, 2000, 5.0);
+        let order = cell_order(&pos, &rad, 0.1e-3);
+        let mut seen = vec![false; pos.len()];
+        for &o in &order {
+            assert!(!seen[o as usize]);
+            seen[o as usize] = true;
+        }
+        let grid = Grid::new(&pos, &rad, 0.1e-3);
+        let (cells, _) = grid.bin(&pos);
+        for w in order.windows(2) {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            assert!(cells[a] < cells[b] || (cells[a] == cells[b] && a < b));
+        }
     }
 }

@@ -281,6 +281,9 @@ pub struct Solver {
     energy_scale: f64,
     energy_ready: bool,
     rebuilds: u64,
+    /// Steps between spatial sorts (0: never) and the step of the last one (None: not yet).
+    sort_every: u64,
+    last_sort: Option<u64>,
     warnings: Vec<SolverWarning>,
     summary: ModelSummary,
     stats_clock: (Instant, u64),
@@ -446,6 +449,8 @@ impl Solver {
             energy_scale: 0.0,
             energy_ready: false,
             rebuilds: 0,
+            sort_every: cfg.sort_every,
+            last_sort: None,
             warnings: Vec::new(),
             summary,
             stats_clock: (Instant::now(), 0),
@@ -460,7 +465,8 @@ impl Solver {
         }
         s.set_time_step(true)?;
         let pool = Arc::clone(&s.pool);
-        pool.install(|| s.rebuild());
+        let sort = s.sort_every > 0;
+        pool.install(|| s.rebuild(sort));
         Ok(s)
     }
 
@@ -708,7 +714,7 @@ impl Solver {
             return Ok(());
         }
         let pool = Arc::clone(&self.pool);
-        pool.install(|| self.rebuild());
+        pool.install(|| self.rebuild(false));
         Ok(())
     }
 
@@ -873,7 +879,7 @@ impl Solver {
     /// by itself when needed).
     pub fn rebuild_neighbors(&mut self) {
         let pool = Arc::clone(&self.pool);
-        pool.install(|| self.rebuild());
+        pool.install(|| self.rebuild(false));
     }
 
     /// Wall candidates (planes and triangles within r + skin) of particle index `k`: only
@@ -959,15 +965,59 @@ impl Solver {
             .collect()
     }
 
-    fn rebuild(&mut self) {
+    /// Renumber the particles in cell order, carrying every per-particle array along (the
+    /// rest is rebuilt by [`Solver::rebuild`], which must follow). Returns each old index's
+    /// new index, or None when the order is unchanged.
+    fn sort_particles(&mut self) -> Option<Vec<u32>> {
+        self.last_sort = Some(self.step);
+        let order = neighbor::cell_order(&self.pos, &self.radius, 0.5 * self.skin);
+        if order.iter().enumerate().all(|(k, &o)| o as usize == k) {
+            return None;
+        }
+        fn permute<T: Default>(v: &mut Vec<T>, order: &[u32]) {
+            let mut old = std::mem::take(v);
+            *v = order
+                .iter()
+                .map(|&o| std::mem::take(&mut old[o as usize]))
+                .collect();
+        }
+        permute(&mut self.id, &order);
+        permute(&mut self.phase1, &order);
+        permute(&mut self.diameter, &order);
+        permute(&mut self.radius, &order);
+        permute(&mut self.mass, &order);
+        permute(&mut self.inv_mass, &order);
+        permute(&mut self.inv_inertia, &order);
+        permute(&mut self.pos, &order);
+        permute(&mut self.vel, &order);
+        permute(&mut self.omega, &order);
+        permute(&mut self.force, &order);
+        permute(&mut self.torque, &order);
+        permute(&mut self.wall_hist, &order);
+        // `kin`, `kp`, `x_build`, `half_skin` and the wall candidates are rewritten by the
+        // rebuild; the springs are carried into its list.
+        let mut new_of_old = vec![0u32; order.len()];
+        for (k, &o) in order.iter().enumerate() {
+            new_of_old[o as usize] = k as u32;
+        }
+        Some(new_of_old)
+    }
+
+    /// Rebuild the lists; with `sort`, renumber the particles in cell order first.
+    fn rebuild(&mut self, sort: bool) {
+        let renumbered = if sort { self.sort_particles() } else { None };
         self.half_skin = self.half_skins();
         let new = neighbor::build(&self.pos, &self.radius, &self.half_skin);
+        let carry = |old: &[Vec3]| match &renumbered {
+            Some(m) => neighbor::carry_history_renumbered(&self.list, old, &new, m, &self.radius),
+            None => neighbor::carry_history(&self.list, old, &new, None),
+        };
         if self.spec.tangential != TangentialKind::None {
-            self.pair_xi = neighbor::carry_history(&self.list, &self.pair_xi, &new, None);
+            self.pair_xi = carry(&self.pair_xi);
             self.pair_xi.resize(new.pj.len(), Vec3::zeros());
         }
         if self.spec.rolling.has_history() {
-            self.pair_roll = neighbor::carry_history(&self.list, &self.pair_roll, &new, None);
+            self.pair_roll = carry(&self.pair_roll);
             self.pair_roll.resize(new.pj.len(), Vec3::zeros());
         }
         self.list = new;
@@ -1049,7 +1099,12 @@ impl Solver {
     /// Verlet's second half-kick, applied with the new forces (0: none).
     fn compute_forces_with(&mut self, kin_fresh: bool, kick: f64) {
         if self.need_rebuild {
-            self.rebuild(); // refreshes kin
+            // Sorts only here, inside a step: particles just added stay last until then.
+            let sort = self.sort_every > 0
+                && self
+                    .last_sort
+                    .is_none_or(|l| self.step >= l + self.sort_every);
+            self.rebuild(sort); // refreshes kin
         } else if !kin_fresh {
             self.update_kin();
         }

@@ -3,7 +3,7 @@
 //! and the time step shrinking (with a warning) when smaller particles arrive.
 
 use polydem_core::{ParticleTable, Vec3};
-use polydem_solver::{PlaneWall, Solver, SolverWarning};
+use polydem_solver::{PlaneWall, Solver, SolverConfig, SolverWarning};
 
 use super::common::*;
 
@@ -152,6 +152,42 @@ fn particles_added_without_a_rebuild_collide_exactly_as_after_one() {
     assert!(v1.iter().take(7).all(|v| v.y < -0.1), "{v1:?}");
 }
 
+/// A resting bed of 100 equal 1 mm spheres on a floor, with friction, and 12 fast spheres
+/// falling onto it (equal sizes: pair ownership goes by index; rows numbered against y, so a
+/// sort into cell order reverses each row and hands its pairs to the other sphere).
+fn bombarded_bed() -> (SolverConfig, ParticleTable) {
+    let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.3);
+    cfg.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+    let mut p = ParticleTable::default();
+    let mut id = 0;
+    for i in 0..10 {
+        for j in (0..10).rev() {
+            p.push(
+                id,
+                1,
+                1e-3,
+                [f64::from(i) * 1.02e-3, f64::from(j) * 1.02e-3, 0.5e-3],
+            );
+            id += 1;
+        }
+    }
+    for k in 0..12u32 {
+        let (x, y) = (f64::from(k % 4) * 2.5e-3, f64::from(k / 4) * 3.1e-3);
+        p.push_moving(
+            id,
+            1,
+            1e-3,
+            [x + 0.3e-3, y + 0.2e-3, 3e-3 + 0.7e-3 * f64::from(k)],
+            [0.05 * f64::from(k % 3), -0.1, -2.0 - 0.1 * f64::from(k)],
+        );
+        id += 1;
+    }
+    (cfg, p)
+}
+
 #[test]
 fn per_particle_skins_leave_trajectories_exactly_as_a_fresh_list_every_step() {
     // The list gives fast particles wider skins (up to 4× skin/2, by speed against the 90th
@@ -160,36 +196,8 @@ fn per_particle_skins_leave_trajectories_exactly_as_a_fresh_list_every_step() {
     // with friction, must follow the same trajectories, bit for bit, with a narrow skin, a wide
     // one, and a list rebuilt from scratch every step.
     let run = |skin: f64, every_step: bool| {
-        let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.3);
+        let (mut cfg, p) = bombarded_bed();
         cfg.skin = Some(skin);
-        cfg.planes.push(PlaneWall {
-            point: Vec3::zeros(),
-            normal: Vec3::new(0.0, 0.0, 1.0),
-        });
-        let mut p = ParticleTable::default();
-        let mut id = 0;
-        for i in 0..10 {
-            for j in 0..10 {
-                p.push(
-                    id,
-                    1,
-                    1e-3,
-                    [f64::from(i) * 1.02e-3, f64::from(j) * 1.02e-3, 0.5e-3],
-                );
-                id += 1;
-            }
-        }
-        for k in 0..12u32 {
-            let (x, y) = (f64::from(k % 4) * 2.5e-3, f64::from(k / 4) * 3.1e-3);
-            p.push_moving(
-                id,
-                1,
-                1e-3,
-                [x + 0.3e-3, y + 0.2e-3, 3e-3 + 0.7e-3 * f64::from(k)],
-                [0.05 * f64::from(k % 3), -0.1, -2.0 - 0.1 * f64::from(k)],
-            );
-            id += 1;
-        }
         let mut s = Solver::new(&cfg, &p).unwrap();
         for _ in 0..3000 {
             if every_step {
@@ -217,4 +225,62 @@ fn per_particle_skins_leave_trajectories_exactly_as_a_fresh_list_every_step() {
     // the wide skin.
     assert!(v1.iter().take(100).any(|v| v.norm() > 0.05), "bed not hit");
     assert!(r1 > 10 && r2 < r1, "rebuilds {r1} (narrow) vs {r2} (wide)");
+}
+
+#[test]
+fn spatial_sorts_renumber_particles_without_changing_their_motion() {
+    // With `sort_every`, the particles are renumbered in cell order at construction and then
+    // at rebuilds, and every per-particle array and pair spring moves with them (equal sizes,
+    // so many pairs change owner and their springs change sign). Only the order of the force
+    // sums changes, so the trajectories may differ by round-off amplified by the collisions
+    // (here they are identical: with one to three contacts a sphere's sum has terms that
+    // commute); springs not carried across the sorts move spheres by 1.3e-4 m (measured).
+    // Tolerance 1e-10 m (1e-7 d). The sign flip of a spring whose pair changes owner is
+    // tested on its own in the neighbour module.
+    let run = |sort_every: u64, threads: usize| {
+        let (mut cfg, p) = bombarded_bed();
+        cfg.skin = Some(1e-4);
+        cfg.sort_every = sort_every;
+        cfg.threads = threads;
+        let mut s = Solver::new(&cfg, &p).unwrap();
+        let mut orders = std::collections::HashSet::new();
+        for _ in 0..3000 {
+            s.step().unwrap();
+            orders.insert(s.ids().to_vec());
+        }
+        let mut by_id: Vec<(u64, Vec3, Vec3, Vec3)> = (0..s.len())
+            .map(|k| {
+                (
+                    s.ids()[k],
+                    s.positions()[k],
+                    s.velocities()[k],
+                    s.angular_velocities()[k],
+                )
+            })
+            .collect();
+        by_id.sort_by_key(|r| r.0);
+        (by_id, orders.len())
+    };
+    let (plain, n_plain) = run(0, 1);
+    let (sorted, n_sorted) = run(50, 1);
+    let (sorted2, _) = run(50, 2);
+    assert_eq!(n_plain, 1);
+    assert!(
+        n_sorted > 2,
+        "only {n_sorted} orders: the sorts did not renumber"
+    );
+    let mut worst: f64 = 0.0;
+    for (a, b) in plain.iter().zip(&sorted) {
+        assert_eq!(a.0, b.0);
+        worst = worst.max((a.1 - b.1).norm());
+    }
+    eprintln!("sorted vs unsorted: worst position difference {worst:e} m");
+    assert!(worst < 1e-10, "positions differ by {worst:e} m");
+    // The bed was hit.
+    assert!(
+        plain.iter().take(100).any(|r| r.2.norm() > 0.05),
+        "bed not hit"
+    );
+    // Threads do not change the sorted run.
+    assert_eq!(sorted, sorted2);
 }
