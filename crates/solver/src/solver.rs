@@ -1483,17 +1483,17 @@ fn separation(qi: &[f64; 4], qj: &[f64; 4]) -> (Vec3, f64) {
 /// Geometry of a pair given its separation, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
 /// returned too (negative overlap), for the linear dashpot's start/end fraction.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn pair_geometry(
     s: &Solver,
-    i: usize,
-    j: usize,
+    (ri, rj): (f64, f64),
+    ki: &Kin,
+    kj: &Kin,
     (d, dist2): (Vec3, f64),
     rot: bool,
     margin: bool,
 ) -> Option<(ContactGeometry, f64, f64)> {
-    let (ri, rj) = (s.kp[i][3], s.kp[j][3]);
     let rs = ri + rj;
-    let (ki, kj) = (&s.kin[i], &s.kin[j]);
     let mut v = ki.v - kj.v;
     let dist = dist2.sqrt();
     if dist == 0.0 {
@@ -1530,9 +1530,9 @@ fn pair_geometry(
 }
 
 #[inline(always)]
-fn pair_params(s: &Solver, i: usize, j: usize) -> &PairParams {
+fn pair_params<'a>(s: &'a Solver, ki: &Kin, kj: &Kin) -> &'a PairParams {
     let n = s.table.n;
-    &s.table.pp[s.kin[i].phase as usize * n + s.kin[j].phase as usize]
+    &s.table.pp[ki.phase as usize * n + kj.phase as usize]
 }
 
 /// Force on the owner, owner torque and partner torque of pair `p`.
@@ -1544,16 +1544,16 @@ fn pair_kernel<N: NormalModel, T: TangentialModel>(
     tm: &T,
     rolling: RollingModel,
     rot: bool,
-    i: usize,
-    j: usize,
+    radii: (f64, f64),
+    (ki, kj): (&Kin, &Kin),
     sep: (Vec3, f64),
     xi: &mut Vec3,
     roll: &mut Vec3,
 ) -> Option<(Vec3, Vec3, Vec3)> {
     let z = Vec3::zeros();
     // Apart: None (the caller resets the springs).
-    let (g, ai, aj) = pair_geometry(s, i, j, sep, rot, N::DASHPOT_JUMPS)?;
-    let pp = pair_params(s, i, j);
+    let (g, ai, aj) = pair_geometry(s, radii, ki, kj, sep, rot, N::DASHPOT_JUMPS)?;
+    let pp = pair_params(s, ki, kj);
     let nf = nm.force(pp, &g);
     let mut f = g.normal * (-nf.total);
     if g.overlap <= 0.0 {
@@ -1571,7 +1571,7 @@ fn pair_kernel<N: NormalModel, T: TangentialModel>(
         }
     }
     if rolling != RollingModel::None && rot {
-        let w_rel = s.kin[i].w - s.kin[j].w;
+        let w_rel = ki.w - kj.w;
         let mr = rolling.torque(
             pp.mu_roll,
             g.r_eff,
@@ -1663,10 +1663,14 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                 for (li, (f, t)) in fs.iter_mut().zip(ts.iter_mut()).enumerate() {
                     let i = b * BLOCK + li;
                     let (mut fi, mut ti) = (Vec3::zeros(), Vec3::zeros());
-                    let qi = sr.kp[i];
-                    for p in start[i] as usize..start[i + 1] as usize {
-                        let k = p - b0;
-                        let j = sr.list.pj[p] as usize;
+                    let (qi, ki) = (sr.kp[i], &sr.kin[i]);
+                    let (a, e) = (start[i] as usize, start[i + 1] as usize);
+                    let owned = sr.list.pj[a..e]
+                        .iter()
+                        .zip(&mut o[a - b0..e - b0])
+                        .zip(&mut tch[a - b0..e - b0]);
+                    for (k, ((&j, o), tch)) in (a - b0..).zip(owned) {
+                        let j = j as usize;
                         // Most listed pairs are apart: reject them here, with the largest
                         // reach any pair can have, before anything else is read.
                         let qj = &sr.kp[j];
@@ -1675,7 +1679,19 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                         let hit = if sep.1 < reach * reach {
                             let x = if has_xi { &mut xi[k] } else { &mut d1 };
                             let r = if has_roll { &mut rl[k] } else { &mut d2 };
-                            pair_kernel(sr, nm, tm, rolling, rot, i, j, sep, x, r)
+                            let kj = &sr.kin[j];
+                            pair_kernel(
+                                sr,
+                                nm,
+                                tm,
+                                rolling,
+                                rot,
+                                (qi[3], qj[3]),
+                                (ki, kj),
+                                sep,
+                                x,
+                                r,
+                            )
                         } else {
                             None
                         };
@@ -1683,13 +1699,13 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                             Some((fij, tii, tjj)) => {
                                 fi += fij;
                                 ti += tii;
-                                o[k] = PairOut { f: fij, tj: tjj };
-                                tch[k] = 1;
+                                *o = PairOut { f: fij, tj: tjj };
+                                *tch = 1;
                             }
                             // Apart; if it touched last step, its springs are reset (a spring
                             // is only ever set while `tch` is 1).
-                            None if tch[k] != 0 => {
-                                tch[k] = 0;
+                            None if *tch != 0 => {
+                                *tch = 0;
                                 if has_xi {
                                     xi[k] = Vec3::zeros();
                                 }
@@ -1939,8 +1955,10 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
                 let i = s.list.pi[p] as usize;
                 let j = s.list.pj[p] as usize;
                 let sep = separation(&s.kp[i], &s.kp[j]);
-                if let Some((g, _, _)) = pair_geometry(s, i, j, sep, rot, false) {
-                    let pp = pair_params(s, i, j);
+                let (qi, qj) = (&s.kp[i], &s.kp[j]);
+                let (ki, kj) = (&s.kin[i], &s.kin[j]);
+                if let Some((g, _, _)) = pair_geometry(s, (qi[3], qj[3]), ki, kj, sep, rot, false) {
+                    let pp = pair_params(s, ki, kj);
                     part.contacts += 1;
                     part.el += nm.energy(pp, g.overlap, g.r_eff);
                     if T::HISTORY && !s.pair_xi.is_empty() {
