@@ -843,7 +843,9 @@ impl Solver {
     pub fn model_summary(&self) -> &ModelSummary {
         &self.summary
     }
-    /// Ids, in the solver's order.
+    /// Ids, in the solver's order: the per-particle accessors below index the same way. It is
+    /// the input's order (added particles last) unless `SolverConfig::sort_every` renumbers
+    /// the particles spatially.
     pub fn ids(&self) -> &[u64] {
         &self.id
     }
@@ -1483,7 +1485,6 @@ fn separation(qi: &[f64; 4], qj: &[f64; 4]) -> (Vec3, f64) {
 /// Geometry of a pair given its separation, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
 /// returned too (negative overlap), for the linear dashpot's start/end fraction.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn pair_geometry(
     s: &Solver,
     (ri, rj): (f64, f64),
