@@ -13,6 +13,9 @@
 //! particles were added. With one skin for all, h = skin/2. Pairs are stored in
 //! CSR order (by owner, partners sorted), with a reverse index (pairs by partner) so forces can
 //! be summed per particle in a fixed order: results do not depend on the number of threads.
+//!
+//! `cell_order` gives the particles in the same grid's cell order, for the solver's spatial sort
+//! (`SolverConfig::sort_every`); `carry_history_renumbered` carries the springs across it.
 
 use polydem_core::Vec3;
 use rayon::prelude::*;
