@@ -72,10 +72,5 @@ lig_all+=("$lig_ps")
 our_all+=("$our_ps")
 done
 if [ "$repeats" -gt 1 ]; then
-  python3 - "${ratios[*]}" "${lig_all[*]}" "${our_all[*]}" <<'PY'
-import statistics, sys
-r, l, o = ([float(x) for x in a.split()] for a in sys.argv[1:4])
-print(f"over {len(r)} alternating pairs: median ratio {statistics.median(r):.2f}x (range {min(r):.2f}-{max(r):.2f}); "
-      f"best runs: polydem {max(o):.4e} vs LIGGGHTS {max(l):.4e} p-steps/s = {max(o)/max(l):.2f}x")
-PY
+  python3 "$root/scripts/alternating_summary.py" "${ratios[*]}" "${lig_all[*]}" "${our_all[*]}"
 fi

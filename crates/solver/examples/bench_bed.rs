@@ -122,11 +122,9 @@ fn settled_bed(n: usize) -> Result<ParticleTable, Box<dyn std::error::Error>> {
 /// `lsd` as `in.hopper` runs it in LIGGGHTS (`hooke/stiffness`, `absolute_damping on`): one
 /// damping coefficient per phase pair from the 2 mm reference mass, velocity Verlet.
 fn lsd_mfix(dt: f64, skin: f64) -> SolverConfig {
-    let mut ph = PhaseMaterial::new(2500.0);
-    ph.reference_diameter = Some(2e-3);
-    let mut contact = ContactConfig::lsd(1000.0, 0.5, 0.5);
-    contact.damping = "mfix".into();
-    let mut c = SolverConfig::new(vec![ph], contact);
+    let mut c = lsd(0.5);
+    c.phases[0].reference_diameter = Some(2e-3);
+    c.contact.damping = "mfix".into();
     c.integrator = IntegratorKind::VelocityVerlet;
     c.time_step = TimeStepRule::Fixed { dt, force: false };
     c.skin = Some(skin);

@@ -15,7 +15,7 @@
 //! be summed per particle in a fixed order: results do not depend on the number of threads.
 //!
 //! `cell_order` gives the particles in the same grid's cell order, for the solver's spatial sort
-//! (`SolverConfig::sort_every`); `carry_history_renumbered` carries the springs across it.
+//! (`SolverConfig::sort_every`); `carry_history` carries the springs across it.
 
 use polydem_core::Vec3;
 use rayon::prelude::*;
@@ -261,65 +261,12 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
     }
 }
 
-/// Carry per-pair history from `old` to `new` (pairs present in both keep theirs; new pairs
-/// start from `T::default()`). `old_to_new` maps old particle indices to new ones (`None`:
-/// removed); it must preserve order.
-pub(crate) fn carry_history<T: Copy + Default + Send + Sync>(
-    old: &PairList,
-    old_hist: &[T],
-    new: &PairList,
-    old_to_new: Option<&[Option<u32>]>,
-) -> Vec<T> {
-    let mut h = vec![T::default(); new.pj.len()];
-    if old_hist.is_empty() {
-        return h;
-    }
-    let n_old = old.start.len().saturating_sub(1);
-    for oi in 0..n_old {
-        let ni = match old_to_new {
-            Some(m) => match m[oi] {
-                Some(x) => x as usize,
-                None => continue,
-            },
-            None => oi,
-        };
-        if ni + 1 >= new.start.len() {
-            continue;
-        }
-        let (os, oe) = (old.start[oi] as usize, old.start[oi + 1] as usize);
-        let (ns, ne) = (new.start[ni] as usize, new.start[ni + 1] as usize);
-        let (mut a, mut b) = (os, ns);
-        while a < oe && b < ne {
-            let oj = match old_to_new {
-                Some(m) => match m[old.pj[a] as usize] {
-                    Some(x) => x,
-                    None => {
-                        a += 1;
-                        continue;
-                    }
-                },
-                None => old.pj[a],
-            };
-            let nj = new.pj[b];
-            match oj.cmp(&nj) {
-                std::cmp::Ordering::Less => a += 1,
-                std::cmp::Ordering::Greater => b += 1,
-                std::cmp::Ordering::Equal => {
-                    h[b] = old_hist[a];
-                    a += 1;
-                    b += 1;
-                }
-            }
-        }
-    }
-    h
-}
-
-/// Carry per-pair history from `old` to `new` across a renumbering of the particles:
-/// `new_of_old[i]` is old particle i's new index, `radius` is by new index. A pair whose owner
-/// changes (equal radii whose index order flipped) takes the negated value, since springs are
-/// the owner's displacement relative to the partner. Only non-default values are carried.
-pub(crate) fn carry_history_renumbered<T>(
+/// Carry per-pair history from `old` to `new`: pairs in both keep theirs, new pairs start from
+/// `T::default()`. `new_of_old[i]` is old particle i's new index (the identity unless the
+/// particles were renumbered), `radius` is by new index. A pair whose owner changes (equal
+/// radii whose index order flipped) takes the negated value, since springs are the owner's
+/// displacement relative to the partner. Only non-default values are carried.
+pub(crate) fn carry_history<T>(
     old: &PairList,
     old_hist: &[T],
     new: &PairList,
@@ -457,11 +404,11 @@ mod tests {
         ];
         let rad = vec![1e-3; 3];
         let a = build(&pos, &rad, &[0.5e-4; 3]);
-        let hist: Vec<u32> = (0..a.pj.len() as u32).map(|k| k + 100).collect();
+        let hist: Vec<f64> = (0..a.pj.len()).map(|k| k as f64 + 100.0).collect();
         let mut pos2 = pos.clone();
         pos2[2].x = 10.0; // pair (1,2) breaks
         let b = build(&pos2, &rad, &[0.5e-4; 3]);
-        let h2 = carry_history(&a, &hist, &b, None);
+        let h2 = carry_history(&a, &hist, &b, &[0, 1, 2], &rad);
         assert_eq!(b.pj.len(), 1);
         assert_eq!(h2[0], hist[0]);
     }
@@ -502,7 +449,7 @@ mod tests {
             })
             .collect();
         let new = build(&pos2, &rad, &h);
-        let carried = carry_history_renumbered(&old, &hist, &new, &new_of_old, &rad);
+        let carried = carry_history(&old, &hist, &new, &new_of_old, &rad);
         let old_pairs: std::collections::HashSet<(u32, u32)> = listed(&old).into_iter().collect();
         let (mut kept, mut flipped, mut fresh) = (0, 0, 0);
         for p in 0..new.pj.len() {

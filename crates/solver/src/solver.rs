@@ -1010,9 +1010,10 @@ impl Solver {
         let renumbered = if sort { self.sort_particles() } else { None };
         self.half_skin = self.half_skins();
         let new = neighbor::build(&self.pos, &self.radius, &self.half_skin);
-        let carry = |old: &[Vec3]| match &renumbered {
-            Some(m) => neighbor::carry_history_renumbered(&self.list, old, &new, m, &self.radius),
-            None => neighbor::carry_history(&self.list, old, &new, None),
+        let new_of_old =
+            renumbered.unwrap_or_else(|| (0..self.pos.len() as u32).collect::<Vec<u32>>());
+        let carry = |old: &[Vec3]| {
+            neighbor::carry_history(&self.list, old, &new, &new_of_old, &self.radius)
         };
         if self.spec.tangential != TangentialKind::None {
             self.pair_xi = carry(&self.pair_xi);
