@@ -31,8 +31,10 @@ pub(crate) struct PairList {
     pub pj: Vec<u32>,
     /// Offsets of the reverse index by partner (len n + 1).
     pub rev_start: Vec<u32>,
-    /// Pair indices grouped by partner, ascending within a partner.
-    pub rev: Vec<u32>,
+    /// Each pair's slot in the reverse index: pairs grouped by partner (partner `j` owns slots
+    /// `rev_start[j]..rev_start[j + 1]`), ascending pair index within a partner. The partner's
+    /// share goes there, so each particle sums its shares as one contiguous run.
+    pub rev_pos: Vec<u32>,
 }
 
 #[inline]
@@ -247,9 +249,9 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
         rev_start[k + 1] += rev_start[k];
     }
     let mut fill = rev_start.clone();
-    let mut rev = vec![0u32; pj.len()];
+    let mut rev_pos = vec![0u32; pj.len()];
     for (p, &j) in pj.iter().enumerate() {
-        rev[fill[j as usize] as usize] = p as u32;
+        rev_pos[p] = fill[j as usize];
         fill[j as usize] += 1;
     }
     PairList {
@@ -257,7 +259,7 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
         pi,
         pj,
         rev_start,
-        rev,
+        rev_pos,
     }
 }
 
@@ -360,10 +362,15 @@ mod tests {
             let h = vec![0.1e-3; n]; // skin 0.2 mm
             let l = build(&pos, &rad, &h);
             assert_eq!(listed(&l), brute(&pos, &rad, &h), "ratio {ratio}");
-            // Reverse index covers every pair once.
+            // The reverse index gives every pair its own slot, inside its partner's run.
             let mut seen = vec![0u8; l.pj.len()];
-            for &p in &l.rev {
-                seen[p as usize] += 1;
+            for (&slot, &j) in l.rev_pos.iter().zip(&l.pj) {
+                seen[slot as usize] += 1;
+                let run = l.rev_start[j as usize]..l.rev_start[j as usize + 1];
+                assert!(
+                    run.contains(&slot),
+                    "slot {slot} outside partner {j}'s {run:?}"
+                );
             }
             assert!(seen.iter().all(|&s| s == 1));
         }

@@ -2,6 +2,7 @@
 
 use std::collections::HashSet;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::time::Instant;
 
 use polydem_core::observer::{FrameView, Observer, StepStats};
@@ -27,9 +28,11 @@ pub(crate) struct PairHist {
     roll: Vec3,
 }
 
-/// What the pair kernel reads of a particle, packed (one or two cache lines per partner):
-/// velocities at the force's time, mass, phase (0-based); position and radius are in `kp`.
+/// What the pair kernel reads of a particle, packed in one cache line (aligned, so a
+/// partner's never straddles two): velocities at the force's time, mass, phase (0-based);
+/// position and radius are in `kp`.
 #[derive(Debug, Clone, Copy, Default)]
+#[repr(align(64))]
 struct Kin {
     v: Vec3,
     w: Vec3,
@@ -38,11 +41,27 @@ struct Kin {
 }
 
 /// What the partner of a pair receives: the force on the owner (the partner gets its
-/// opposite) and the partner's torque.
-#[derive(Debug, Clone, Copy, Default)]
-struct PairOut {
-    f: Vec3,
-    tj: Vec3,
+/// opposite) and the partner's torque, zeros while apart. It is stored in the pair's slot of
+/// the reverse index (`PairList::rev_pos`), so each particle sums its shares as one contiguous
+/// run, with no flag to test. Each slot is written only by its own pair, during the pair pass;
+/// relaxed atomic moves (plain moves on x86) let owner blocks on any thread write those
+/// scattered slots without `unsafe`, and the pass's join orders them before the sum reads.
+#[derive(Debug, Default)]
+struct PartnerOut([AtomicU64; 6]);
+
+impl PartnerOut {
+    #[inline(always)]
+    fn set(&self, f: &Vec3, tj: &Vec3) {
+        for (a, v) in self.0.iter().zip([f.x, f.y, f.z, tj.x, tj.y, tj.z]) {
+            a.store(v.to_bits(), Relaxed);
+        }
+    }
+
+    #[inline(always)]
+    fn get(&self) -> (Vec3, Vec3) {
+        let v = |k: usize| f64::from_bits(self.0[k].load(Relaxed));
+        (Vec3::new(v(0), v(1), v(2)), Vec3::new(v(3), v(4), v(5)))
+    }
 }
 
 /// A wall contact's springs, matched step to step by wall object and contact point.
@@ -235,7 +254,8 @@ pub struct Solver {
     pair_xi: Vec<Vec3>,
     /// Rolling springs per listed pair (empty without EPSD).
     pair_roll: Vec<Vec3>,
-    pair_out: Vec<PairOut>,
+    /// The partners' shares, in reverse-index order (see [`PartnerOut`]).
+    partner_out: Vec<PartnerOut>,
     pair_touch: Vec<u8>,
     kin: Vec<Kin>,
     /// Position and radius, packed: all a non-touching listed pair reads.
@@ -416,7 +436,7 @@ impl Solver {
             list: PairList::default(),
             pair_xi: Vec::new(),
             pair_roll: Vec::new(),
-            pair_out: Vec::new(),
+            partner_out: Vec::new(),
             pair_touch: Vec::new(),
             kin: Vec::new(),
             kp: Vec::new(),
@@ -1024,8 +1044,9 @@ impl Solver {
             self.pair_roll.resize(new.pj.len(), Vec3::zeros());
         }
         self.list = new;
-        self.pair_out.clear();
-        self.pair_out.resize(self.list.pj.len(), PairOut::default());
+        self.partner_out.clear();
+        self.partner_out
+            .resize_with(self.list.pj.len(), PartnerOut::default);
         // `touch` also tells the pair pass which springs may be set (it reads a spring only
         // where the pair touched last step): mark the carried ones.
         self.pair_touch.clear();
@@ -1620,22 +1641,21 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
         0.0
     };
     s.look_ahead = pad;
-    let mut out = std::mem::take(&mut s.pair_out);
     let mut touch = std::mem::take(&mut s.pair_touch);
     let mut xis = std::mem::take(&mut s.pair_xi);
     let mut rolls = std::mem::take(&mut s.pair_roll);
     let mut force = std::mem::take(&mut s.force);
     let mut torque = std::mem::take(&mut s.torque);
     // Pairs, per owner, owners in fixed blocks: the owner's sums go straight into its force
-    // and torque; what the partner receives is kept per touching pair (flagged in `touch`, so
-    // apart pairs cost no write) and summed in the second pass in a fixed order.
+    // and torque; what the partner receives goes to the pair's reverse-index slot (written
+    // while touching and once more, as zeros, when it parts; `touch` flags which pairs touched
+    // last step) and is summed in the second pass in a fixed order.
     {
         let sr: &Solver = s;
         let start = &sr.list.start;
         let n = force.len();
         let nb = n.div_ceil(BLOCK);
         let bstart: Vec<u32> = (0..=nb).map(|b| start[(b * BLOCK).min(n)]).collect();
-        let outs = split_by(&mut out, &bstart);
         let touches = split_by(&mut touch, &bstart);
         let empty =
             |nb: usize| -> Vec<&mut [Vec3]> { (0..nb).map(|_| <&mut [Vec3]>::default()).collect() };
@@ -1652,13 +1672,12 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
         force
             .par_chunks_mut(BLOCK)
             .zip(torque.par_chunks_mut(BLOCK))
-            .zip(outs)
             .zip(touches)
             .zip(xi_b)
             .zip(roll_b)
             .enumerate()
             .with_max_len(1)
-            .for_each(|(b, (((((fs, ts), o), tch), xi), rl))| {
+            .for_each(|(b, ((((fs, ts), tch), xi), rl))| {
                 let (mut d1, mut d2) = (Vec3::zeros(), Vec3::zeros());
                 let b0 = bstart[b] as usize;
                 let (has_xi, has_roll) = (!xi.is_empty(), !rl.is_empty());
@@ -1669,9 +1688,9 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                     let (a, e) = (start[i] as usize, start[i + 1] as usize);
                     let owned = sr.list.pj[a..e]
                         .iter()
-                        .zip(&mut o[a - b0..e - b0])
+                        .zip(&sr.list.rev_pos[a..e])
                         .zip(&mut tch[a - b0..e - b0]);
-                    for (k, ((&j, o), tch)) in (a - b0..).zip(owned) {
+                    for (k, ((&j, &slot), tch)) in (a - b0..).zip(owned) {
                         let j = j as usize;
                         // Most listed pairs are apart: reject them here, with the largest
                         // reach any pair can have, before anything else is read.
@@ -1701,13 +1720,15 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                             Some((fij, tii, tjj)) => {
                                 fi += fij;
                                 ti += tii;
-                                *o = PairOut { f: fij, tj: tjj };
+                                sr.partner_out[slot as usize].set(&fij, &tjj);
                                 *tch = 1;
                             }
                             // Apart; if it touched last step, its springs are reset (a spring
                             // is only ever set while `tch` is 1).
                             None if *tch != 0 => {
                                 *tch = 0;
+                                let z = Vec3::zeros();
+                                sr.partner_out[slot as usize].set(&z, &z);
                                 if has_xi {
                                     xi[k] = Vec3::zeros();
                                 }
@@ -1723,7 +1744,6 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                 }
             });
     }
-    s.pair_out = out;
     s.pair_touch = touch;
     s.pair_xi = xis;
     s.pair_roll = rolls;
@@ -1757,12 +1777,10 @@ fn forces<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T, ki
                         sr.list.rev_start[i] as usize,
                         sr.list.rev_start[i + 1] as usize,
                     );
-                    for &p in &sr.list.rev[a..b] {
-                        if sr.pair_touch[p as usize] != 0 {
-                            let o = &sr.pair_out[p as usize];
-                            fi -= o.f;
-                            ti += o.tj;
-                        }
+                    for o in &sr.partner_out[a..b] {
+                        let (f, tj) = o.get();
+                        fi -= f;
+                        ti += tj;
                     }
                     let (ws, we) = (sr.wall_start[i] as usize, sr.wall_start[i + 1] as usize);
                     if ws < we {
@@ -1956,8 +1974,12 @@ fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Me
             for p in c * CHUNK..((c + 1) * CHUNK).min(np) {
                 let i = s.list.pi[p] as usize;
                 let j = s.list.pj[p] as usize;
-                let sep = separation(&s.kp[i], &s.kp[j]);
                 let (qi, qj) = (&s.kp[i], &s.kp[j]);
+                let sep = separation(qi, qj);
+                // Apart (most listed pairs): nothing more to read.
+                if sep.1 >= (qi[3] + qj[3]) * (qi[3] + qj[3]) {
+                    continue;
+                }
                 let (ki, kj) = (&s.kin[i], &s.kin[j]);
                 if let Some((g, _, _)) = pair_geometry(s, (qi[3], qj[3]), ki, kj, sep, rot, false) {
                     let pp = pair_params(s, ki, kj);
