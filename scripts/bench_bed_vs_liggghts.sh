@@ -104,7 +104,6 @@ fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "bed: $n spheres, box side $side m, dt $dt s, skin $skin m, $steps timed steps after 200, cores $cores"
 TIMEFORMAT='%R %U %S'
-ratios=()
 lig_all=()
 our_all=()
 for rep in $(seq 1 "$repeats"); do
@@ -120,10 +119,9 @@ for rep in $(seq 1 "$repeats"); do
   echo "$ours"
   our_ps=$(echo "$ours" | sed -n 's/.*psteps_per_s \([^ ]*\).*/\1/p')
   python3 -c "print(f'ratio polydem/LIGGGHTS: {$our_ps/$lig_ps:.2f}x (load now: $(cut -d' ' -f1-3 /proc/loadavg))')"
-  ratios+=("$(python3 -c "print($our_ps/$lig_ps)")")
   lig_all+=("$lig_ps")
   our_all+=("$our_ps")
 done
 if [ "$repeats" -gt 1 ]; then
-  python3 "$root/scripts/alternating_summary.py" "${ratios[*]}" "${lig_all[*]}" "${our_all[*]}"
+  python3 "$root/scripts/alternating_summary.py" "${lig_all[*]}" "${our_all[*]}"
 fi

@@ -45,7 +45,6 @@ fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
 TIMEFORMAT='%R %U %S'
 CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-/tmp/target-solver} cargo build -q --release -p polydem-solver --example bench_hopper --manifest-path "$root/Cargo.toml"
-ratios=()
 lig_all=()
 our_all=()
 for rep in $(seq 1 "$repeats"); do
@@ -67,10 +66,9 @@ our_cpu=$(awk '{print $2+$3}' "$work/time_ours.txt")
 echo "$ours (cpu $our_cpu s)"
 our_ps=$(echo "$ours" | sed -n 's/.*psteps_per_s \([^ ]*\).*/\1/p')
 python3 -c "print(f'ratio polydem/LIGGGHTS: {$our_ps/$lig_ps:.2f}x by wall time, {$lig_cpu/$our_cpu:.2f}x by CPU time (whole process, both; load now: $(cut -d' ' -f1-3 /proc/loadavg))')"
-ratios+=("$(python3 -c "print($our_ps/$lig_ps)")")
 lig_all+=("$lig_ps")
 our_all+=("$our_ps")
 done
 if [ "$repeats" -gt 1 ]; then
-  python3 "$root/scripts/alternating_summary.py" "${ratios[*]}" "${lig_all[*]}" "${our_all[*]}"
+  python3 "$root/scripts/alternating_summary.py" "${lig_all[*]}" "${our_all[*]}"
 fi

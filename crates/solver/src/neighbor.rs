@@ -113,19 +113,25 @@ impl Grid {
     }
 }
 
+/// Particle indices in cell order (by index within a cell), from [`Grid::bin`]'s output.
+fn in_cell_order(cells: &[u32], cell_start: &[u32]) -> Vec<u32> {
+    let mut fill = cell_start.to_vec();
+    let mut order = vec![0u32; cells.len()];
+    for (i, &c) in cells.iter().enumerate() {
+        order[fill[c as usize] as usize] = i as u32;
+        fill[c as usize] += 1;
+    }
+    order
+}
+
 /// The particles in the build's cell order (new index → old index; by index within a cell),
 /// for a spatial sort: particles that are neighbours in space become neighbours in memory.
 pub(crate) fn cell_order(pos: &[Vec3], radius: &[f64], half_skin: f64) -> Vec<u32> {
     if pos.is_empty() {
         return Vec::new();
     }
-    let (cells, mut fill) = Grid::new(pos, radius, half_skin).bin(pos);
-    let mut order = vec![0u32; pos.len()];
-    for (i, &c) in cells.iter().enumerate() {
-        order[fill[c as usize] as usize] = i as u32;
-        fill[c as usize] += 1;
-    }
-    order
+    let (cells, cell_start) = Grid::new(pos, radius, half_skin).bin(pos);
+    in_cell_order(&cells, &cell_start)
 }
 
 /// Build the half list of all pairs closer than r_i + r_j + h_i + h_j, h the particles'
@@ -170,21 +176,18 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
     for b in 1..NBIN {
         reach_of_bin[b] = reach_of_bin[b].max(reach_of_bin[b - 1]);
     }
-    let coord = |x: f64, k: usize| grid.coord(x, k);
-    let lin = |c: [usize; 3]| grid.lin(c);
+    let (coord, lin) = (|x: f64, k: usize| grid.coord(x, k), |c| grid.lin(c));
     let (cells, cell_start) = grid.bin(pos);
-    // Cell-ordered copies: index, and position + radius packed.
-    let mut fill = cell_start.clone();
-    let mut sorted = vec![0u32; n];
-    let mut packed = vec![[0.0f64; 4]; n];
-    let mut packed_h = vec![0.0f64; n];
-    for (i, &c) in cells.iter().enumerate() {
-        let slot = fill[c as usize] as usize;
-        sorted[slot] = i as u32;
-        packed[slot] = [pos[i].x, pos[i].y, pos[i].z, radius[i]];
-        packed_h[slot] = half_skin[i];
-        fill[c as usize] += 1;
-    }
+    // Cell-ordered copies: index, position + radius packed, and half-skin.
+    let sorted = in_cell_order(&cells, &cell_start);
+    let packed: Vec<[f64; 4]> = sorted
+        .iter()
+        .map(|&i| {
+            let (p, r) = (pos[i as usize], radius[i as usize]);
+            [p.x, p.y, p.z, r]
+        })
+        .collect();
+    let packed_h: Vec<f64> = sorted.iter().map(|&i| half_skin[i as usize]).collect();
     let nblocks = n.div_ceil(BUILD_BLOCK);
     // Per block: partners of each owner (sorted), and the owners' counts.
     let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..nblocks)
