@@ -160,13 +160,14 @@ fn bed(
     let wall = t0.elapsed().as_secs_f64();
     let st = s.stats();
     println!(
-        "BED n {n} model {model} threads {threads} steps {steps} wall_s {wall:.3} psteps_per_s {:.4e} contacts_per_particle {:.2} listed_pairs {} dt {:.3e} rebuilds {} ke {:.6e}",
+        "BED n {n} model {model} threads {threads} steps {steps} wall_s {wall:.3} psteps_per_s {:.4e} contacts_per_particle {:.2} listed_pairs {} dt {:.3e} rebuilds {} ke {:.6e} kernel {}",
         n as f64 * steps as f64 / wall,
         st.contacts as f64 / n as f64,
         s.listed_pairs(),
         s.dt(),
         s.rebuilds(),
-        st.kinetic_energy
+        st.kinetic_energy,
+        s.model_summary().kernel.replace(' ', "_")
     );
     Ok(())
 }

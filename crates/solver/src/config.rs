@@ -235,6 +235,57 @@ pub struct MeshWallConfig {
     pub one_sided: bool,
 }
 
+/// Which contact kernel the pair pass uses. Every kernel gives bit-identical results (the
+/// vectorised ones perform the scalar kernel's operations in its order on each lane); they
+/// differ in speed only.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KernelChoice {
+    /// The widest this CPU supports (AVX-512, then AVX2, else scalar), unless the
+    /// environment variable `POLYDEM_KERNEL` names one (`scalar`, `avx2`, `avx512`, `auto`).
+    #[default]
+    Auto,
+    /// The scalar kernel (the oracle the others are tested against).
+    Scalar,
+    /// 4 lanes of f64 (x86-64-v3: AVX2); an error on a CPU without it.
+    Avx2,
+    /// 8 lanes of f64 (x86-64-v4: AVX-512); an error on a CPU without it.
+    Avx512,
+}
+
+impl KernelChoice {
+    /// The keyword (`auto`, `scalar`, `avx2`, `avx512`).
+    pub fn name(self) -> &'static str {
+        match self {
+            KernelChoice::Auto => "auto",
+            KernelChoice::Scalar => "scalar",
+            KernelChoice::Avx2 => "avx2",
+            KernelChoice::Avx512 => "avx512",
+        }
+    }
+
+    /// Parse a keyword.
+    pub fn from_name(s: &str) -> Option<Self> {
+        [Self::Auto, Self::Scalar, Self::Avx2, Self::Avx512]
+            .into_iter()
+            .find(|k| k.name() == s)
+    }
+
+    /// The kernels this CPU can run, scalar first.
+    pub fn available() -> Vec<KernelChoice> {
+        let mut v = vec![KernelChoice::Scalar];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if pulp::x86::V3::try_new().is_some() {
+                v.push(KernelChoice::Avx2);
+            }
+            if pulp::x86::V4::try_new().is_some() {
+                v.push(KernelChoice::Avx512);
+            }
+        }
+        v
+    }
+}
+
 /// Everything a solver is built from besides the particles.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SolverConfig {
@@ -262,6 +313,8 @@ pub struct SolverConfig {
     /// changes at those rebuilds (ids do not); without it indices stay as given. Particles
     /// added by [`crate::Solver::add_particles`] always come last until the next step.
     pub sort_every: u64,
+    /// Which contact kernel runs the pair pass (all give the same bits).
+    pub kernel: KernelChoice,
     /// Stability guard.
     pub guard: GuardConfig,
     /// Plane walls.
@@ -284,6 +337,7 @@ impl SolverConfig {
             skin: None,
             threads: 1,
             sort_every: 0,
+            kernel: KernelChoice::Auto,
             guard: GuardConfig::default(),
             planes: Vec::new(),
             meshes: Vec::new(),

@@ -33,6 +33,7 @@ pub mod config;
 pub mod contact;
 pub mod error;
 pub mod inlet;
+pub mod lanes;
 mod neighbor;
 mod params;
 mod solver;
@@ -40,8 +41,8 @@ pub mod timestep;
 pub mod walls;
 
 pub use config::{
-    ContactConfig, GuardConfig, IntegratorKind, Interaction, MeshWallConfig, PhaseMaterial,
-    PlaneWall, SolverConfig, TimeStepRule,
+    ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
+    PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
 };
 pub use error::SolverError;
 pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};

@@ -8,7 +8,12 @@
 //! the mapping Thornton et al. (2013, Powder Technol. 233:30) fit with a polynomial; every pair
 //! then recovers its e.
 
-use super::{ContactGeometry, NormalForce, NormalModel, PairParams};
+use pulp::Simd;
+
+use super::{
+    ContactGeometry, LaneGeometry, LaneNormal, LaneParams, NormalForce, NormalModel, PairParams,
+};
+use crate::lanes::F;
 
 /// Hertz normal force with Tsuji damping and no tension.
 #[derive(Debug, Clone, Copy, Default)]
@@ -35,6 +40,21 @@ impl NormalModel for Hertz {
         let d = delta.max(0.0);
         // ∫ K δ^{3/2} dδ = 2/5 K δ^{5/2}
         0.4 * 4.0 / 3.0 * p.e_star * (r_eff * d).sqrt() * d * d
+    }
+    #[inline(always)]
+    fn force_lanes<S: Simd>(&self, p: &LaneParams<S>, g: &LaneGeometry<S>) -> LaneNormal<S> {
+        let c = |x: f64| F::splat(g.dt.simd(), x);
+        let d = g.overlap.max0();
+        let sqrt_rd = (g.r_eff * d).sqrt();
+        let k_h = c(4.0 / 3.0) * p.e_star * g.r_eff.sqrt();
+        let elastic = c(4.0 / 3.0) * p.e_star * sqrt_rd * d;
+        let eta = p.alpha * (g.m_eff * k_h).sqrt() * d.sqrt().sqrt();
+        LaneNormal {
+            total: (elastic + eta * g.v_n).max0(),
+            elastic,
+            stiffness: c(2.0) * p.e_star * sqrt_rd,
+            damping: eta,
+        }
     }
 }
 

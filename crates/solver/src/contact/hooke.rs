@@ -1,6 +1,11 @@
 //! `hooke`: the linear spring–dashpot (LSD) of MFiX (mfix-semantics.md §4.1–4.2).
 
-use super::{ContactGeometry, NormalForce, NormalModel, PairParams};
+use pulp::Simd;
+
+use super::{
+    ContactGeometry, LaneGeometry, LaneNormal, LaneParams, NormalForce, NormalModel, PairParams,
+};
+use crate::lanes::F;
 
 /// F_n = k_n δ + η_n v_n, not clamped (the small attractive force at the end of a fast
 /// contact is kept, as in MFiX, which is what makes e exact).
@@ -49,5 +54,24 @@ impl NormalModel for Hooke {
     fn energy(&self, p: &PairParams, delta: f64, _r_eff: f64) -> f64 {
         let d = delta.max(0.0);
         0.5 * p.kn * d * d
+    }
+    #[inline(always)]
+    fn force_lanes<S: Simd>(&self, p: &LaneParams<S>, g: &LaneGeometry<S>) -> LaneNormal<S> {
+        let c = |x: f64| F::splat(g.dt.simd(), x);
+        let eta = if self.mfix {
+            p.eta_n_nominal
+        } else {
+            c(2.0) * p.damping_ratio * (p.kn * g.m_eff).sqrt()
+        };
+        let elastic = p.kn * g.overlap.max0();
+        let w = g.v_n.abs() * g.dt;
+        let partial = w.gt(c(0.0)).select((c(0.5) + g.overlap / w).max0(), c(0.0));
+        let frac = g.overlap.ge(c(0.5) * w).select(c(1.0), partial);
+        LaneNormal {
+            total: elastic + eta * g.v_n * frac,
+            elastic,
+            stiffness: p.kn,
+            damping: eta * frac,
+        }
     }
 }

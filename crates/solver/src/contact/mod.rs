@@ -16,6 +16,9 @@ pub mod rolling;
 pub mod tangential;
 
 use polydem_core::Vec3;
+use pulp::Simd;
+
+use crate::lanes::{F, V};
 
 pub use hertz::Hertz;
 pub use hooke::Hooke;
@@ -81,6 +84,99 @@ pub struct PairParams {
     pub restitution: f64,
 }
 
+/// [`ContactGeometry`] of one contact per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneGeometry<S: Simd> {
+    /// Unit normal.
+    pub normal: V<S>,
+    /// Overlap, m.
+    pub overlap: F<S>,
+    /// Effective radius, m.
+    pub r_eff: F<S>,
+    /// Effective mass, kg.
+    pub m_eff: F<S>,
+    /// Approach speed, m/s.
+    pub v_n: F<S>,
+    /// Tangential relative velocity, m/s.
+    pub v_t: V<S>,
+    /// Time step, s.
+    pub dt: F<S>,
+}
+
+/// [`NormalForce`] per lane.
+#[derive(Debug, Clone, Copy)]
+pub struct LaneNormal<S: Simd> {
+    /// Total normal force, N.
+    pub total: F<S>,
+    /// Elastic part, N.
+    pub elastic: F<S>,
+    /// Stiffness, N/m.
+    pub stiffness: F<S>,
+    /// Damping coefficient, kg/s.
+    pub damping: F<S>,
+}
+
+/// [`PairParams`] per lane (each lane's pair of phases).
+#[derive(Debug, Clone, Copy)]
+#[allow(missing_docs)]
+pub struct LaneParams<S: Simd> {
+    pub kn: F<S>,
+    pub kt: F<S>,
+    pub damping_ratio: F<S>,
+    pub eta_n_nominal: F<S>,
+    pub etat_fac: F<S>,
+    pub mu: F<S>,
+    pub mu_roll: F<S>,
+    pub e_star: F<S>,
+    pub g_star: F<S>,
+    pub alpha: F<S>,
+}
+
+impl<S: Simd> LaneParams<S> {
+    /// The same parameters in every lane.
+    #[inline(always)]
+    pub fn splat(s: S, q: &PairParams) -> Self {
+        let f = |x: f64| F::splat(s, x);
+        Self {
+            kn: f(q.kn),
+            kt: f(q.kt),
+            damping_ratio: f(q.damping_ratio),
+            eta_n_nominal: f(q.eta_n_nominal),
+            etat_fac: f(q.etat_fac),
+            mu: f(q.mu),
+            mu_roll: f(q.mu_roll),
+            e_star: f(q.e_star),
+            g_star: f(q.g_star),
+            alpha: f(q.alpha),
+        }
+    }
+
+    /// Gather the parameters of each lane's pair (`p[l]` for lane `l`; at least as many as
+    /// the lanes).
+    #[inline(always)]
+    pub fn gather(s: S, p: &[&PairParams]) -> Self {
+        let g = |f: fn(&PairParams) -> f64| {
+            let mut a = [0.0; 8];
+            for (x, q) in a.iter_mut().zip(p) {
+                *x = f(q);
+            }
+            F::load(s, &a)
+        };
+        Self {
+            kn: g(|q| q.kn),
+            kt: g(|q| q.kt),
+            damping_ratio: g(|q| q.damping_ratio),
+            eta_n_nominal: g(|q| q.eta_n_nominal),
+            etat_fac: g(|q| q.etat_fac),
+            mu: g(|q| q.mu),
+            mu_roll: g(|q| q.mu_roll),
+            e_star: g(|q| q.e_star),
+            g_star: g(|q| q.g_star),
+            alpha: g(|q| q.alpha),
+        }
+    }
+}
+
 /// A normal contact law with its damping.
 pub trait NormalModel: Sync + Send {
     /// Whether the damping force jumps at the start and end of contact (linear dashpot), so
@@ -90,6 +186,9 @@ pub trait NormalModel: Sync + Send {
     fn force(&self, p: &PairParams, g: &ContactGeometry) -> NormalForce;
     /// Elastic energy stored at overlap `delta`, J.
     fn energy(&self, p: &PairParams, delta: f64, r_eff: f64) -> f64;
+    /// [`NormalModel::force`] on every lane: the same operations in the same order, branches
+    /// as selects, so each lane is bit for bit the scalar result.
+    fn force_lanes<S: Simd>(&self, p: &LaneParams<S>, g: &LaneGeometry<S>) -> LaneNormal<S>;
 }
 
 /// A tangential contact law with a per-contact spring `xi` (ignored by `NoFriction`).
@@ -102,6 +201,14 @@ pub trait TangentialModel: Sync + Send {
     fn force(&self, p: &PairParams, g: &ContactGeometry, nf: &NormalForce, xi: &mut Vec3) -> Vec3;
     /// Energy in the spring, J.
     fn energy(&self, p: &PairParams, g: &ContactGeometry, xi: &Vec3) -> f64;
+    /// [`TangentialModel::force`] on every lane, bit for bit (see [`NormalModel::force_lanes`]).
+    fn force_lanes<S: Simd>(
+        &self,
+        p: &LaneParams<S>,
+        g: &LaneGeometry<S>,
+        nf: &LaneNormal<S>,
+        xi: &mut V<S>,
+    ) -> V<S>;
 }
 
 /// ζ from e for a linear oscillator: e = exp(−πζ/√(1−ζ²)) (validation.md §2b); 1 (critical)

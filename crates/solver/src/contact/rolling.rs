@@ -8,8 +8,10 @@
 //!   capped at μ_r R* |F_n|; the spring is kept per contact like the tangential one.
 
 use polydem_core::Vec3;
+use pulp::Simd;
 
 use super::rotate_onto_plane;
+use crate::lanes::{self, F, V};
 
 /// Which rolling-resistance law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -66,6 +68,44 @@ impl RollingModel {
                 if m2 > cap * cap {
                     m *= cap / m2.sqrt();
                 }
+                *spring = m;
+                m
+            }
+        }
+    }
+
+    /// [`RollingModel::torque`] on every lane, bit for bit.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub fn torque_lanes<S: Simd>(
+        self,
+        mu_r: F<S>,
+        r_eff: F<S>,
+        fn_abs: F<S>,
+        kn: F<S>,
+        normal: V<S>,
+        w_rel: V<S>,
+        dt: F<S>,
+        spring: &mut V<S>,
+    ) -> V<S> {
+        let zero = dt.c(0.0);
+        match self {
+            RollingModel::None => V::zeros(dt.simd()),
+            RollingModel::ConstantTorque => {
+                let w = w_rel.sub(normal.scale(w_rel.dot(normal)));
+                let wn = w.norm2().sqrt();
+                let m = w.scale(-mu_r * r_eff * fn_abs / wn);
+                let off = wn.le(dt.c(1e-12)).or(mu_r.le(zero));
+                off.select3(V::zeros(dt.simd()), m)
+            }
+            RollingModel::Epsd => {
+                let sp = lanes::rotate_onto_plane(*spring, normal);
+                let w = w_rel.sub(normal.scale(w_rel.dot(normal)));
+                let kr = dt.c(2.25) * kn * mu_r * mu_r * r_eff * r_eff;
+                let m = sp.sub(w.scale(kr * dt));
+                let cap = mu_r * r_eff * fn_abs;
+                let m2 = m.norm2();
+                let m = m2.gt(cap * cap).select3(m.scale(cap / m2.sqrt()), m);
                 *spring = m;
                 m
             }

@@ -7,7 +7,13 @@
 
 use polydem_core::Vec3;
 
-use super::{ContactGeometry, NormalForce, PairParams, TangentialModel, rotate_onto_plane};
+use pulp::Simd;
+
+use super::{
+    ContactGeometry, LaneGeometry, LaneNormal, LaneParams, NormalForce, PairParams,
+    TangentialModel, rotate_onto_plane,
+};
+use crate::lanes::{self, F, V};
 
 /// No tangential force.
 #[derive(Debug, Clone, Copy, Default)]
@@ -28,6 +34,16 @@ impl TangentialModel for NoFriction {
     }
     fn energy(&self, _p: &PairParams, _g: &ContactGeometry, _xi: &Vec3) -> f64 {
         0.0
+    }
+    #[inline(always)]
+    fn force_lanes<S: Simd>(
+        &self,
+        _p: &LaneParams<S>,
+        g: &LaneGeometry<S>,
+        _nf: &LaneNormal<S>,
+        _xi: &mut V<S>,
+    ) -> V<S> {
+        V::zeros(g.dt.simd())
     }
 }
 
@@ -54,6 +70,30 @@ fn spring_force(
     }
 }
 
+/// [`spring_force`] on every lane, bit for bit.
+#[inline(always)]
+fn spring_force_lanes<S: Simd>(
+    kt: F<S>,
+    p: &LaneParams<S>,
+    g: &LaneGeometry<S>,
+    nf: &LaneNormal<S>,
+    xi: &mut V<S>,
+) -> V<S> {
+    let zero = kt.c(0.0);
+    let x = lanes::rotate_onto_plane(*xi, g.normal).add(g.v_t.scale(g.dt));
+    let eta_t = p.etat_fac * nf.damping;
+    let trial = x.scale(kt).neg().sub(g.v_t.scale(eta_t));
+    let cap = p.mu * nf.total.abs();
+    let t2 = trial.norm2();
+    let slide = t2.gt(cap * cap);
+    let capped = trial.scale(cap / t2.sqrt());
+    let x_capped = kt
+        .gt(zero)
+        .select3(capped.neg().div(kt), V::zeros(kt.simd()));
+    *xi = slide.select3(x_capped, x);
+    slide.select3(capped, trial)
+}
+
 /// Linear spring with history: k_t = kt_fac·k_n, constant (MFiX LSD, LAMMPS `linear_history`).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LinearHistory;
@@ -67,6 +107,16 @@ impl TangentialModel for LinearHistory {
     }
     fn energy(&self, p: &PairParams, _g: &ContactGeometry, xi: &Vec3) -> f64 {
         0.5 * p.kt * xi.norm_squared()
+    }
+    #[inline(always)]
+    fn force_lanes<S: Simd>(
+        &self,
+        p: &LaneParams<S>,
+        g: &LaneGeometry<S>,
+        nf: &LaneNormal<S>,
+        xi: &mut V<S>,
+    ) -> V<S> {
+        spring_force_lanes(p.kt, p, g, nf, xi)
     }
 }
 
@@ -85,5 +135,16 @@ impl TangentialModel for Mindlin {
     fn energy(&self, p: &PairParams, g: &ContactGeometry, xi: &Vec3) -> f64 {
         let kt = 8.0 * p.g_star * (g.r_eff * g.overlap.max(0.0)).sqrt();
         0.5 * kt * xi.norm_squared()
+    }
+    #[inline(always)]
+    fn force_lanes<S: Simd>(
+        &self,
+        p: &LaneParams<S>,
+        g: &LaneGeometry<S>,
+        nf: &LaneNormal<S>,
+        xi: &mut V<S>,
+    ) -> V<S> {
+        let kt = g.dt.c(8.0) * p.g_star * (g.r_eff * g.overlap.max0()).sqrt();
+        spring_force_lanes(kt, p, g, nf, xi)
     }
 }

@@ -1,0 +1,213 @@
+//! Particles entering the run: validation, appending, and taking them into the lists.
+
+use super::*;
+
+impl Solver {
+    /// Validate and append particles (no rebuild yet).
+    pub(super) fn append(&mut self, t: &ParticleTable) -> Result<(f64, f64), SolverError> {
+        let n_ph = self.phases_density.len();
+        let mut e_new = (0.0, 0.0);
+        for k in 0..t.len() {
+            let id = t.id[k];
+            let bad = |problem: String| SolverError::Particle {
+                id,
+                row: k,
+                problem,
+            };
+            let ph = t.phase[k];
+            if ph == 0 || ph as usize > n_ph {
+                return Err(bad(format!("phase {ph} is not configured (1..={n_ph})")));
+            }
+            let d = t.d[k];
+            if !(d.is_finite() && d > 0.0) {
+                return Err(bad(format!("diameter {d} must be finite and > 0")));
+            }
+            let p = Vec3::new(t.x[k], t.y[k], t.z[k]);
+            let v = Vec3::new(t.vx[k], t.vy[k], t.vz[k]);
+            let w = t
+                .spin
+                .as_ref()
+                .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+            if !(p
+                .iter()
+                .chain(v.iter())
+                .chain(w.iter())
+                .all(|x| x.is_finite()))
+            {
+                return Err(bad("position, velocity and spin must be finite".into()));
+            }
+            if self.ids.contains(&id) {
+                return Err(bad("duplicate id".into()));
+            }
+            // Only new ids are inserted: an error leaves the state unchanged below.
+            let _ = p;
+        }
+        for k in 0..t.len() {
+            if !self.ids.insert(t.id[k]) {
+                // Duplicate inside `t` itself.
+                for j in 0..k {
+                    self.ids.remove(&t.id[j]);
+                }
+                return Err(SolverError::Particle {
+                    id: t.id[k],
+                    row: k,
+                    problem: "duplicate id".into(),
+                });
+            }
+        }
+        for k in 0..t.len() {
+            let ph = t.phase[k] as usize - 1;
+            let d = t.d[k];
+            let m = sphere_mass(self.phases_density[ph], d);
+            let r = 0.5 * d;
+            let p = Vec3::new(t.x[k], t.y[k], t.z[k]);
+            let v = Vec3::new(t.vx[k], t.vy[k], t.vz[k]);
+            let w = t
+                .spin
+                .as_ref()
+                .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+            if w != Vec3::zeros() {
+                self.has_spin = true;
+            }
+            e_new.0 += 0.5 * m * v.norm_squared() + 0.2 * m * r * r * w.norm_squared();
+            e_new.1 += -m * self.gravity.dot(&p);
+            self.id.push(t.id[k]);
+            self.phase1.push(t.phase[k]);
+            self.diameter.push(d);
+            self.radius.push(r);
+            self.mass.push(m);
+            self.inv_mass.push(1.0 / m);
+            self.inv_inertia.push(1.0 / (0.4 * m * r * r));
+            self.pos.push(p);
+            self.vel.push(v);
+            self.omega.push(w);
+            self.force.push(Vec3::zeros());
+            self.torque.push(Vec3::zeros());
+            self.wall_hist.push(Vec::new());
+        }
+        if !t.is_empty() {
+            self.need_rebuild = true;
+            self.forces_valid = false;
+        }
+        Ok(e_new)
+    }
+
+    /// Add particles mid-run (mass inlets). Ids must be new. Neighbour structures grow and
+    /// are rebuilt before the next step; a bigger diameter than any before is handled (the
+    /// search reach follows the largest diameter present). If a particle is smaller than the
+    /// automatic time step was sized for, the step shrinks and a warning is recorded.
+    ///
+    /// # Errors
+    /// [`SolverError::Particle`] (nothing is added then), or
+    /// [`SolverError::TimeStepTooLarge`] when a user dt is now above the stability limit.
+    pub fn add_particles(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
+        let n_old = self.len();
+        // The current lists can take the new particles unless a rebuild was due anyway or
+        // the new time step changes the skin.
+        let (listed, skin) = (!self.need_rebuild, self.skin);
+        let (ke, pe) = self.append(t)?;
+        self.energy_budget += ke + pe;
+        self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
+        let dmin = self.min_diameters();
+        if dmin.iter().zip(&self.dt_sized_for).any(|(a, b)| a < b) {
+            self.set_time_step(false)?;
+        }
+        if listed && self.skin == skin && self.insert_pending(n_old) {
+            return Ok(());
+        }
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.rebuild(false));
+        Ok(())
+    }
+
+    /// Take particles `n_old..` into the current lists without a rebuild, when each is clear
+    /// of every other particle: they get their wall candidates now and no pairs, and the
+    /// smallest clearance becomes the closing distance [`Solver::step`] may use up before it
+    /// rebuilds (pairs close at most at twice the largest speed). False when some particle is
+    /// not clear (a full rebuild is needed).
+    pub(super) fn insert_pending(&mut self, n_old: usize) -> bool {
+        let n = self.len();
+        let gap = (n_old..n).fold(self.pending_gap, |g, k| {
+            g.min(self.clearance(&self.pos[k], self.radius[k], k))
+        });
+        if !(gap > 0.0) {
+            return false;
+        }
+        self.pending_gap = gap;
+        let last = *self.list.start.last().unwrap_or(&0);
+        let last_rev = *self.list.rev_start.last().unwrap_or(&0);
+        let mut buf = Vec::new();
+        for k in n_old..n {
+            self.list.start.push(last);
+            self.list.rev_start.push(last_rev);
+            self.x_build.push(self.pos[k]);
+            let h = 0.5 * self.skin;
+            self.half_skin.push(h);
+            for (o, t) in self.walls_near(&self.pos[k], self.radius[k], h, &mut buf) {
+                self.wall_obj.push(o);
+                self.wall_tri.push(t);
+            }
+            self.wall_start.push(self.wall_obj.len() as u32);
+        }
+        self.need_rebuild = false;
+        true
+    }
+
+    /// Planes and mesh triangles within r + 2h of a sphere at `p` with half-skin `h`.
+    pub(super) fn walls_near(
+        &self,
+        p: &Vec3,
+        r: f64,
+        h: f64,
+        buf: &mut Vec<u32>,
+    ) -> Vec<(u32, u32)> {
+        let skin = 2.0 * h;
+        let np = self.planes.len() as u32;
+        let mut out = Vec::new();
+        for (k, pl) in self.planes.iter().enumerate() {
+            if pl.signed_distance(p) < r + skin {
+                out.push((k as u32, 0));
+            }
+        }
+        for (m, mesh) in self.meshes.iter().enumerate() {
+            mesh.triangles_within(p, r + skin, buf);
+            out.extend(buf.iter().map(|&t| (np + m as u32, t)));
+        }
+        out
+    }
+
+    pub(super) fn fall_scale(&self, t: &ParticleTable) -> f64 {
+        let g = self.gravity.norm();
+        (0..t.len())
+            .map(|k| sphere_mass(self.phases_density[t.phase[k] as usize - 1], t.d[k]) * g * t.d[k])
+            .sum()
+    }
+
+    /// Whether a sphere of radius `r` centred at `p` overlaps no particle and no wall.
+    pub fn has_room(&self, p: &Vec3, r: f64) -> bool {
+        if !(self.clearance(p, r, self.len()) >= 0.0) {
+            return false;
+        }
+        if self.planes.iter().any(|pl| pl.signed_distance(p) < r) {
+            return false;
+        }
+        let mut buf = Vec::new();
+        for m in &self.meshes {
+            m.triangles_within(p, r, &mut buf);
+            if !buf.is_empty() {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Smallest surface gap between a sphere (centre `p`, radius `r`) and the first `upto`
+    /// particles, m (negative when overlapping; infinite when there are none).
+    pub(super) fn clearance(&self, p: &Vec3, r: f64, upto: usize) -> f64 {
+        self.pos[..upto]
+            .iter()
+            .zip(&self.radius)
+            .map(|(q, rq)| (q - p).norm() - r - rq)
+            .fold(f64::INFINITY, f64::min)
+    }
+}

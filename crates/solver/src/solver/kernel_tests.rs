@@ -1,0 +1,270 @@
+//! The vectorised kernel against the scalar oracle, bit for bit.
+
+use polydem_core::rng::stream;
+use rand::RngExt as _;
+
+use super::*;
+use crate::config::{ContactConfig, PhaseMaterial, PlaneWall};
+
+/// A random polydisperse aggregate that exercises every kind of lane: `n` spheres of
+/// diameters 1–3 mm (every 25th 6 mm), each placed against a random earlier one with an
+/// overlap of 0–3 % of the smaller diameter and no deeper overlap with any other, random
+/// velocities up to 0.3 m/s and spins up to 300 rad/s (so contacts both slide and stick),
+/// above a floor; two phases; plus one pair apart from the rest placed exactly touching
+/// (radii and positions powers of two, so the overlap is exactly 0).
+fn bed(n: usize, seed: u64) -> ParticleTable {
+    let mut rng = stream(seed, "kernel-bitwise-bed");
+    let mut t = ParticleTable::default();
+    let mut spin: [Vec<f64>; 3] = Default::default();
+    let (mut pos, mut rad): (Vec<Vec3>, Vec<f64>) = (Vec::new(), Vec::new());
+    let mut tries = 0;
+    while pos.len() < n && tries < 200 * n {
+        tries += 1;
+        let k = pos.len();
+        let d = if k % 25 == 0 {
+            6e-3
+        } else {
+            1e-3 + 2e-3 * rng.random::<f64>()
+        };
+        let r = 0.5 * d;
+        let p = if k == 0 {
+            Vec3::new(0.0, 0.0, 0.02)
+        } else {
+            let a = rng.random_range(0..k);
+            let dir = loop {
+                let u = Vec3::new(
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                    rng.random::<f64>() - 0.5,
+                );
+                if u.norm() > 0.1 && u.norm() < 0.5 {
+                    break u.normalize();
+                }
+            };
+            let ov = 0.03 * rng.random::<f64>() * d.min(2.0 * rad[a]);
+            pos[a] + dir * (r + rad[a] - ov)
+        };
+        let ok = p.z > r
+            && pos.iter().zip(&rad).all(|(q, &rq)| {
+                let ov = r + rq - (p - q).norm();
+                ov <= 0.03 * d.min(2.0 * rq)
+            });
+        if !ok {
+            continue;
+        }
+        pos.push(p);
+        rad.push(r);
+        let v = [0, 1, 2].map(|_| (rng.random::<f64>() - 0.5) * 0.6);
+        t.push_moving(k as u64 + 1, 1 + (k % 2) as u32, d, [p.x, p.y, p.z], v);
+        for s in &mut spin {
+            s.push((rng.random::<f64>() - 0.5) * 600.0);
+        }
+    }
+    assert_eq!(pos.len(), n, "the aggregate could not grow");
+    let r = 2f64.powi(-10);
+    for (k, x) in [1.0, 1.0 + 2.0 * r].into_iter().enumerate() {
+        t.push(n as u64 + 1 + k as u64, 1, 2.0 * r, [x, 0.0, 0.5]);
+        for s in &mut spin {
+            s.push(0.0);
+        }
+    }
+    t.spin = Some(spin);
+    t
+}
+
+/// The laws of the registry, each with friction where it has a tangential part.
+fn laws() -> Vec<(&'static str, ContactConfig)> {
+    let mut out = Vec::new();
+    for (normal, damping, tangential, rolling) in [
+        ("hooke", "restitution", "none", "none"),
+        ("hooke", "restitution", "linear_history", "none"),
+        ("hooke", "mfix", "linear_history", "none"),
+        ("hooke", "mfix", "linear_history", "constant"),
+        ("hooke", "restitution", "linear_history", "epsd"),
+        ("hertz", "tsuji", "mindlin", "none"),
+        ("hertz", "tsuji", "linear_history", "constant"),
+        ("hertz", "tsuji", "mindlin", "epsd"),
+    ] {
+        let mut c = ContactConfig::lsd(2000.0, 0.6, 0.3);
+        c.normal = normal.into();
+        c.damping = damping.into();
+        c.tangential = tangential.into();
+        c.rolling = rolling.into();
+        c.pair_default.rolling_friction = 0.05;
+        c.wall_default.rolling_friction = 0.05;
+        c.wall_young_modulus = Some(1e7);
+        c.wall_poisson_ratio = Some(0.3);
+        // A second pair law for phases 1–2, so lanes gather different parameters.
+        let mut i12 = c.pair_default;
+        i12.friction = 0.1;
+        i12.kn = 1500.0;
+        i12.restitution = 0.3;
+        c.pairs.push((1, 2, i12));
+        let name: &'static str =
+            Box::leak(format!("{normal}/{damping}+{tangential}+{rolling}").into_boxed_str());
+        out.push((name, c));
+    }
+    out
+}
+
+fn config(contact: ContactConfig, kernel: KernelChoice, threads: usize) -> SolverConfig {
+    let phase = |rho: f64| {
+        let mut p = PhaseMaterial::new(rho);
+        p.young_modulus = Some(5e6);
+        p.poisson_ratio = Some(0.3);
+        p.reference_diameter = Some(2e-3);
+        p
+    };
+    let mut cfg = SolverConfig::new(vec![phase(2500.0), phase(1200.0)], contact);
+    cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
+    cfg.kernel = kernel;
+    cfg.threads = threads;
+    cfg.sort_every = 100;
+    cfg.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+    cfg
+}
+
+fn bits(v: &[Vec3]) -> Vec<[u64; 3]> {
+    v.iter()
+        .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
+        .collect()
+}
+
+/// Everything a later step depends on, as bits.
+fn state(s: &Solver) -> Vec<(&'static str, Vec<[u64; 3]>)> {
+    vec![
+        ("position", bits(&s.pos)),
+        ("velocity", bits(&s.vel)),
+        ("spin", bits(&s.omega)),
+        ("force", bits(&s.force)),
+        ("torque", bits(&s.torque)),
+        ("tangential springs", bits(&s.pair_xi)),
+        ("rolling springs", bits(&s.pair_roll)),
+    ]
+}
+
+/// Sliding and sticking contacts in the scalar solver's current state: a contact slides when
+/// its spring was reset to the Coulomb cap, |k_t ξ| = μ|F_n| (to rounding), sticks otherwise.
+fn slide_stick(s: &Solver) -> (usize, usize) {
+    let (mut slide, mut stick) = (0, 0);
+    if s.pair_xi.is_empty() {
+        return (0, 0);
+    }
+    for p in 0..s.list.pj.len() {
+        let (i, j) = (s.list.pi[p] as usize, s.list.pj[p] as usize);
+        let xi = s.pair_xi[p];
+        if xi == Vec3::zeros() || s.pair_touch[p] == 0 {
+            continue;
+        }
+        let d = (s.pos[j] - s.pos[i]).norm();
+        let ov = s.radius[i] + s.radius[j] - d;
+        if ov <= 0.0 {
+            continue;
+        }
+        let pp = &s.table.pp[(s.phase1[i] as usize - 1) * s.table.n + s.phase1[j] as usize - 1];
+        // The normal force's elastic part bounds what the cap can be: compare with it loosely.
+        let kt_xi = pp.kt * xi.norm();
+        let cap_el = pp.mu * pp.kn * ov;
+        if kt_xi > 0.5 * cap_el {
+            slide += 1;
+        } else {
+            stick += 1;
+        }
+    }
+    (slide, stick)
+}
+
+#[test]
+fn simd_kernel_matches_the_scalar_oracle_bit_for_bit() {
+    let levels = KernelChoice::available();
+    let particles = bed(700, 3);
+    let mut checked = 0;
+    for (name, law) in laws() {
+        let reference = |steps: u64| {
+            let mut s = Solver::new(&config(law.clone(), KernelChoice::Scalar, 1), &particles)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            s.run_steps(steps).unwrap_or_else(|e| panic!("{name}: {e}"));
+            s
+        };
+        let (r1, r1000) = (reference(1), reference(1000));
+        // The bed must exercise the lanes this test is about.
+        let contacts = r1.measure().contacts;
+        assert!(contacts > 500, "{name}: only {contacts} contacts");
+        if law.tangential != "none" {
+            let (slide, stick) = slide_stick(&r1);
+            assert!(
+                slide > 20 && stick > 20,
+                "{name}: {slide} sliding, {stick} sticking"
+            );
+        }
+        for &level in &levels {
+            for threads in [1, 2] {
+                for (steps, want) in [(1, &r1), (1000, &r1000)] {
+                    let mut s =
+                        Solver::new(&config(law.clone(), level, threads), &particles).unwrap();
+                    s.run_steps(steps).unwrap();
+                    assert_eq!(s.id, want.id, "{name} {level:?} {threads} threads");
+                    for ((what, got), (_, exp)) in state(&s).into_iter().zip(state(want)) {
+                        let bad = got.iter().zip(&exp).position(|(a, b)| a != b);
+                        assert!(
+                            got.len() == exp.len() && bad.is_none(),
+                            "{name}, {level:?}, {threads} threads, after {steps} steps: {what} differ \
+                             (first at {bad:?} of {})",
+                            exp.len()
+                        );
+                    }
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= laws().len() * 4);
+}
+
+#[test]
+fn the_exactly_touching_pair_is_listed_and_gets_no_force() {
+    // Two spheres of radius 2^-10 m centred 2^-9 m apart: overlap exactly 0. The pair must be
+    // listed and exert no force (its lane is apart), on every kernel.
+    let particles = bed(50, 5);
+    let law = laws().remove(1).1;
+    for &level in &KernelChoice::available() {
+        let mut s = Solver::new(&config(law.clone(), level, 1), &particles).unwrap();
+        s.refresh_forces();
+        let n = s.len();
+        let (a, b) = (
+            s.id.iter().position(|&i| i == n as u64 - 1).unwrap(),
+            s.id.iter().position(|&i| i == n as u64).unwrap(),
+        );
+        let listed = (0..s.list.pj.len()).any(|p| {
+            let (i, j) = (s.list.pi[p] as usize, s.list.pj[p] as usize);
+            (i, j) == (a, b) || (i, j) == (b, a)
+        });
+        assert!(listed, "{level:?}");
+        let m = s.mass[a];
+        let fz = s.force[a].z + 9.81 * m;
+        assert!(
+            s.force[a].x.abs() < 1e-9 && fz.abs() < 1e-12,
+            "{level:?} {:?}",
+            s.force[a]
+        );
+    }
+}
+
+#[test]
+fn a_kernel_the_cpu_lacks_is_refused_by_name() {
+    let all = [KernelChoice::Avx2, KernelChoice::Avx512];
+    let have = KernelChoice::available();
+    for k in all {
+        let cfg = config(laws().remove(0).1, k, 1);
+        let r = Solver::new(&cfg, &ParticleTable::default());
+        if have.contains(&k) {
+            assert!(r.is_ok());
+        } else {
+            let e = r.unwrap_err().to_string();
+            assert!(e.contains(k.name()) && e.contains("not supported"), "{e}");
+        }
+    }
+}

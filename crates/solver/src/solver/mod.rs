@@ -1,0 +1,481 @@
+//! The solver: its state and construction; each responsibility of a step lives in a file of
+//! its own (see the module list below).
+
+use std::collections::HashSet;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+use std::time::Instant;
+
+use polydem_core::observer::{FrameView, Observer, StepStats};
+use polydem_core::{ParticleTable, Vec3};
+use rayon::prelude::*;
+
+use crate::config::{IntegratorKind, KernelChoice, SolverConfig, TimeStepRule};
+use crate::contact::registry::{ContactSpec, LawVisitor, NormalKind, TangentialKind};
+use crate::contact::{
+    ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel, hertz_contact_time,
+    lsd_contact_time,
+};
+use crate::error::{SolverError, config_err};
+use crate::neighbor::{self, PairList};
+use crate::params::{ParamTable, resolve};
+use crate::timestep::stability_limit;
+use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
+
+mod guard;
+mod inject;
+mod integrate;
+mod kernel;
+#[cfg(test)]
+mod kernel_tests;
+mod pairs;
+mod particle_pass;
+mod rebuild;
+mod run;
+mod simd;
+mod summary;
+mod time_step;
+
+use kernel::*;
+use pairs::*;
+use particle_pass::*;
+use simd::Lanes;
+pub use summary::{ModelSummary, SolverWarning};
+
+/// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
+/// default splitting leaves about four pieces for two threads, too few to even out a bed
+/// beside free-falling particles).
+const GRAIN: usize = 256;
+
+/// Per-contact springs (tangential and rolling).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct PairHist {
+    xi: Vec3,
+    roll: Vec3,
+}
+
+/// What the pair kernel reads of a particle, packed in one cache line (aligned, so a
+/// partner's never straddles two): velocities at the force's time, mass, phase (0-based);
+/// position and radius are in `kp`.
+#[derive(Debug, Clone, Copy, Default)]
+#[repr(align(64))]
+struct Kin {
+    v: Vec3,
+    w: Vec3,
+    m: f64,
+    phase: u32,
+}
+
+/// The DEM solver. Build it with [`Solver::new`], step it with [`Solver::step`] or
+/// [`Solver::run_until`].
+pub struct Solver {
+    spec: ContactSpec,
+    table: ParamTable,
+    gravity: Vec3,
+    integrator: IntegratorKind,
+    rule: TimeStepRule,
+    hertz_v_ref: f64,
+    guard: crate::config::GuardConfig,
+    /// Steps between guard checks: the configured interval, or fewer when a contact lasts
+    /// fewer than twice that many steps (at least two checks per collision time, so energy
+    /// gained in one short contact is caught as soon as it ends).
+    guard_every: u64,
+    phases_density: Vec<f64>,
+    phases_min_d: Vec<Option<f64>>,
+    // particle state
+    id: Vec<u64>,
+    ids: HashSet<u64>,
+    phase1: Vec<u32>,
+    diameter: Vec<f64>,
+    radius: Vec<f64>,
+    mass: Vec<f64>,
+    inv_mass: Vec<f64>,
+    inv_inertia: Vec<f64>,
+    pos: Vec<Vec3>,
+    vel: Vec<Vec3>,
+    omega: Vec<Vec3>,
+    force: Vec<Vec3>,
+    torque: Vec<Vec3>,
+    has_spin: bool,
+    // neighbours and walls
+    list: PairList,
+    /// Tangential springs per listed pair (empty without tangential history).
+    pair_xi: Vec<Vec3>,
+    /// Rolling springs per listed pair (empty without EPSD).
+    pair_roll: Vec<Vec3>,
+    /// The partners' shares, in reverse-index order (see [`PartnerOut`]).
+    partner_out: Vec<PartnerOut>,
+    pair_touch: Vec<u8>,
+    kin: Vec<Kin>,
+    /// Position and radius, packed: all a non-touching listed pair reads.
+    kp: Vec<[f64; 4]>,
+    /// Largest |v| in `kin` (bounds the dashpot reach of any pair).
+    v_max: f64,
+    x_build: Vec<Vec3>,
+    /// Each particle's half-skin since the last rebuild (see `half_skins`).
+    half_skin: Vec<f64>,
+    /// The pair pass's look-ahead at the last force evaluation (the linear dashpot's dt·v_max,
+    /// 0 for Hertz): a particle triggers a rebuild once it has moved more than its half-skin
+    /// less this, so that no left-out pair can come within the look-ahead either (twice the
+    /// half-look-ahead each of two particles needs: margin for v_max growing by a step).
+    look_ahead: f64,
+    skin: f64,
+    skin_fixed: bool,
+    wall_start: Vec<u32>,
+    wall_obj: Vec<u32>,
+    wall_tri: Vec<u32>,
+    wall_hist: Vec<Vec<WallHist>>,
+    planes: Vec<Plane>,
+    meshes: Vec<TriMesh>,
+    // run control
+    pool: Arc<rayon::ThreadPool>,
+    /// The contact kernel's lanes.
+    lanes: Lanes,
+    rotation: bool,
+    history: bool,
+    /// ½dt: contact velocities are taken at the force's time, v + ½dt·a_prev (`Kin`).
+    v_pred: f64,
+    dt: f64,
+    t_c: f64,
+    /// Smallest diameter per phase the current dt was sized for.
+    dt_sized_for: Vec<f64>,
+    time: f64,
+    step: u64,
+    next_frame: Option<f64>,
+    need_rebuild: bool,
+    /// Closing distance left before a particle added since the last rebuild (it has no pairs
+    /// listed yet) could touch anything: infinite when none is pending. Every step removes
+    /// twice the largest displacement; the list is rebuilt before it runs out.
+    pending_gap: f64,
+    forces_valid: bool,
+    energy_budget: f64,
+    energy_scale: f64,
+    energy_ready: bool,
+    rebuilds: u64,
+    /// Steps between spatial sorts (0: never) and the step of the last one (None: not yet).
+    sort_every: u64,
+    last_sort: Option<u64>,
+    warnings: Vec<SolverWarning>,
+    summary: ModelSummary,
+    stats_clock: (Instant, u64),
+}
+
+impl std::fmt::Debug for Solver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Solver")
+            .field("particles", &self.id.len())
+            .field("time", &self.time)
+            .field("step", &self.step)
+            .field("dt", &self.dt)
+            .field("summary", &self.summary)
+            .finish_non_exhaustive()
+    }
+}
+
+fn sphere_mass(rho: f64, d: f64) -> f64 {
+    rho * std::f64::consts::PI / 6.0 * d * d * d
+}
+
+impl Solver {
+    /// Build a solver from a configuration and the initial particles (may be empty).
+    ///
+    /// # Errors
+    /// [`SolverError::Config`] for an invalid configuration, [`SolverError::Particle`] for an
+    /// unusable particle, [`SolverError::Mesh`] for an unusable mesh,
+    /// [`SolverError::TimeStepTooLarge`] for a user dt above the stability limit (not forced),
+    /// [`SolverError::ThreadPool`].
+    pub fn new(cfg: &SolverConfig, particles: &ParticleTable) -> Result<Self, SolverError> {
+        let c = &cfg.contact;
+        let mut spec =
+            ContactSpec::from_keywords(&c.normal, &c.damping, &c.tangential, &c.rolling)?;
+        let table = resolve(cfg, &spec)?;
+        let mut left_out = Vec::new();
+        let any_mu = table.pp.iter().chain(&table.pw).any(|p| p.mu > 0.0);
+        let any_mur = table.pp.iter().chain(&table.pw).any(|p| p.mu_roll > 0.0);
+        if spec.tangential != TangentialKind::None && !any_mu {
+            spec.tangential = TangentialKind::None;
+            left_out.push("tangential springs (every friction coefficient is 0)".to_owned());
+        }
+        if spec.rolling != RollingModel::None && !any_mur {
+            spec.rolling = RollingModel::None;
+            left_out.push("rolling resistance (every rolling coefficient is 0)".to_owned());
+        }
+        let rotation =
+            spec.tangential != TangentialKind::None || spec.rolling != RollingModel::None;
+        if !rotation {
+            left_out.push("rotation (no torque can arise)".to_owned());
+        }
+        let history = spec.tangential != TangentialKind::None || spec.rolling.has_history();
+        if !cfg.gravity.iter().all(|g| g.is_finite()) {
+            return Err(config_err("gravity", "must be finite"));
+        }
+        let threads = cfg.threads.max(1);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| SolverError::ThreadPool {
+                threads,
+                reason: e.to_string(),
+            })?;
+        let mut planes = Vec::new();
+        for (k, p) in cfg.planes.iter().enumerate() {
+            planes.push(Plane::new(p).ok_or_else(|| {
+                config_err(
+                    format!("planes[{k}]"),
+                    "needs a finite point and a non-zero normal",
+                )
+            })?);
+        }
+        let mut meshes = Vec::new();
+        for (k, m) in cfg.meshes.iter().enumerate() {
+            meshes
+                .push(TriMesh::new(m).map_err(|problem| SolverError::Mesh { index: k, problem })?);
+        }
+        let g = &cfg.guard;
+        if !(g.max_overlap_fraction > 0.0 && g.energy_tolerance > 0.0 && g.check_interval > 0) {
+            return Err(config_err(
+                "guard",
+                "max_overlap_fraction and energy_tolerance must be > 0, check_interval ≥ 1",
+            ));
+        }
+        if let Some(s) = cfg.skin
+            && !(s.is_finite() && s > 0.0)
+        {
+            return Err(config_err("skin", format!("must be > 0 m (got {s})")));
+        }
+        let lanes = Lanes::resolve(cfg.kernel)?;
+        let (n_, d_, t_, r_) = spec.names();
+        let summary = ModelSummary {
+            normal: n_,
+            damping: d_,
+            tangential: t_,
+            rolling: r_,
+            rotation,
+            contact_history: history,
+            integrator: cfg.integrator.name(),
+            planes: planes.len(),
+            meshes: meshes.len(),
+            mesh_triangles: meshes.iter().map(|m| m.tris.len()).sum(),
+            threads,
+            kernel: lanes.name(),
+            skin: 0.0,
+            left_out,
+        };
+        let mut s = Solver {
+            spec,
+            table,
+            gravity: cfg.gravity,
+            integrator: cfg.integrator,
+            rule: cfg.time_step,
+            hertz_v_ref: cfg.hertz_reference_speed.unwrap_or(0.0),
+            guard: cfg.guard,
+            guard_every: cfg.guard.check_interval,
+            phases_density: cfg.phases.iter().map(|p| p.density).collect(),
+            phases_min_d: cfg.phases.iter().map(|p| p.min_diameter).collect(),
+            id: Vec::new(),
+            ids: HashSet::new(),
+            phase1: Vec::new(),
+            diameter: Vec::new(),
+            radius: Vec::new(),
+            mass: Vec::new(),
+            inv_mass: Vec::new(),
+            inv_inertia: Vec::new(),
+            pos: Vec::new(),
+            vel: Vec::new(),
+            omega: Vec::new(),
+            force: Vec::new(),
+            torque: Vec::new(),
+            has_spin: false,
+            list: PairList::default(),
+            pair_xi: Vec::new(),
+            pair_roll: Vec::new(),
+            partner_out: Vec::new(),
+            pair_touch: Vec::new(),
+            kin: Vec::new(),
+            kp: Vec::new(),
+            v_max: 0.0,
+            x_build: Vec::new(),
+            half_skin: Vec::new(),
+            look_ahead: 0.0,
+            skin: cfg.skin.unwrap_or(0.0),
+            skin_fixed: cfg.skin.is_some(),
+            wall_start: vec![0],
+            wall_obj: Vec::new(),
+            wall_tri: Vec::new(),
+            wall_hist: Vec::new(),
+            planes,
+            meshes,
+            pool: Arc::new(pool),
+            lanes,
+            rotation,
+            history,
+            v_pred: 0.0,
+            dt: 0.0,
+            t_c: f64::INFINITY,
+            dt_sized_for: vec![f64::INFINITY; cfg.phases.len()],
+            time: 0.0,
+            step: 0,
+            next_frame: None,
+            need_rebuild: true,
+            pending_gap: f64::INFINITY,
+            forces_valid: false,
+            energy_budget: 0.0,
+            energy_scale: 0.0,
+            energy_ready: false,
+            rebuilds: 0,
+            sort_every: cfg.sort_every,
+            last_sort: None,
+            warnings: Vec::new(),
+            summary,
+            stats_clock: (Instant::now(), 0),
+        };
+        s.append(particles)?;
+        if cfg.hertz_reference_speed.is_none() {
+            // Two particles at the top speed can meet head on: twice the speed.
+            let vmax = s.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            s.hertz_v_ref = 2.0 * vmax.max(1.0);
+        } else if !(s.hertz_v_ref.is_finite() && s.hertz_v_ref > 0.0) {
+            return Err(config_err("hertz_reference_speed", "must be > 0 m/s"));
+        }
+        s.set_time_step(true)?;
+        let pool = Arc::clone(&s.pool);
+        let sort = s.sort_every > 0;
+        pool.install(|| s.rebuild(sort));
+        Ok(s)
+    }
+
+    /// Current time step, s.
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+    /// Shortest collision time over the pairs that can occur (walls included), s.
+    pub fn collision_time(&self) -> f64 {
+        self.t_c
+    }
+    /// Simulated time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+    /// True without particles.
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+    /// Neighbour-list rebuilds so far.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+    /// Pairs in the Verlet list (touching or within the skin).
+    pub fn listed_pairs(&self) -> usize {
+        self.list.pj.len()
+    }
+    /// Warnings recorded so far.
+    pub fn warnings(&self) -> &[SolverWarning] {
+        &self.warnings
+    }
+    /// The active model.
+    pub fn model_summary(&self) -> &ModelSummary {
+        &self.summary
+    }
+    /// Ids, in the solver's order: the per-particle accessors below index the same way. It is
+    /// the input's order (added particles last) unless `SolverConfig::sort_every` renumbers
+    /// the particles spatially.
+    pub fn ids(&self) -> &[u64] {
+        &self.id
+    }
+    /// Positions, m.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.pos
+    }
+    /// Velocities, m/s.
+    pub fn velocities(&self) -> &[Vec3] {
+        &self.vel
+    }
+    /// Angular velocities, rad/s.
+    pub fn angular_velocities(&self) -> &[Vec3] {
+        &self.omega
+    }
+    /// Diameters, m.
+    pub fn diameters(&self) -> &[f64] {
+        &self.diameter
+    }
+    /// Total force on each particle from the last force evaluation (gravity included), N.
+    pub fn forces(&self) -> &[Vec3] {
+        &self.force
+    }
+
+    /// Compute the forces of the current state now (without stepping), e.g. to read
+    /// [`Solver::forces`] or report statistics before the first step.
+    pub fn refresh_forces(&mut self) {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.compute_forces());
+    }
+
+    /// Rebuild the neighbour and wall-candidate lists now (benchmarks; the solver rebuilds
+    /// by itself when needed).
+    pub fn rebuild_neighbors(&mut self) {
+        let pool = Arc::clone(&self.pool);
+        pool.install(|| self.rebuild(false));
+    }
+
+    /// Wall candidates (planes and triangles within r + skin) of particle index `k`: only
+    /// these are tested for contact, so particles away from walls never query them.
+    pub fn wall_candidates(&self, k: usize) -> usize {
+        (self.wall_start[k + 1] - self.wall_start[k]) as usize
+    }
+
+    /// Set the velocity of particle at index `k` (tests and scripted scenes).
+    pub fn set_velocity(&mut self, k: usize, v: Vec3) {
+        self.vel[k] = v;
+        self.forces_valid = false;
+    }
+
+    /// Set the angular velocity of particle at index `k`.
+    pub fn set_angular_velocity(&mut self, k: usize, w: Vec3) {
+        self.omega[k] = w;
+        self.forces_valid = false;
+    }
+
+    /// The particles as a table (spins included when rotation is integrated or was given).
+    pub fn particles(&self) -> ParticleTable {
+        let n = self.len();
+        let mut t = ParticleTable {
+            id: self.id.clone(),
+            phase: self.phase1.clone(),
+            d: self.diameter.clone(),
+            x: self.pos.iter().map(|p| p.x).collect(),
+            y: self.pos.iter().map(|p| p.y).collect(),
+            z: self.pos.iter().map(|p| p.z).collect(),
+            vx: self.vel.iter().map(|p| p.x).collect(),
+            vy: self.vel.iter().map(|p| p.y).collect(),
+            vz: self.vel.iter().map(|p| p.z).collect(),
+            spin: None,
+            extra: Default::default(),
+        };
+        if self.rotation || self.has_spin {
+            t.spin = Some([0, 1, 2].map(|k| (0..n).map(|i| self.omega[i][k]).collect()));
+        }
+        t
+    }
+
+    /// The borrowed frame of the current state.
+    pub fn frame(&self) -> FrameView<'_> {
+        FrameView {
+            time: self.time,
+            step: self.step,
+            ids: &self.id,
+            phase: &self.phase1,
+            diameter: &self.diameter,
+            position: &self.pos,
+            velocity: &self.vel,
+            angular_velocity: (self.rotation || self.has_spin).then_some(&self.omega[..]),
+        }
+    }
+}

@@ -1,0 +1,162 @@
+//! Neighbour-list rebuilds, the spatial sort and the packed copies the kernels read.
+
+use super::*;
+
+impl Solver {
+    /// Half-skins for the next list: skin/2, widened for the particles faster than the 90th
+    /// percentile speed v_q in proportion to their speed, up to 4× (h = skin/2 · clamp(|v|/v_q,
+    /// 1, 4)). The list is rebuilt when any particle has moved more than its own half-skin, so
+    /// with one skin the fastest few set the rebuild rate (the tutorial's inlet particles
+    /// falling onto a bed at rest: one rebuild per 30 steps); with these, a particle at v_q
+    /// and one at up to 4 v_q use up their skins at the same time. Which pairs are listed
+    /// changes, not which touch: results are identical to a uniform skin's.
+    pub(super) fn half_skins(&self) -> Vec<f64> {
+        let s0 = 0.5 * self.skin;
+        let speed: Vec<f64> = self.vel.iter().map(|v| v.norm()).collect();
+        let n = speed.len();
+        if n < 10 {
+            return vec![s0; n];
+        }
+        let mut order = speed.clone();
+        let (_, &mut vq, _) = order.select_nth_unstable_by((9 * n) / 10, f64::total_cmp);
+        if !(vq > 0.0 && vq.is_finite()) {
+            return vec![s0; n];
+        }
+        // A NaN speed (caught by the guard) keeps skin/2.
+        speed
+            .iter()
+            .map(|&v| {
+                let f = v / vq;
+                s0 * if f > 1.0 { f.min(4.0) } else { 1.0 }
+            })
+            .collect()
+    }
+
+    /// Renumber the particles in cell order, carrying every per-particle array along (the
+    /// rest is rebuilt by [`Solver::rebuild`], which must follow). Returns each old index's
+    /// new index, or None when the order is unchanged.
+    pub(super) fn sort_particles(&mut self) -> Option<Vec<u32>> {
+        self.last_sort = Some(self.step);
+        let order = neighbor::cell_order(&self.pos, &self.radius, 0.5 * self.skin);
+        if order.iter().enumerate().all(|(k, &o)| o as usize == k) {
+            return None;
+        }
+        fn permute<T: Default>(v: &mut Vec<T>, order: &[u32]) {
+            let mut old = std::mem::take(v);
+            *v = order
+                .iter()
+                .map(|&o| std::mem::take(&mut old[o as usize]))
+                .collect();
+        }
+        permute(&mut self.id, &order);
+        permute(&mut self.phase1, &order);
+        permute(&mut self.diameter, &order);
+        permute(&mut self.radius, &order);
+        permute(&mut self.mass, &order);
+        permute(&mut self.inv_mass, &order);
+        permute(&mut self.inv_inertia, &order);
+        permute(&mut self.pos, &order);
+        permute(&mut self.vel, &order);
+        permute(&mut self.omega, &order);
+        permute(&mut self.force, &order);
+        permute(&mut self.torque, &order);
+        permute(&mut self.wall_hist, &order);
+        // `kin`, `kp`, `x_build`, `half_skin` and the wall candidates are rewritten by the
+        // rebuild; the springs are carried into its list.
+        let mut new_of_old = vec![0u32; order.len()];
+        for (k, &o) in order.iter().enumerate() {
+            new_of_old[o as usize] = k as u32;
+        }
+        Some(new_of_old)
+    }
+
+    /// Rebuild the lists; with `sort`, renumber the particles in cell order first.
+    pub(super) fn rebuild(&mut self, sort: bool) {
+        let renumbered = if sort { self.sort_particles() } else { None };
+        self.half_skin = self.half_skins();
+        let new = neighbor::build(&self.pos, &self.radius, &self.half_skin);
+        let new_of_old =
+            renumbered.unwrap_or_else(|| (0..self.pos.len() as u32).collect::<Vec<u32>>());
+        let carry = |old: &[Vec3]| {
+            neighbor::carry_history(&self.list, old, &new, &new_of_old, &self.radius)
+        };
+        if self.spec.tangential != TangentialKind::None {
+            self.pair_xi = carry(&self.pair_xi);
+            self.pair_xi.resize(new.pj.len(), Vec3::zeros());
+        }
+        if self.spec.rolling.has_history() {
+            self.pair_roll = carry(&self.pair_roll);
+            self.pair_roll.resize(new.pj.len(), Vec3::zeros());
+        }
+        self.list = new;
+        self.partner_out.clear();
+        self.partner_out
+            .resize_with(self.list.pj.len(), PartnerOut::default);
+        // `touch` also tells the pair pass which springs may be set (it reads a spring only
+        // where the pair touched last step): mark the carried ones.
+        self.pair_touch.clear();
+        self.pair_touch.resize(self.list.pj.len(), 0);
+        let set = |v: Option<&Vec3>| v.is_some_and(|v| *v != Vec3::zeros());
+        for (k, t) in self.pair_touch.iter_mut().enumerate() {
+            *t = u8::from(set(self.pair_xi.get(k)) || set(self.pair_roll.get(k)));
+        }
+        self.x_build.clone_from(&self.pos);
+        // Wall candidates: planes and triangles within r + skin.
+        let me: &Solver = self;
+        let cands: Vec<Vec<(u32, u32)>> = self
+            .pos
+            .par_iter()
+            .zip(self.radius.par_iter())
+            .zip(self.half_skin.par_iter())
+            .with_max_len(GRAIN)
+            .map_init(Vec::new, |buf, ((p, r), h)| me.walls_near(p, *r, *h, buf))
+            .collect();
+        self.wall_start.clear();
+        self.wall_start.push(0);
+        self.wall_obj.clear();
+        self.wall_tri.clear();
+        for c in cands {
+            for (o, t) in c {
+                self.wall_obj.push(o);
+                self.wall_tri.push(t);
+            }
+            self.wall_start.push(self.wall_obj.len() as u32);
+        }
+        self.need_rebuild = false;
+        self.pending_gap = f64::INFINITY;
+        self.rebuilds += 1;
+        self.update_kin();
+    }
+
+    pub(super) fn update_kin(&mut self) {
+        let n = self.len();
+        self.kin.resize(n, Kin::default());
+        let c = self.v_pred;
+        let (pos, vel, om, f, t) = (&self.pos, &self.vel, &self.omega, &self.force, &self.torque);
+        let (r, m, im, ii, ph) = (
+            &self.radius,
+            &self.mass,
+            &self.inv_mass,
+            &self.inv_inertia,
+            &self.phase1,
+        );
+        self.kp.resize(n, [0.0; 4]);
+        self.v_max = self
+            .kin
+            .par_iter_mut()
+            .zip(self.kp.par_iter_mut())
+            .enumerate()
+            .map(|(i, (k, q))| {
+                *k = Kin {
+                    v: vel[i] + f[i] * (c * im[i]),
+                    w: om[i] + t[i] * (c * ii[i]),
+                    m: m[i],
+                    phase: ph[i] - 1,
+                };
+                *q = [pos[i].x, pos[i].y, pos[i].z, r[i]];
+                k.v.norm_squared()
+            })
+            .reduce(|| 0.0, f64::max)
+            .sqrt();
+    }
+}

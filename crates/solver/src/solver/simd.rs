@@ -1,0 +1,328 @@
+//! The vectorised contact kernel: lanes = contacts of the compacted list, 4 (AVX2) or 8
+//! (AVX-512) at a time, chosen at run time (`pulp`'s tokens; no `-C target-cpu`).
+//!
+//! Each batch gathers its contacts' particle records (`kp`: x, y, z, r; `kin`: v, ω, m) and
+//! pair parameters into lanes, runs [`super::kernel::pair_kernel`]'s operations in its order on
+//! every lane — the laws' `force_lanes`, branches as selects — and stores the force and both
+//! torques per contact (structure of arrays) and the springs back per pair. A batch's tail
+//! repeats its last contact in the unused lanes, whose results are dropped. The test
+//! `simd_kernel_matches_the_scalar_oracle_bit_for_bit` holds it to the scalar kernel's bits.
+
+use pulp::{Simd, WithSimd};
+
+use super::*;
+use crate::contact::{LaneGeometry, LaneParams};
+use crate::lanes::{F, M, V};
+
+/// Which lanes the solver runs its contacts on (resolved from [`crate::KernelChoice`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Lanes {
+    /// The scalar kernel.
+    Scalar,
+    /// AVX2, 4 lanes.
+    #[cfg(target_arch = "x86_64")]
+    V3(pulp::x86::V3),
+    /// AVX-512, 8 lanes.
+    #[cfg(target_arch = "x86_64")]
+    V4(pulp::x86::V4),
+}
+
+impl Lanes {
+    /// Resolve a choice on this CPU; `Auto` reads `POLYDEM_KERNEL` first.
+    pub(super) fn resolve(choice: KernelChoice) -> Result<Lanes, SolverError> {
+        let choice = match choice {
+            KernelChoice::Auto => match std::env::var("POLYDEM_KERNEL") {
+                Ok(v) => KernelChoice::from_name(v.trim()).ok_or_else(|| {
+                    config_err(
+                        "POLYDEM_KERNEL",
+                        format!("`{v}` is not a kernel (auto, scalar, avx2, avx512)"),
+                    )
+                })?,
+                Err(_) => KernelChoice::Auto,
+            },
+            c => c,
+        };
+        let unavailable = |c: KernelChoice| {
+            config_err(
+                "kernel",
+                format!(
+                    "`{}` is not supported by this CPU (available: {})",
+                    c.name(),
+                    KernelChoice::available()
+                        .iter()
+                        .map(|k| k.name())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        };
+        match choice {
+            KernelChoice::Scalar => Ok(Lanes::Scalar),
+            #[cfg(target_arch = "x86_64")]
+            KernelChoice::Avx2 => pulp::x86::V3::try_new()
+                .map(Lanes::V3)
+                .ok_or_else(|| unavailable(choice)),
+            #[cfg(target_arch = "x86_64")]
+            KernelChoice::Avx512 => pulp::x86::V4::try_new()
+                .map(Lanes::V4)
+                .ok_or_else(|| unavailable(choice)),
+            #[cfg(target_arch = "x86_64")]
+            KernelChoice::Auto => Ok(pulp::x86::V4::try_new()
+                .map(Lanes::V4)
+                .or_else(|| pulp::x86::V3::try_new().map(Lanes::V3))
+                .unwrap_or(Lanes::Scalar)),
+            #[cfg(not(target_arch = "x86_64"))]
+            KernelChoice::Auto => Ok(Lanes::Scalar),
+            #[cfg(not(target_arch = "x86_64"))]
+            c => Err(unavailable(c)),
+        }
+    }
+
+    /// The kernel's name for logs (`scalar`, `avx2 (4 lanes)`, `avx512 (8 lanes)`).
+    pub(super) fn name(self) -> &'static str {
+        match self {
+            Lanes::Scalar => "scalar",
+            #[cfg(target_arch = "x86_64")]
+            Lanes::V3(_) => "avx2 (4 lanes)",
+            #[cfg(target_arch = "x86_64")]
+            Lanes::V4(_) => "avx512 (8 lanes)",
+        }
+    }
+}
+
+/// Stage 2 with the vectorised kernel.
+pub(super) fn contacts<N: NormalModel, T: TangentialModel>(
+    lanes: Lanes,
+    sr: &Solver,
+    nm: &N,
+    tm: &T,
+    sp: &mut BlockSprings<'_>,
+    cs: &mut Contacts,
+) {
+    let op = LaneKernel { sr, nm, tm, sp, cs };
+    match lanes {
+        Lanes::Scalar => op.with_simd(pulp::Scalar),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::V3(s) => Simd::vectorize(s, op),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::V4(s) => Simd::vectorize(s, op),
+    }
+}
+
+struct LaneKernel<'a, 'b, 'c, N, T> {
+    sr: &'a Solver,
+    nm: &'a N,
+    tm: &'a T,
+    sp: &'a mut BlockSprings<'b>,
+    cs: &'c mut Contacts,
+}
+
+/// Input slots of a batch, one array of lanes each.
+const QI: usize = 0; // x, y, z, r of the owner
+const QJ: usize = 4; // of the partner
+const VI: usize = 8; // v of the owner (at the force's time)
+const WI: usize = 11; // ω of the owner
+const VJ: usize = 14;
+const WJ: usize = 17;
+const MI: usize = 20;
+const MJ: usize = 21;
+const XI: usize = 22; // tangential spring
+const RO: usize = 25; // rolling spring
+const SLOTS: usize = 28;
+
+impl<N: NormalModel, T: TangentialModel> WithSimd for LaneKernel<'_, '_, '_, N, T> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: Simd>(self, s: S) {
+        let LaneKernel { sr, nm, tm, sp, cs } = self;
+        let l = S::F64_LANES;
+        debug_assert!(l <= 8);
+        cs.size_outputs(l);
+        let n = cs.pair.len();
+        let mut buf = Buffers {
+            a: [[0.0; 8]; SLOTS],
+            hit: [0.0; 8],
+            xs: [[0.0; 8]; 6],
+        };
+        let mut c0 = 0;
+        while c0 < n {
+            batch(s, sr, nm, tm, sp, cs, &mut buf, c0, (n - c0).min(l));
+            c0 += l;
+        }
+    }
+}
+
+/// The batch's transposed inputs and its outputs before they are scattered (kept across
+/// batches: every lane in use is rewritten each time).
+struct Buffers {
+    a: [[f64; 8]; SLOTS],
+    hit: [f64; 8],
+    xs: [[f64; 8]; 6],
+}
+
+/// One batch of contacts `c0..c0 + m` (m ≤ lanes).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
+    s: S,
+    sr: &Solver,
+    nm: &N,
+    tm: &T,
+    sp: &mut BlockSprings<'_>,
+    cs: &mut Contacts,
+    buf: &mut Buffers,
+    c0: usize,
+    m: usize,
+) {
+    let l = S::F64_LANES;
+    let a = &mut buf.a;
+    let (rot, rolling) = (sr.rotation, sr.spec.rolling);
+    let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
+    let np = sr.table.n;
+    // Gather: contact c0 + lane (the last one again in unused lanes), transposed into lanes.
+    let mut pp = [&sr.table.pp[0]; 8];
+    for lane in 0..l {
+        let c = c0 + lane.min(m - 1);
+        let p = cs.pair[c] as usize;
+        let (i, j) = (cs.owner[c] as usize, sr.list.pj[p] as usize);
+        let (qi, qj, ki, kj) = (&sr.kp[i], &sr.kp[j], &sr.kin[i], &sr.kin[j]);
+        for k in 0..4 {
+            a[QI + k][lane] = qi[k];
+            a[QJ + k][lane] = qj[k];
+        }
+        for k in 0..3 {
+            a[VI + k][lane] = ki.v[k];
+            a[WI + k][lane] = ki.w[k];
+            a[VJ + k][lane] = kj.v[k];
+            a[WJ + k][lane] = kj.w[k];
+        }
+        a[MI][lane] = ki.m;
+        a[MJ][lane] = kj.m;
+        let k = p - sp.base;
+        if has_xi {
+            let x = sp.xi[k];
+            for d in 0..3 {
+                a[XI + d][lane] = x[d];
+            }
+        }
+        if has_roll {
+            let x = sp.roll[k];
+            for d in 0..3 {
+                a[RO + d][lane] = x[d];
+            }
+        }
+        if np > 1 {
+            pp[lane] = &sr.table.pp[ki.phase as usize * np + kj.phase as usize];
+        }
+    }
+    let ld = |k: usize| F::load(s, &a[k]);
+    let ld3 = |k: usize| V::new(ld(k), ld(k + 1), ld(k + 2));
+    let c = |x: f64| F::splat(s, x);
+    let zero = c(0.0);
+    let (ri, rj) = (ld(QI + 3), ld(QJ + 3));
+    let xi0 = ld3(XI);
+    let roll0 = ld3(RO);
+    let (wi, wj) = (ld3(WI), ld3(WJ));
+    // pair_geometry
+    let d = ld3(QJ).sub(ld3(QI));
+    let dist2 = d.norm2();
+    let rs = ri + rj;
+    let mut v = ld3(VI).sub(ld3(VJ));
+    let dist = dist2.sqrt();
+    let overlap = rs - dist;
+    let le0 = overlap.le(zero);
+    let apart: M<S> = if N::DASHPOT_JUMPS {
+        let dt = c(sr.dt);
+        le0.and((overlap * overlap * c(4.0)).ge(dt * dt * v.norm2()))
+    } else {
+        le0
+    };
+    let none = dist.eq(zero).or(apart);
+    let inv = c(1.0) / dist;
+    let normal = d.scale(inv);
+    let (mi, mj) = (ld(MI), ld(MJ));
+    let (mut ai, mut aj) = (ri, rj);
+    if rot {
+        ai = c(0.5) * (dist2 + ri * ri - rj * rj) * inv;
+        aj = dist - ai;
+        v = v.add(wi.scale(ai).add(wj.scale(aj)).cross(normal));
+    }
+    let v_n = v.dot(normal);
+    let g = LaneGeometry {
+        normal,
+        overlap,
+        r_eff: ri * rj / rs,
+        m_eff: mi * mj / (mi + mj),
+        v_n,
+        v_t: v.sub(normal.scale(v_n)),
+        dt: c(sr.dt),
+    };
+    // pair_kernel
+    let pl = if np > 1 {
+        LaneParams::gather(s, &pp)
+    } else {
+        LaneParams::splat(s, &sr.table.pp[0])
+    };
+    let nf = nm.force_lanes(&pl, &g);
+    let f0 = normal.scale(-nf.total);
+    let (mut f, mut ti, mut tj) = (f0, V::zeros(s), V::zeros(s));
+    let (mut xi1, mut roll1) = (xi0, roll0);
+    if T::ACTIVE {
+        let ft = tm.force_lanes(&pl, &g, &nf, &mut xi1);
+        f = f0.add(ft);
+        if rot {
+            let cr = normal.cross(ft);
+            ti = cr.scale(ai);
+            tj = cr.scale(aj);
+        }
+    }
+    if rolling != RollingModel::None && rot {
+        let mr = rolling.torque_lanes(
+            pl.mu_roll,
+            g.r_eff,
+            nf.total.abs(),
+            nf.stiffness,
+            normal,
+            wi.sub(wj),
+            g.dt,
+            &mut roll1,
+        );
+        ti = ti.add(mr);
+        tj = tj.sub(mr);
+    }
+    // Lanes with overlap ≤ 0 (within the dashpot's look-ahead) get the normal force only and
+    // keep their springs; lanes apart get no force and zero springs.
+    let z3 = V::zeros(s);
+    let dashpot_only = le0;
+    let f = dashpot_only.select3(f0, f);
+    let ti = dashpot_only.select3(z3, ti);
+    let tj = dashpot_only.select3(z3, tj);
+    let xi1 = none.select3(z3, dashpot_only.select3(xi0, xi1));
+    let roll1 = none.select3(z3, dashpot_only.select3(roll0, roll1));
+    for (k, x) in [f.x, f.y, f.z, ti.x, ti.y, ti.z, tj.x, tj.y, tj.z]
+        .into_iter()
+        .enumerate()
+    {
+        x.store(&mut cs.out[k][c0..c0 + l]);
+    }
+    let (hit, xs) = (&mut buf.hit, &mut buf.xs);
+    none.select(zero, c(1.0)).store(hit);
+    for (k, x) in [xi1.x, xi1.y, xi1.z, roll1.x, roll1.y, roll1.z]
+        .into_iter()
+        .enumerate()
+    {
+        x.store(&mut xs[k]);
+    }
+    for lane in 0..m {
+        let cc = c0 + lane;
+        cs.hit[cc] = u8::from(hit[lane] != 0.0);
+        let k = cs.pair[cc] as usize - sp.base;
+        if has_xi {
+            sp.xi[k] = Vec3::new(xs[0][lane], xs[1][lane], xs[2][lane]);
+        }
+        if has_roll {
+            sp.roll[k] = Vec3::new(xs[3][lane], xs[4][lane], xs[5][lane]);
+        }
+    }
+}

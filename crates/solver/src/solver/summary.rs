@@ -1,0 +1,111 @@
+//! What the solver tells its caller: warnings and the active model.
+
+/// Something the solver wants the caller to know, without stopping.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SolverWarning {
+    /// A user time step above a tenth of the shortest collision time.
+    LargeTimeStep {
+        /// The step, s.
+        dt: f64,
+        /// Shortest collision time, s.
+        t_c: f64,
+    },
+    /// A user time step above the stability limit, run anyway because it was forced.
+    ForcedTimeStep {
+        /// The step, s.
+        dt: f64,
+        /// Shortest collision time, s.
+        t_c: f64,
+    },
+    /// Smaller particles arrived than the automatic time step was sized for; it shrank.
+    TimeStepReduced {
+        /// Old step, s.
+        old: f64,
+        /// New step, s.
+        new: f64,
+    },
+}
+
+impl std::fmt::Display for SolverWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SolverWarning::LargeTimeStep { dt, t_c } => {
+                write!(
+                    f,
+                    "time step {dt:e} s is above t_c/10 ({:e} s): contacts are poorly resolved",
+                    t_c / 10.0
+                )
+            }
+            SolverWarning::ForcedTimeStep { dt, t_c } => {
+                write!(
+                    f,
+                    "time step {dt:e} s is above the stability limit for t_c = {t_c:e} s; forced"
+                )
+            }
+            SolverWarning::TimeStepReduced { old, new } => write!(
+                f,
+                "smaller particles arrived: time step reduced from {old:e} s to {new:e} s (declare the phase's \
+                 min_diameter to size it from the start)"
+            ),
+        }
+    }
+}
+
+/// Which parts of the model are active, for logs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSummary {
+    /// Normal model keyword.
+    pub normal: &'static str,
+    /// Damping keyword.
+    pub damping: &'static str,
+    /// Tangential keyword actually used (`none` when every μ is 0).
+    pub tangential: &'static str,
+    /// Rolling keyword actually used.
+    pub rolling: &'static str,
+    /// Whether rotation is integrated.
+    pub rotation: bool,
+    /// Whether per-contact springs are kept.
+    pub contact_history: bool,
+    /// Integrator name.
+    pub integrator: &'static str,
+    /// Number of plane walls.
+    pub planes: usize,
+    /// Number of mesh walls and their triangles in total.
+    pub meshes: usize,
+    /// Total triangles over all meshes.
+    pub mesh_triangles: usize,
+    /// Threads of the solver's pool.
+    pub threads: usize,
+    /// The contact kernel in use (`scalar`, `avx2 (4 lanes)`, `avx512 (8 lanes)`).
+    pub kernel: &'static str,
+    /// Verlet skin, m.
+    pub skin: f64,
+    /// What was left out and why, in words.
+    pub left_out: Vec<String>,
+}
+
+impl std::fmt::Display for ModelSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "contact {}/{} + {} + rolling {}; rotation {}; history {}; {}; {} planes, {} meshes ({} triangles); {} threads; kernel {}; skin {:e} m",
+            self.normal,
+            self.damping,
+            self.tangential,
+            self.rolling,
+            if self.rotation { "on" } else { "off" },
+            if self.contact_history { "on" } else { "off" },
+            self.integrator,
+            self.planes,
+            self.meshes,
+            self.mesh_triangles,
+            self.threads,
+            self.kernel,
+            self.skin
+        )?;
+        for l in &self.left_out {
+            write!(f, "; left out: {l}")?;
+        }
+        Ok(())
+    }
+}
