@@ -1,5 +1,7 @@
 //! `dem-study`: run a grid of DEM method choices on the study's benchmarks and write the tidy
-//! CSV (stdout or `--csv`), the charts (`--charts DIR`) and a Rerun recording (`--rrd`).
+//! CSV (stdout or `--csv`), the charts (`--charts DIR`) and a Rerun recording (`--rrd`);
+//! or, with `--from-csv FILE`, redraw the charts, summary and recording of a study CSV
+//! without running anything.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -41,10 +43,28 @@ struct Args {
     /// The hopper scene (default: the repository's data/scenes/hopper_mass_inflow.toml).
     #[arg(long)]
     hopper_scene: Option<PathBuf>,
+    /// Run nothing: read this study CSV (as written by `--csv`) and write its charts,
+    /// summary and recording (`--charts`, `--summary`, `--rrd`).
+    #[arg(long, conflicts_with_all = ["grid", "csv", "seed", "no_hopper", "only", "hopper_scene"])]
+    from_csv: Option<PathBuf>,
 }
 
 fn run() -> anyhow::Result<()> {
     let args = Args::parse();
+    if let Some(csv) = &args.from_csv {
+        if args.charts.is_none() && args.summary.is_none() {
+            return Err(polydem_cli::usage(
+                "--from-csv writes only charts and a summary: give --charts DIR and/or --summary FILE",
+            ));
+        }
+        let points = output::read_csv(csv)?;
+        eprintln!(
+            "dem-study: {} points read from {}",
+            points.len(),
+            csv.display()
+        );
+        return write_reports(&args, &points);
+    }
     let mut grid = Grid::preset(&args.grid).ok_or_else(|| {
         polydem_cli::usage(format!(
             "unknown grid `{}` (expected tiny, default or full)",
@@ -104,16 +124,21 @@ fn run() -> anyhow::Result<()> {
     } else {
         std::fs::write(&args.csv, &buf).with_context(|| format!("writing {}", args.csv))?;
     }
-    let summary = polydem_study::report::summary(&points);
+    write_reports(&args, &points)
+}
+
+/// The summary, charts and recording of `points`, as the flags ask.
+fn write_reports(args: &Args, points: &[polydem_study::Point]) -> anyhow::Result<()> {
+    let summary = polydem_study::report::summary(points);
     if let Some(p) = &args.summary {
         std::fs::write(p, &summary).with_context(|| format!("writing {}", p.display()))?;
     }
     match (&args.charts, &args.rrd) {
         (Some(dir), rrd) => {
-            let charts = polydem_study::report::write_charts(&points, dir)?;
+            let charts = polydem_study::report::write_charts(points, dir)?;
             eprintln!("dem-study: charts in {}", dir.display());
             if let Some(r) = rrd {
-                polydem_study::report::write_rrd(r, &charts, &points, &summary)?;
+                polydem_study::report::write_rrd(r, &charts, points, &summary)?;
                 eprintln!("dem-study: recording {}", r.display());
             }
         }

@@ -282,6 +282,13 @@ pub fn fit(data: &[f64], family: Family, bounds: Option<(f64, f64)>) -> Result<F
 }
 
 /// Nelder–Mead minimisation in two dimensions (standard coefficients 1, 2, ½, ½).
+///
+/// Ours rather than argmin's (the maintained optimiser crate; statrs has none): argmin's
+/// Nelder–Mead stops on the spread of the simplex's values alone and, for `Vec<f64>`
+/// parameters, brings rand 0.9, rand_xoshiro, paste and web-time into this innermost crate
+/// (22.5 s of CPU in a cold scratch build). On Rosenbrock from (−1.2, 1) it stopped 1.4e-7
+/// from the minimum at `sd_tolerance` 1e-14, where this one (which also wants the simplex
+/// smaller than 1e-10) ends 3e-11 away.
 fn nelder_mead(f: impl Fn([f64; 2]) -> f64, x0: [f64; 2], step: [f64; 2]) -> [f64; 2] {
     let mut s = [x0, [x0[0] + step[0], x0[1]], [x0[0], x0[1] + step[1]]];
     let mut fs = [f(s[0]), f(s[1]), f(s[2])];

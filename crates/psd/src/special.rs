@@ -1,9 +1,12 @@
 //! Special functions: the standard normal distribution, its inverse, the regularised
 //! incomplete gamma function (chi-square tail) and the Kolmogorov distribution.
 //!
-//! erf/erfc come from `libm` (a port of musl/FreeBSD msun, full double precision); the rest
-//! is ours. Each routine documents its accuracy and the tests check it against closed forms
-//! and tabulated values.
+//! erf/erfc come from `libm` (a port of musl/FreeBSD msun, full double precision), the
+//! inverse normal (refined by one Halley step of ours), ln Γ and the incomplete gamma
+//! function from `statrs`; the Kolmogorov
+//! distribution (with Stephens' small-sample correction) is ours, since statrs has it only
+//! inside its KS test (see ARCHITECTURE.md). The tests check every routine against closed
+//! forms and tabulated values.
 
 use std::f64::consts::{PI, SQRT_2};
 
@@ -38,9 +41,11 @@ pub fn normal_interval(a: f64, b: f64) -> f64 {
 
 /// Inverse of the standard normal CDF for p in (0, 1).
 ///
-/// Acklam's rational approximation (relative error < 1.2e-9) refined by one Halley step on
-/// Φ computed through erfc, which brings it to a few ulps over the whole range, tails
-/// included. Returns ∓∞ at p = 0 or 1 and NaN outside [0, 1].
+/// statrs' `erfc_inv` (Boost's rational approximations) gives x = −√2 erfc⁻¹(2p) within
+/// 2 ulps; one Halley step on Φ computed through libm's erfc makes the round trip Φ(x) = p
+/// as tight as our former Acklam-plus-Halley code, tails included (statrs alone is 1 ulp off
+/// at p = 1e-300, which the round trip magnifies x² ≈ 1 400 times). Returns ∓∞ at p = 0 or 1
+/// and NaN outside [0, 1].
 pub fn inv_phi(p: f64) -> f64 {
     if !(0.0..=1.0).contains(&p) || p.is_nan() {
         return f64::NAN;
@@ -51,50 +56,7 @@ pub fn inv_phi(p: f64) -> f64 {
     if p == 1.0 {
         return f64::INFINITY;
     }
-    const A: [f64; 6] = [
-        -3.969_683_028_665_376e1,
-        2.209_460_984_245_205e2,
-        -2.759_285_104_469_687e2,
-        1.383_577_518_672_69e2,
-        -3.066_479_806_614_716e1,
-        2.506_628_277_459_239,
-    ];
-    const B: [f64; 5] = [
-        -5.447_609_879_822_406e1,
-        1.615_858_368_580_409e2,
-        -1.556_989_798_598_866e2,
-        6.680_131_188_771_972e1,
-        -1.328_068_155_288_572e1,
-    ];
-    const C: [f64; 6] = [
-        -7.784_894_002_430_293e-3,
-        -3.223_964_580_411_365e-1,
-        -2.400_758_277_161_838,
-        -2.549_732_539_343_734,
-        4.374_664_141_464_968,
-        2.938_163_982_698_783,
-    ];
-    const D: [f64; 4] = [
-        7.784_695_709_041_462e-3,
-        3.224_671_290_700_398e-1,
-        2.445_134_137_142_996,
-        3.754_408_661_907_416,
-    ];
-    const P_LOW: f64 = 0.02425;
-    let x = if p < P_LOW {
-        let q = (-2.0 * p.ln()).sqrt();
-        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
-            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    } else if p <= 1.0 - P_LOW {
-        let q = p - 0.5;
-        let r = q * q;
-        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
-            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
-    } else {
-        let q = (-2.0 * (1.0 - p).ln()).sqrt();
-        -(((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
-            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
-    };
+    let x = -SQRT_2 * statrs::function::erf::erfc_inv(2.0 * p);
     // One Halley step. In the upper half refine on the upper tail so that p close to 1
     // keeps its precision.
     if x <= 0.0 {
@@ -118,80 +80,24 @@ pub fn inv_q(q: f64) -> f64 {
     }
 }
 
-/// ln Γ(x) for x > 0 (Lanczos, g = 7, n = 9; relative error < 1e-14 on the range we use).
+/// ln Γ(x) for x > 0 (statrs: Lanczos approximation after Pugh 2004, about 16 digits).
 pub fn ln_gamma(x: f64) -> f64 {
-    const G: f64 = 7.0;
-    const COEF: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Reflection.
-        return (PI / (PI * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut a = COEF[0];
-    let t = x + G + 0.5;
-    for (i, c) in COEF.iter().enumerate().skip(1) {
-        a += c / (x + i as f64);
-    }
-    0.5 * (2.0 * PI).ln() + (x + 0.5) * t.ln() - t + a.ln()
+    statrs::function::gamma::ln_gamma(x)
 }
 
-/// Regularised upper incomplete gamma Q(s, x) = Γ(s, x)/Γ(s) (series for x < s + 1,
-/// Lentz continued fraction otherwise; relative accuracy ~1e-13).
+/// Regularised upper incomplete gamma Q(s, x) = Γ(s, x)/Γ(s) for s > 0 (statrs'
+/// `gamma_ur`, series and continued fraction after Cephes); 1 for x ≤ 0, NaN for s ≤ 0.
 pub fn gamma_q(s: f64, x: f64) -> f64 {
+    if !(s > 0.0) || s.is_infinite() || x.is_nan() {
+        return f64::NAN;
+    }
     if x <= 0.0 {
         return 1.0;
     }
-    let ln_pre = s * x.ln() - x - ln_gamma(s);
-    if x < s + 1.0 {
-        // P by series, Q = 1 − P.
-        let mut sum = 1.0 / s;
-        let mut term = sum;
-        let mut n = s;
-        for _ in 0..10_000 {
-            n += 1.0;
-            term *= x / n;
-            sum += term;
-            if term.abs() < sum.abs() * 1e-16 {
-                break;
-            }
-        }
-        1.0 - sum * ln_pre.exp()
-    } else {
-        let tiny = 1e-300;
-        let mut b = x + 1.0 - s;
-        let mut c = 1.0 / tiny;
-        let mut d = 1.0 / b;
-        let mut h = d;
-        for i in 1..10_000 {
-            let an = -(i as f64) * (i as f64 - s);
-            b += 2.0;
-            d = an * d + b;
-            if d.abs() < tiny {
-                d = tiny;
-            }
-            c = b + an / c;
-            if c.abs() < tiny {
-                c = tiny;
-            }
-            d = 1.0 / d;
-            let del = d * c;
-            h *= del;
-            if (del - 1.0).abs() < 1e-16 {
-                break;
-            }
-        }
-        ln_pre.exp() * h
+    if x.is_infinite() {
+        return 0.0;
     }
+    statrs::function::gamma::gamma_ur(s, x)
 }
 
 /// Upper tail probability of the chi-square distribution with `dof` degrees of freedom.
@@ -266,6 +172,56 @@ mod tests {
         assert!(rel(inv_phi(0.975), 1.959_963_984_540_054) < 1e-14);
         // Reference: bisection of Q(x) = 1e-30 on erfc (Python math.erfc), x = 11.464024688443615.
         assert!(rel(inv_q(1e-30), 11.464_024_688_443_615) < 1e-12);
+    }
+
+    #[test]
+    fn inverse_normal_matches_high_precision_values() {
+        // Reference: mpmath 1.3 at 50 digits, root of ln(erfc(−x/√2)/2) = ln p.
+        for (p, x) in [
+            (1e-300, -37.0470962993612),
+            (1e-100, -21.273453560965326),
+            (1e-20, -9.262340089798407),
+            (1e-10, -6.361340902404057),
+            (0.001, -3.0902323061678136),
+            (0.1, -1.2815515655446004),
+            (0.9, 1.2815515655446004),
+            (0.999, 3.0902323061678136),
+        ] {
+            // Relative error of x: 1e-13 where p carries its full precision; above ½ the
+            // rounding of 1 − p alone makes ~1e-13 of x (0.999 holds 1e-3 to 1e-16 abs).
+            assert!(rel(inv_phi(p), x) < 1e-13, "p={p}: {} vs {x}", inv_phi(p));
+            if p < 0.5 {
+                assert!(rel(inv_q(p), -x) < 1e-13, "q={p}");
+            }
+        }
+        assert_eq!(inv_phi(0.5), 0.0);
+        assert_eq!(inv_phi(0.0), f64::NEG_INFINITY);
+        assert_eq!(inv_phi(1.0), f64::INFINITY);
+        assert!(inv_phi(1.5).is_nan() && inv_q(1.5).is_nan());
+    }
+
+    #[test]
+    fn incomplete_gamma_matches_high_precision_values() {
+        // Reference: mpmath 1.3 gammainc(s, x, inf, regularized=True) at 40 digits.
+        for (s, x, q) in [
+            (5.0, 14.794, 0.0010001119410634818),
+            (0.5, 1.92, 0.050043521248705106),
+            (0.5, 5.415, 0.0009986863791802587),
+            (3.0, 0.1, 0.9998453469297354),
+            (10.0, 30.0, 7.121750862815577e-06),
+            (2.5, 1.0, 0.8491450360846097),
+            (50.0, 45.0, 0.7531979655998298),
+            (1.5, 100.0, 4.2185411071920426e-43),
+        ] {
+            assert!(
+                rel(gamma_q(s, x), q) < 1e-12,
+                "Q({s}, {x}) = {} vs {q}",
+                gamma_q(s, x)
+            );
+        }
+        assert_eq!(gamma_q(2.0, 0.0), 1.0);
+        assert_eq!(gamma_q(2.0, f64::INFINITY), 0.0);
+        assert!(gamma_q(0.0, 1.0).is_nan());
     }
 
     #[test]

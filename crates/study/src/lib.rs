@@ -21,14 +21,15 @@
 //! `unstable` when the guard tripped (its values are left empty), `inaccurate` when its
 //! headline error exceeds the benchmark's threshold ([`BINARY_THRESHOLD`],
 //! [`SETTLE_THRESHOLD`], [`HOPPER_THRESHOLD`]), else `stable`. [`output::write_csv`] writes the
-//! tidy long CSV; [`chart`] draws the Pareto charts and the stability map as PNGs (own
-//! rasteriser and 5×7 font) and [`report::write_rrd`] puts them in a Rerun recording.
+//! tidy long CSV; [`chart`] draws the Pareto charts and the stability map as PNGs (plotters,
+//! with an embedded DejaVu Sans) and [`report::write_rrd`] puts them in a Rerun recording;
+//! [`output::read_csv`] reads a study CSV back, so the charts can be redrawn from a committed
+//! CSV without running the grid again.
 //!
 //! The library never prints: progress goes through a callback.
 
 pub mod binary;
 pub mod chart;
-pub mod font;
 pub mod hopper;
 pub mod method;
 pub mod output;
@@ -73,6 +74,19 @@ pub enum StudyError {
     /// The recording failed.
     #[error(transparent)]
     Record(Box<polydem_record::RecordError>),
+    /// A study CSV could not be read back.
+    #[error("{path}:{line}: {msg}")]
+    Read {
+        /// The file.
+        path: String,
+        /// 1-based line (0 when the file itself could not be read).
+        line: usize,
+        /// What is wrong, naming the field.
+        msg: String,
+    },
+    /// plotters could not draw a chart.
+    #[error("chart: {0}")]
+    Chart(String),
     /// The hopper case could not be set up.
     #[error("hopper setup: {0}")]
     Hopper(String),

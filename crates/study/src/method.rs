@@ -63,6 +63,14 @@ impl Rebuild {
     }
 }
 
+/// The integrator in words, for chart legends.
+pub fn integrator_title(i: IntegratorKind) -> &'static str {
+    match i {
+        IntegratorKind::SymplecticEuler => "symplectic Euler",
+        IntegratorKind::VelocityVerlet => "velocity Verlet",
+    }
+}
+
 /// Short integrator name for CSV and labels.
 pub fn integrator_name(i: IntegratorKind) -> &'static str {
     match i {
@@ -121,6 +129,45 @@ impl Method {
             s += &format!("/skin{}/{}", self.skin, self.rebuild.name());
         }
         s
+    }
+
+    /// The contact model in words, for chart legends: the law and damping, and the
+    /// neighbour-list setting when not the default, e.g. ("LSD, pair-mass damping",
+    /// Some("skin 0.05 d_min")).
+    pub fn model_title(&self) -> (String, Option<String>) {
+        let law = match self.law {
+            Law::Lsd => "LSD",
+            Law::Hertz => "Hertz–Mindlin",
+        };
+        let damping = match self.damping {
+            Damping::PairMass => "pair-mass damping",
+            Damping::MfixNominal => "MFiX nominal-mass damping",
+        };
+        let mut nl = Vec::new();
+        if self.skin != DEFAULT_SKIN {
+            nl.push(format!("skin {} d_{{min}}", self.skin));
+        }
+        if let Rebuild::Every(n) = self.rebuild {
+            nl.push(format!("rebuilt every {n} steps"));
+        }
+        let nl = (!nl.is_empty()).then(|| nl.join(", "));
+        (format!("{law}, {damping}"), nl)
+    }
+
+    /// The integrator in words.
+    pub fn integrator_title(&self) -> &'static str {
+        integrator_title(self.integrator)
+    }
+
+    /// The family in words (two lines): the model, then the integrator and any
+    /// neighbour-list setting.
+    pub fn family_title(&self) -> (String, String) {
+        let (model, nl) = self.model_title();
+        let mut second = self.integrator_title().to_string();
+        if let Some(nl) = nl {
+            second = format!("{second}, {nl}");
+        }
+        (model, second)
     }
 
     /// Full label with dt.

@@ -3,7 +3,18 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::chart::{GREEN, MapPanel, ORANGE, ParetoPoint, RED, pareto_chart, stability_map};
+use polydem_solver::IntegratorKind;
+
+use crate::chart::{
+    GREEN, Legend, MapPanel, Marker, ORANGE, ParetoPoint, RED, Titles, pareto_chart, stability_map,
+};
+
+fn marker_of(i: IntegratorKind) -> Marker {
+    match i {
+        IntegratorKind::SymplecticEuler => Marker::Circle,
+        IntegratorKind::VelocityVerlet => Marker::Square,
+    }
+}
 use crate::output::{Point, Status};
 use crate::{BINARY_THRESHOLD, HOPPER_THRESHOLD, SETTLE_THRESHOLD, StudyError};
 
@@ -12,6 +23,8 @@ use crate::{BINARY_THRESHOLD, HOPPER_THRESHOLD, SETTLE_THRESHOLD, StudyError};
 pub struct Aggregate {
     /// Method family label (without dt).
     pub family: String,
+    /// The method (its dt is `dt_factor`), for the chart legends.
+    pub method: crate::Method,
     /// dt factor.
     pub dt_factor: f64,
     /// Wall time summed over the cases, s.
@@ -46,6 +59,7 @@ pub fn aggregate(points: &[Point], benchmark: &str) -> Vec<Aggregate> {
         *steps.entry(key.clone()).or_default() += p.particle_steps_per_s * p.wall_s;
         let a = map.entry(key).or_insert_with(|| Aggregate {
             family: p.method.family_label(),
+            method: p.method,
             dt_factor: p.method.dt_factor,
             wall_s: 0.0,
             particle_steps_per_s: 0.0,
@@ -109,11 +123,24 @@ pub struct Charts {
     pub stability: PathBuf,
 }
 
-fn describe(b: &str) -> &'static str {
-    match b {
-        "binary" => "binary collisions, ratios 1-10: max(e, tc error) vs closed form",
-        "settle" => "settling column: max(packing, height error) vs tc/200 verlet",
-        _ => "hopper bed 0.1 s: max(count, histogram error) vs finest run",
+fn describe(b: &str) -> Titles {
+    let (title, subtitle) = match b {
+        "binary" => (
+            "Binary collisions: error against wall time",
+            "head-on pairs, size ratios 1–10, e = 0.5; error = max(e error, t_c error) against the closed form",
+        ),
+        "settle" => (
+            "Settling column: error against wall time",
+            "polydisperse column poured into a box; error = max(packing-fraction, bed-height error) against the t_c/200 velocity-Verlet run",
+        ),
+        _ => (
+            "Hopper bed: error against wall time",
+            "the tutorial bed falling into the hopper for 0.1 s; error = max(cone count, histogram TV distance) against the finest run",
+        ),
+    };
+    Titles {
+        title: title.into(),
+        subtitle: vec![subtitle.into()],
     }
 }
 
@@ -121,7 +148,7 @@ fn describe(b: &str) -> &'static str {
 /// (binary collisions) into `dir`.
 ///
 /// # Errors
-/// [`StudyError::Write`].
+/// [`StudyError::Write`], [`StudyError::Chart`].
 pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> {
     std::fs::create_dir_all(dir).map_err(|e| StudyError::Write {
         path: dir.display().to_string(),
@@ -133,41 +160,61 @@ pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> 
         if aggs.is_empty() {
             continue;
         }
-        let mut families: Vec<String> = Vec::new();
+        // Colour = contact model (law, damping, neighbour list); marker = integrator.
+        let mut models: Vec<(String, Option<String>)> = Vec::new();
+        let mut integrators: Vec<IntegratorKind> = Vec::new();
         for a in &aggs {
-            if !families.contains(&a.family) {
-                families.push(a.family.clone());
+            let m = a.method.model_title();
+            if !models.contains(&m) {
+                models.push(m);
+            }
+            if !integrators.contains(&a.method.integrator) {
+                integrators.push(a.method.integrator);
             }
         }
+        integrators.sort_by_key(|i| marker_of(*i) as u8);
         let pts: Vec<ParetoPoint> = aggs
             .iter()
-            .map(|a| ParetoPoint {
-                family: families.iter().position(|f| *f == a.family).unwrap_or(0),
-                wall_s: a.wall_s,
-                error: a.error,
-                note: format!("tc/{}", a.dt_factor),
-                front: a.front,
+            .map(|a| {
+                let m = a.method.model_title();
+                ParetoPoint {
+                    family: models.iter().position(|f| *f == m).unwrap_or(0),
+                    marker: marker_of(a.method.integrator),
+                    wall_s: a.wall_s,
+                    error: a.error,
+                    note: format!("t_c/{}", a.dt_factor),
+                    front: a.front,
+                }
             })
             .collect();
-        let c = pareto_chart(
-            &format!("{b}: {}", describe(b)),
-            &families,
-            &pts,
-            threshold(b),
-        );
+        let legend = Legend {
+            colours: models,
+            markers: integrators
+                .iter()
+                .map(|i| {
+                    (
+                        marker_of(*i),
+                        crate::method::integrator_title(*i).to_string(),
+                    )
+                })
+                .collect(),
+        };
+        let (img, _) = pareto_chart(&describe(b), &legend, &pts, threshold(b))?;
         let path = dir.join(format!("pareto_{b}.png"));
-        c.write_png(&path)?;
+        img.write_png(&path)?;
         pareto.push((b.to_string(), path));
     }
     // Stability map of the binary collisions.
     let bin: Vec<&Point> = points.iter().filter(|p| p.benchmark == "binary").collect();
     let mut fams: Vec<String> = Vec::new();
+    let mut fam_titles: Vec<(String, String)> = Vec::new();
     let mut dts: Vec<f64> = Vec::new();
     let mut ratios: Vec<f64> = Vec::new();
     for p in &bin {
         let f = p.method.family_label();
         if !fams.contains(&f) {
             fams.push(f);
+            fam_titles.push(p.method.family_title());
         }
         if !dts.contains(&p.method.dt_factor) {
             dts.push(p.method.dt_factor);
@@ -180,7 +227,8 @@ pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> 
     ratios.sort_by(f64::total_cmp);
     let panels: Vec<MapPanel> = fams
         .iter()
-        .map(|f| {
+        .zip(&fam_titles)
+        .map(|(f, t)| {
             let mut cells = vec![vec![None; dts.len()]; ratios.len()];
             for p in bin.iter().filter(|p| p.method.family_label() == *f) {
                 let ri = ratios.iter().position(|r| *r == p.size_ratio).unwrap_or(0);
@@ -195,23 +243,31 @@ pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> 
                 });
             }
             MapPanel {
-                title: f.clone(),
+                title: t.clone(),
                 dt_factors: dts.clone(),
                 ratios: ratios.clone(),
                 cells,
             }
         })
         .collect();
-    let c = stability_map(
-        "stability map: binary collisions, e = 0.5, d = 2 mm and ratio x 2 mm",
-        &format!(
-            "unstable = stability guard tripped; inaccurate = e or contact time off the requested closed form by more than {}%; mfix_nominal also takes dt from the D_P0 = sqrt(d1 d2) pair",
-            BINARY_THRESHOLD * 100.0
-        ),
-        &panels,
-    );
+    let pct = BINARY_THRESHOLD * 100.0;
+    let titles = Titles {
+        title: "Stability map: binary collisions, e = 0.5, d = 2 mm and (size ratio × 2 mm)".into(),
+        subtitle: vec![
+            format!(
+                "unstable: the stability guard tripped; inaccurate: e or the contact time off the requested closed form by more than {pct} %"
+            ),
+            "MFiX nominal-mass damping sizes η and Δt from the D_{P0} = √(d_1 d_2) pair, so pairs of other sizes miss the requested e".into(),
+        ],
+    };
+    let legend = vec![
+        (GREEN, "stable".to_string()),
+        (ORANGE, format!("inaccurate (error > {pct} %)")),
+        (RED, "unstable (guard tripped)".to_string()),
+    ];
+    let img = stability_map(&titles, &legend, &panels)?;
     let stability = dir.join("stability_map.png");
-    c.write_png(&stability)?;
+    img.write_png(&stability)?;
     Ok(Charts { pareto, stability })
 }
 

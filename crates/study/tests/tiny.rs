@@ -16,6 +16,9 @@ fn tiny_grid_csv_passes_the_polars_checks_and_matches_closed_forms() {
 
     let rep = polydem_analysis::study::check_study(&csv).unwrap();
     assert!(rep.passed(), "{rep}");
+    // The CSV reads back into the same points (floats round-trip bit for bit), which is
+    // what lets `dem-study --from-csv` redraw the charts of a committed study.
+    assert_eq!(output::read_csv(&csv).unwrap(), points);
 
     // The checks are not vacuous: the grid has unstable, inaccurate and stable points.
     for s in [Status::Unstable, Status::Inaccurate, Status::Stable] {
