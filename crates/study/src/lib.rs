@@ -74,12 +74,20 @@ pub enum StudyError {
     /// The recording failed.
     #[error(transparent)]
     Record(Box<polydem_record::RecordError>),
-    /// A study CSV could not be read back.
+    /// A study CSV could not be opened.
+    #[error("cannot read {path}: {msg}")]
+    Open {
+        /// The file.
+        path: String,
+        /// Why.
+        msg: String,
+    },
+    /// A row of a study CSV is wrong.
     #[error("{path}:{line}: {msg}")]
     Read {
         /// The file.
         path: String,
-        /// 1-based line (0 when the file itself could not be read).
+        /// 1-based line.
         line: usize,
         /// What is wrong, naming the field.
         msg: String,

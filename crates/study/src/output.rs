@@ -211,7 +211,7 @@ const METRICS: [(&str, &[&str], &[&str]); 3] = [
 /// headline error and must agree with the file's.
 ///
 /// # Errors
-/// [`StudyError::Read`] naming the file, the line and the field.
+/// [`StudyError::Open`], or [`StudyError::Read`] naming the file, the line and the field.
 pub fn read_csv(path: &std::path::Path) -> Result<Vec<Point>, StudyError> {
     let name = path.display().to_string();
     let err = |line: usize, msg: String| StudyError::Read {
@@ -222,7 +222,10 @@ pub fn read_csv(path: &std::path::Path) -> Result<Vec<Point>, StudyError> {
     let mut rdr = csv::ReaderBuilder::new()
         .has_headers(true)
         .from_path(path)
-        .map_err(|e| err(0, e.to_string()))?;
+        .map_err(|e| StudyError::Open {
+            path: name.clone(),
+            msg: e.to_string(),
+        })?;
     let header = rdr.headers().map_err(|e| err(1, e.to_string()))?.clone();
     let cols: Vec<&str> = HEADER.split(',').collect();
     let mut at = Vec::new();
@@ -431,5 +434,12 @@ mod tests {
         let p = tmp("nohead.csv", "benchmark,metric\n");
         let e = read_csv(&p).unwrap_err().to_string();
         assert!(e.contains(":1: ") && e.contains("integrator"), "{e}");
+        let e = read_csv(&p.with_file_name("absent.csv"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("cannot read ") && e.contains("absent.csv"),
+            "{e}"
+        );
     }
 }
