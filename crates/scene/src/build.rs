@@ -363,6 +363,12 @@ impl Scene {
             if !finite3(&i.velocity) {
                 return Err(invalid(format!("{key}.velocity"), "must be finite"));
             }
+            check_range(
+                &format!("{key}.granular_temperature"),
+                i.granular_temperature,
+                0.0,
+                f64::INFINITY,
+            )?;
         }
         for (k, s) in f.inlets.iter().enumerate() {
             let key = format!("inlet[{}]", k + 1);
@@ -645,13 +651,19 @@ impl Scene {
                 )
                 .map_err(seed_err)?;
             reports.push(report);
-            if i.velocity != [0.0; 3] {
+            let theta = i.granular_temperature.unwrap_or(0.0);
+            if i.velocity != [0.0; 3] || theta > 0.0 {
                 // The seeder writes zero velocities; set the region's own.
                 let mut t = seeder.particles().clone();
-                for r in first..t.len() {
-                    t.vx[r] = i.velocity[0];
-                    t.vy[r] = i.velocity[1];
-                    t.vz[r] = i.velocity[2];
+                let fluct = thermal_velocities(
+                    t.len() - first,
+                    theta,
+                    &mut rng::stream(f.run.seed, &format!("init/{k}/theta")),
+                );
+                for (r, dv) in (first..t.len()).zip(fluct) {
+                    t.vx[r] = i.velocity[0] + dv[0];
+                    t.vy[r] = i.velocity[1] + dv[1];
+                    t.vz[r] = i.velocity[2] + dv[2];
                 }
                 seeder = Seeder::from_particles(t);
             }
@@ -874,6 +886,42 @@ impl Scene {
             reports,
         ))
     }
+}
+
+/// `n` velocity fluctuations of granular temperature `theta` (m²/s²): Gaussian per
+/// component, shifted to zero mean and scaled so that (1/3n)·Σ|v|² = `theta` exactly
+/// (all zero when `theta` is 0 or `n` < 2, where a zero-mean fluctuation cannot exist).
+pub(crate) fn thermal_velocities(n: usize, theta: f64, rng: &mut StreamRng) -> Vec<[f64; 3]> {
+    use rand_distr::{Distribution as _, StandardNormal};
+    let mut v: Vec<[f64; 3]> = vec![[0.0; 3]; n];
+    if !(theta > 0.0) || n < 2 {
+        return v;
+    }
+    for x in &mut v {
+        for c in x.iter_mut() {
+            *c = StandardNormal.sample(rng);
+        }
+    }
+    let mut mean = [0.0; 3];
+    for x in &v {
+        for a in 0..3 {
+            mean[a] += x[a] / n as f64;
+        }
+    }
+    let mut sq = 0.0;
+    for x in &mut v {
+        for a in 0..3 {
+            x[a] -= mean[a];
+            sq += x[a] * x[a];
+        }
+    }
+    let scale = (theta / (sq / (3.0 * n as f64))).sqrt();
+    for x in &mut v {
+        for c in x.iter_mut() {
+            *c *= scale;
+        }
+    }
+    v
 }
 
 fn lattice_kind(k: LatticeKw) -> LatticeKind {

@@ -20,7 +20,8 @@
 //! [[init]]            phase, lattice = hex|cubic, spacing, space_factor, randomness,
 //!                     rand_factor, fill = bottom_up|spread, solids_fraction | count | mass,
 //!                     box = [xlo, ylo, zlo, xhi, yhi, zhi] (default: the domain),
-//!                     inside_geometry = true, wall_clearance, region_volume, velocity
+//!                     inside_geometry = true, wall_clearance, region_volume, velocity,
+//!                     granular_temperature (m²/s²)
 //! [[inlet]]           phase, shape = circle|rectangle, center, normal (into the domain),
 //!                     radius | size = [a, b] + u_axis, velocity,
 //!                     solids_fraction | volume_rate | mass_rate, start, end, area, attempts
@@ -383,6 +384,11 @@ pub struct Init {
     /// Initial velocity, m/s.
     #[serde(default)]
     pub velocity: [f64; 3],
+    /// Initial granular temperature Θ, m²/s² (MFiX `ic_theta_m`): velocity fluctuations
+    /// about `velocity`, Gaussian per component, with zero mean over the region and
+    /// (1/3N)·Σ|v − velocity|² = Θ exactly; stream `"init/<k>/theta"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub granular_temperature: Option<f64>,
 }
 
 fn default_lattice() -> LatticeKw {
