@@ -1,0 +1,157 @@
+//! polydem-mfix: MFiX decks (`.mfx`) as polydem scenes.
+//!
+//! - [`parse`]: the namelist-like syntax ([`parse::parse_deck`]) and the `#!MFIX-GUI` section.
+//! - [`keywords`]: every keyword the reader knows, in three lists: used by the translation,
+//!   irrelevant to a pure-DEM run (one table, with the reason), refused by name. Any other
+//!   keyword is an error naming it, its line and the nearest known keyword.
+//! - [`particles`]: `particle_input.dat`, versions 1.0 and 2.0.
+//! - [`translate`]: the deck as a [`polydem_scene::schema::SceneFile`] ([`Translation`]), with
+//!   the notes a run logs (gas skipped, derived values). Decks that need the fluid are refused
+//!   ("CFD–DEM coupling is not supported (momentum_x_eq(0) = .True., ro_g0 = 1.2)").
+//!
+//! MFiX semantics follow shared/docs/mfix-semantics.md (MFiX 21.3).
+//!
+//! ```
+//! let deck = polydem_mfix::parse::parse_deck("tstop = 0.5\nkn = 1.0d3\n", "t.mfx").unwrap();
+//! assert_eq!(deck.keys["kn"][&vec![]].value, polydem_mfix::parse::Value::Number(1000.0));
+//! ```
+
+pub mod keywords;
+pub mod parse;
+pub mod particles;
+pub mod translate;
+
+mod gui;
+
+pub use translate::{Translation, load, translate};
+
+/// `key` with its indices as a deck writes it: `ic_ep_s(2,1)`.
+pub fn display_key(key: &str, idx: &[u32]) -> String {
+    if idx.is_empty() {
+        key.to_owned()
+    } else {
+        let i: Vec<String> = idx.iter().map(u32::to_string).collect();
+        format!("{key}({})", i.join(","))
+    }
+}
+
+/// Why a deck could not be read or translated. Every variant names the file and, where
+/// there is one, the line and keyword.
+#[derive(Debug, thiserror::Error)]
+pub enum DeckError {
+    /// The deck could not be read.
+    #[error("cannot read deck {path}: {source}")]
+    Read {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A line does not parse.
+    #[error("{file}:{line}: {msg}")]
+    Syntax {
+        /// The file.
+        file: String,
+        /// The line (1-based).
+        line: usize,
+        /// What is wrong.
+        msg: String,
+    },
+    /// A keyword is set twice.
+    #[error("{file}: `{key}` is set twice (lines {first} and {second})")]
+    Duplicate {
+        /// The file.
+        file: String,
+        /// The keyword with its indices.
+        key: String,
+        /// First line.
+        first: usize,
+        /// Second line.
+        second: usize,
+    },
+    /// A keyword no list knows.
+    #[error("{file}:{line}: unknown keyword `{key}` (nearest known keyword: `{nearest}`)")]
+    Unknown {
+        /// The file.
+        file: String,
+        /// The line.
+        line: usize,
+        /// The keyword.
+        key: String,
+        /// The nearest known keyword.
+        nearest: String,
+    },
+    /// A keyword or value polydem cannot honour.
+    #[error("{file}:{line}: `{key}` is not supported: {reason}")]
+    Refused {
+        /// The file.
+        file: String,
+        /// The line (0 when the keyword is absent and its MFiX default is refused).
+        line: usize,
+        /// The keyword (with indices) and value.
+        key: String,
+        /// Why, and what to do instead.
+        reason: String,
+    },
+    /// The deck needs the fluid.
+    #[error("{file}: CFD–DEM coupling is not supported ({why})")]
+    Coupling {
+        /// The file.
+        file: String,
+        /// The keywords that make it coupled, as `key = value, …`.
+        why: String,
+    },
+    /// A value is missing, of the wrong kind or out of range.
+    #[error("{file}:{line}: `{key}`: {msg}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// The line (0 for a missing keyword).
+        line: usize,
+        /// The keyword with its indices.
+        key: String,
+        /// What is wrong.
+        msg: String,
+    },
+    /// The GUI section is malformed or names geometry that cannot be read.
+    #[error("{file}:{line}: MFIX-GUI `{name}`: {msg}")]
+    Gui {
+        /// The file.
+        file: String,
+        /// The line of the GUI entry.
+        line: usize,
+        /// The GUI entry.
+        name: String,
+        /// What is wrong.
+        msg: String,
+    },
+    /// The STL could not be read.
+    #[error("{file}: geometry {stl}: {source}")]
+    Geometry {
+        /// The deck.
+        file: String,
+        /// The STL.
+        stl: String,
+        /// Why.
+        source: Box<polydem_geometry::GeometryError>,
+    },
+    /// A PSD could not be built.
+    #[error("{file}: `{key}`: {source}")]
+    Psd {
+        /// The deck.
+        file: String,
+        /// The keyword group (`ic_psd_type(2,1)`).
+        key: String,
+        /// Why.
+        source: Box<polydem_psd::PsdError>,
+    },
+    /// The translated scene is invalid (a bug of the translation, or a deck value the scene
+    /// refuses).
+    #[error("{file}: the translated scene is invalid: {source}")]
+    Scene {
+        /// The deck.
+        file: String,
+        /// Why.
+        source: Box<polydem_scene::SceneError>,
+    },
+}
