@@ -1,6 +1,9 @@
-//! `dem-run`: run a DEM scene file (TOML, design.md §3).
+//! `dem-run`: run a DEM scene file (TOML, design.md §3) or an MFiX deck (`.mfx`, translated
+//! by polydem-mfix; `--print-scene` prints the translation as a scene).
 //!
 //! ```text
+//! dem-run ../shared/mfix/hopper_mass_inflow.mfx --end-time 0.5 --hist hist.csv
+//! dem-run ../shared/mfix/hopper_mass_inflow.mfx --print-scene > hopper_mass_inflow.toml
 //! dem-run data/scenes/hopper_mass_inflow.toml --rrd hopper.rrd --hist hist.csv --snapshots snaps/
 //! seed-lattice --psd normal … | dem-run data/scenes/hopper_mass_inflow.toml --init - --hist hist.csv
 //! ```
@@ -48,8 +51,11 @@ Examples:
     max_term_width = 100
 )]
 struct Cli {
-    /// The scene file (TOML).
+    /// The scene file (TOML), or an MFiX deck (.mfx).
     scene: PathBuf,
+    /// Print the scene as TOML on stdout (for a deck: its translation) and exit.
+    #[arg(long)]
+    print_scene: bool,
     /// Initial particles CSV (`-` for stdin), replacing the scene's [[init]] seeding.
     #[arg(long)]
     init: Option<PathBuf>,
@@ -125,8 +131,56 @@ fn hist_specs(scene: &Scene) -> Vec<HistSpec> {
         .collect()
 }
 
+/// A TOML scene, or an MFiX deck (by extension) with its log lines, its translation as
+/// TOML and its particle_input.dat particles.
+struct Loaded {
+    scene: Scene,
+    lines: Vec<String>,
+    toml: Option<String>,
+    initial: Option<ParticleTable>,
+}
+
+fn load_scene(path: &Path) -> Result<Loaded> {
+    let is_deck = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("mfx"));
+    if !is_deck {
+        return Ok(Loaded {
+            scene: Scene::load(path)?,
+            lines: Vec::new(),
+            toml: None,
+            initial: None,
+        });
+    }
+    let t = polydem_mfix::load(path)?;
+    let mut lines: Vec<String> = t.notes.iter().map(|n| format!("deck: {n}")).collect();
+    for (why, keys) in &t.irrelevant {
+        lines.push(format!("deck: not used ({why}): {}", keys.join(", ")));
+    }
+    Ok(Loaded {
+        scene: t.to_scene()?,
+        lines,
+        toml: Some(t.scene_toml()?),
+        initial: t.initial,
+    })
+}
+
 fn run(cli: Cli) -> Result<()> {
-    let mut scene = Scene::load(&cli.scene)?;
+    let Loaded {
+        mut scene,
+        lines: deck_lines,
+        toml: deck_toml,
+        initial: deck_initial,
+    } = load_scene(&cli.scene)?;
+    if cli.print_scene {
+        let text = deck_toml.unwrap_or_else(|| scene.effective_toml());
+        let stdout = std::io::stdout();
+        let mut w = stdout.lock();
+        w.write_all(text.as_bytes())
+            .and_then(|()| w.flush())
+            .context("writing the scene to stdout")?;
+        return Ok(());
+    }
     if cli.threads == Some(0) {
         return Err(usage("--threads must be ≥ 1"));
     }
@@ -136,7 +190,10 @@ fn run(cli: Cli) -> Result<()> {
         return Err(usage(format!("--end-time must be ≥ 0 s (got {t})")));
     }
     scene.set_run(cli.end_time, cli.threads, cli.seed)?;
-    let init = cli.init.as_deref().map(read_init).transpose()?;
+    let init = match cli.init.as_deref() {
+        Some(p) => Some(read_init(p)?),
+        None => deck_initial,
+    };
     let from_init = init.is_some();
     let mut run = scene.build(init)?;
     let end = scene.file().run.end_time;
@@ -151,6 +208,9 @@ fn run(cli: Cli) -> Result<()> {
         scene.name(),
         scene.file().title.as_deref().unwrap_or("untitled")
     ));
+    for l in deck_lines {
+        say(l);
+    }
     say(format!("model: {}", solver.model_summary()));
     // What the model leaves out, and why (the solver's own list first).
     let mut left_out: Vec<String> = solver.model_summary().left_out.clone();
@@ -192,7 +252,9 @@ fn run(cli: Cli) -> Result<()> {
             solver.len(),
             cli.init
                 .as_ref()
-                .map_or(String::new(), |p| p.display().to_string())
+                .map_or("the deck's particle_input.dat".into(), |p| p
+                    .display()
+                    .to_string())
         ));
     }
     for r in run.seed_reports() {

@@ -1,0 +1,238 @@
+//! `dem-run DECK.mfx`: MFiX's own tutorial deck (../shared/mfix) against the tutorial scene,
+//! `--print-scene`, and a refused deck's exit code.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use polars::prelude::*;
+use polydem_analysis::{Expectations, check_histograms};
+use polydem_psd::PsdSpec;
+use polydem_psd::special::chi2_sf;
+
+const SCENE: &str = "data/scenes/hopper_mass_inflow.toml";
+const DECK: &str = "../shared/mfix/hopper_mass_inflow.mfx";
+const NORMAL: &str = "normal:mean=0.002,stdev=0.0002,min=0.001,max=0.003";
+const LOGNORMAL: &str = "lognormal:mean=0.0041,stdev=0.001,min=0.002,max=0.008";
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir()
+        .join(format!("polydem-dem-run-mfix-{}", std::process::id()))
+        .join(name);
+    if d.exists() {
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn dem_run() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_dem-run"));
+    c.current_dir(repo());
+    c
+}
+
+fn ok(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "exit {:?}\n{err}", o.status.code());
+    err
+}
+
+/// (time, phase) → counts per bin, read with polars.
+fn hist(path: &Path) -> Vec<(f64, u32, Vec<u64>)> {
+    let df = CsvReadOptions::default()
+        .with_has_header(true)
+        .try_into_reader_with_file_path(Some(path.to_owned()))
+        .unwrap()
+        .finish()
+        .unwrap();
+    let t = df.column("time_s").unwrap().f64().unwrap().clone();
+    let p = df.column("phase").unwrap().i64().unwrap().clone();
+    let c = df.column("count").unwrap().i64().unwrap().clone();
+    let mut out: Vec<(f64, u32, Vec<u64>)> = Vec::new();
+    for i in 0..df.height() {
+        let (ti, pi, ci) = (
+            t.get(i).unwrap(),
+            p.get(i).unwrap() as u32,
+            c.get(i).unwrap(),
+        );
+        match out.last_mut() {
+            Some((tt, pp, v)) if *tt == ti && *pp == pi => v.push(ci as u64),
+            _ => out.push((ti, pi, vec![ci as u64])),
+        }
+    }
+    out
+}
+
+/// Two-sample chi-square homogeneity of two binned samples (bins merged from the left until
+/// each merged bin holds at least 10 of the pooled particles, so every expected count of
+/// the 2×k table is ≥ 5 when the samples are of similar size): the p-value.
+fn homogeneity(a: &[u64], b: &[u64]) -> f64 {
+    let mut merged: Vec<(f64, f64)> = Vec::new();
+    let mut acc = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        acc.0 += *x as f64;
+        acc.1 += *y as f64;
+        if acc.0 + acc.1 >= 10.0 {
+            merged.push(acc);
+            acc = (0.0, 0.0);
+        }
+    }
+    if acc.0 + acc.1 > 0.0 {
+        match merged.last_mut() {
+            Some(l) => {
+                l.0 += acc.0;
+                l.1 += acc.1;
+            }
+            None => merged.push(acc),
+        }
+    }
+    let (na, nb): (f64, f64) = merged
+        .iter()
+        .fold((0.0, 0.0), |s, m| (s.0 + m.0, s.1 + m.1));
+    let n = na + nb;
+    let chi2: f64 = merged
+        .iter()
+        .map(|&(x, y)| {
+            let col = x + y;
+            let (ea, eb) = (col * na / n, col * nb / n);
+            (x - ea).powi(2) / ea + (y - eb).powi(2) / eb
+        })
+        .sum();
+    chi2_sf(chi2, (merged.len() - 1) as f64)
+}
+
+#[test]
+fn mfixs_own_tutorial_deck_runs_as_the_tutorial_scene() {
+    if !repo().join(DECK).exists() {
+        panic!("{DECK} is missing: the shared MFiX files are needed beside the repository");
+    }
+    let dir = scratch("tutorial");
+    let run = |input: &str, tag: &str| {
+        let h = dir.join(format!("{tag}.csv"));
+        let o = dem_run()
+            .arg(input)
+            .args([
+                "--end-time",
+                "0.05",
+                "--seed",
+                "5",
+                "--threads",
+                "2",
+                "--hist",
+            ])
+            .arg(&h)
+            .output()
+            .unwrap();
+        (ok(&o), h)
+    };
+    let (err_deck, h_deck) = run(DECK, "deck");
+    let (_, h_scene) = run(SCENE, "scene");
+    // The deck's log: the gas skipped, the STL from the GUI, the irrelevant keywords.
+    for needle in [
+        "deck: gas phase skipped: ro_g0 = 0",
+        "geometry_dict names hopper.stl",
+        "deck: not used (fluid grid and cut-cell construction",
+        "tol_small_cell",
+    ] {
+        assert!(err_deck.contains(needle), "`{needle}` not in:\n{err_deck}");
+    }
+    let (a, b) = (hist(&h_deck), hist(&h_scene));
+    assert_eq!(a.len(), b.len(), "same frames and phases");
+    let normal = PsdSpec::parse(NORMAL).unwrap().build().unwrap();
+    for ((ta, pa, ca), (tb, pb, cb)) in a.iter().zip(&b) {
+        assert!((ta - tb).abs() < 1e-4 && pa == pb, "frame {ta}/{tb}");
+        let (na, nb) = (ca.iter().sum::<u64>() as f64, cb.iter().sum::<u64>() as f64);
+        if *pa == 2 {
+            // The same inflow (same area to 5 digits, same stream): within one particle.
+            assert!((na - nb).abs() <= 1.0, "t = {ta}: phase 2 {na} vs {nb}");
+        } else {
+            // The bed: ε·V/V̄ with the exact box ∩ STL volume (deck) against the scene's
+            // MFiX cut-cell volume 1.7178e-3 m³; MFiX's own STL encloses 1.7132e-3 m³
+            // (mfix-semantics §6.2), 0.27 % less.
+            let exact = (0.01 * 1.7132e-3 / normal.mean_volume()).floor();
+            assert!(
+                (na - exact).abs() <= 2.0,
+                "deck bed {na}, expected ≈ {exact}"
+            );
+            assert_eq!(nb, 3981.0);
+        }
+        if na >= 20.0 && nb >= 20.0 {
+            let p = homogeneity(ca, cb);
+            assert!(p > 1e-3, "t = {ta} phase {pa}: homogeneity p = {p}");
+        }
+    }
+    // The deck's histograms against the exact PSDs (polars checks of the analysis crate).
+    let lognormal = PsdSpec::parse(LOGNORMAL).unwrap().build().unwrap();
+    let report = check_histograms(
+        &h_deck,
+        &Expectations {
+            psd: vec![(1, normal), (2, lognormal)],
+            count: vec![],
+        },
+    )
+    .unwrap();
+    assert!(report.passed(), "{report}");
+}
+
+#[test]
+fn print_scene_gives_a_scene_that_runs_byte_identically() {
+    let dir = scratch("print");
+    let o = dem_run().arg(DECK).arg("--print-scene").output().unwrap();
+    ok(&o);
+    let text = String::from_utf8(o.stdout).unwrap();
+    assert!(text.starts_with("# polydem scene translated from the MFiX deck"));
+    assert!(text.contains("stl = \"hopper.stl\""), "{text}");
+    // Saved beside a copy of the deck's STL (in a scratch folder, never the repository).
+    std::fs::write(dir.join("hopper.toml"), &text).unwrap();
+    std::fs::copy(
+        repo().join("../shared/mfix/hopper.stl"),
+        dir.join("hopper.stl"),
+    )
+    .unwrap();
+    let run = |input: &Path, tag: &str| {
+        let h = dir.join(format!("{tag}.csv"));
+        let o = dem_run()
+            .arg(input)
+            .args(["--end-time", "0.01", "-q", "--hist"])
+            .arg(&h)
+            .output()
+            .unwrap();
+        ok(&o);
+        std::fs::read(h).unwrap()
+    };
+    assert_eq!(
+        run(&repo().join(DECK), "deck"),
+        run(&dir.join("hopper.toml"), "toml")
+    );
+}
+
+#[test]
+fn a_refused_deck_exits_1_naming_file_line_and_keyword() {
+    let dir = scratch("refused");
+    let deck = dir.join("bad.mfx");
+    std::fs::write(
+        &deck,
+        "tstop = 0.1\nro_g0 = 1.2\nmomentum_x_eq(0) = .True.\n",
+    )
+    .unwrap();
+    let o = dem_run().arg(&deck).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("CFD–DEM coupling is not supported (momentum_x_eq(0) = .True., ro_g0 = 1.2)"),
+        "{err}"
+    );
+    std::fs::write(&deck, "tstop = 0.1\nro_g0 = 0\nkn_ww = 3\n").unwrap();
+    let o = dem_run().arg(&deck).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.mfx:3: unknown keyword `kn_ww` (nearest known keyword: `kn_w`)"),
+        "{err}"
+    );
+    assert!(o.stdout.is_empty());
+}
