@@ -452,7 +452,10 @@ fn flat_axis(lo: [f64; 3], hi: [f64; 3]) -> Option<usize> {
     (0..3).find(|&a| lo[a] == hi[a])
 }
 
-fn region_box(cx: &Ctx, p: &str, r: u32) -> Result<Option<([f64; 3], [f64; 3])>, DeckError> {
+/// An axis-aligned box as (low corner, high corner), m.
+type Corners = ([f64; 3], [f64; 3]);
+
+fn region_box(cx: &Ctx, p: &str, r: u32) -> Result<Option<Corners>, DeckError> {
     let keys = [
         ["x_w", "y_s", "z_b"].map(|s| format!("{p}_{s}")),
         ["x_e", "y_n", "z_t"].map(|s| format!("{p}_{s}")),
@@ -588,14 +591,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     if cx.logical("no_k", &[])? == Some(true) {
         return Err(cx.refused("no_k", &[], "2-D runs are not supported (polydem is 3-D)"));
     }
-    for k in [
-        "cyclic_x",
-        "cyclic_y",
-        "cyclic_z",
-        "cyclic_x_pd",
-        "cyclic_y_pd",
-        "cyclic_z_pd",
-    ] {
+    for k in keywords::USED.iter().filter(|k| k.starts_with("cyclic_")) {
         if cx.logical(k, &[])? == Some(true) {
             return Err(cx.refused(k, &[], "periodic boundaries are not supported"));
         }
@@ -805,10 +801,17 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     }
     // Initial conditions and boundary conditions carrying each phase, with their PSDs.
     let mut psd_of: Vec<Option<(String, String)>> = vec![None; mmax as usize];
-    let set_psd = |m: u32,
-                   spec: String,
-                   key: String,
-                   psd_of: &mut Vec<Option<(String, String)>>| {
+    // The PSD of (IC or BC `r`, phase `m`), kept as the phase's PSD; a second, different
+    // one for the same phase is refused.
+    let take_psd = |prefix: &str,
+                    r: u32,
+                    m: u32,
+                    notes: &mut Vec<String>,
+                    psd_of: &mut Vec<Option<(String, String)>>|
+     -> Result<(), DeckError> {
+        let (spec, note) = psd_spec_text(&cx, prefix, r, m, d_p0[m as usize - 1])?;
+        notes.extend(note);
+        let key = display_key(&format!("{prefix}_psd_type"), &[r, m]);
         let slot = &mut psd_of[m as usize - 1];
         match slot {
             Some((s, k)) if *s != spec => Err(DeckError::Refused {
@@ -889,11 +892,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                 // MFiX reads particle_input.dat instead; IC solids do not seed.
                 continue;
             }
-            let (spec, note) = psd_spec_text(&cx, "ic", ic, m, d_p0[m as usize - 1])?;
-            if let Some(n) = note {
-                notes.push(n);
-            }
-            set_psd(m, spec, display_key("ic_psd_type", &[ic, m]), &mut psd_of)?;
+            take_psd("ic", ic, m, &mut notes, &mut psd_of)?;
             ic_phases.push(IcPhase {
                 ic,
                 m,
@@ -1027,11 +1026,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                     if !carries {
                         continue;
                     }
-                    let (spec, note) = psd_spec_text(&cx, "bc", bc, m, d_p0[m as usize - 1])?;
-                    if let Some(n) = note {
-                        notes.push(n);
-                    }
-                    set_psd(m, spec, display_key("bc_psd_type", &[bc, m]), &mut psd_of)?;
+                    take_psd("bc", bc, m, &mut notes, &mut psd_of)?;
                     inlet_phases.push(InletPhase {
                         bc,
                         m,
@@ -1072,8 +1067,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
         }
     }
     // Every domain face is a wall, as MFiX's default walls.
-    for a in 0..3 {
-        for s in 0..2 {
+    for (a, faces) in face_names.iter().enumerate() {
+        for (s, bcs) in faces.iter().enumerate() {
             let mut point = [lo[0], lo[1], lo[2]];
             let mut normal = [0.0; 3];
             if s == 0 {
@@ -1084,8 +1079,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             }
             let side = if s == 0 { "min" } else { "max" };
             let mut name = format!("domain {}_{side}", AXES[a]);
-            if !face_names[a][s].is_empty() {
-                name = format!("{name} ({})", face_names[a][s].join(", "));
+            if !bcs.is_empty() {
+                name = format!("{name} ({})", bcs.join(", "));
             }
             planes.push(Plane {
                 name: Some(name),

@@ -354,6 +354,15 @@ gener_part_config = .T.\n\
 ic_x_w(1) = 0 ic_x_e(1) = 0.01 ic_y_s(1) = 0 ic_y_n(1) = 0.01 ic_z_b(1) = 0 ic_z_t(1) = 0.01\n\
 ic_ep_g(1) = 0.9\nic_des_np(1,1) = 5\n";
 
+/// The base deck with `from` replaced by `to`.
+fn replaced(from: &str, to: &str) -> Result<polydem_mfix::Translation, DeckError> {
+    assert!(BASE.contains(from), "{from}");
+    translate(
+        &parse_deck(&BASE.replace(from, to), "t.mfx")?,
+        Path::new("."),
+    )
+}
+
 fn with(extra: &str) -> Result<polydem_mfix::Translation, DeckError> {
     let deck = parse_deck(&format!("{BASE}{extra}"), "t.mfx")?;
     translate(&deck, Path::new("."))
@@ -512,25 +521,11 @@ fn each_unsupported_feature_is_refused_by_name() {
         refused(with(extra), needles);
     }
     refused(
-        translate(
-            &parse_deck(
-                &BASE.replace("solids_model(1) = 'DEM'", "solids_model(1) = 'TFM'"),
-                "t.mfx",
-            )
-            .unwrap(),
-            Path::new("."),
-        ),
+        replaced("solids_model(1) = 'DEM'", "solids_model(1) = 'TFM'"),
         &["solids_model(1) = 'TFM'", "t.mfx:5"],
     );
     refused(
-        translate(
-            &parse_deck(
-                &BASE.replace("gener_part_config = .T.", "gener_part_config = .F."),
-                "t.mfx",
-            )
-            .unwrap(),
-            Path::new("."),
-        ),
+        replaced("gener_part_config = .T.", "gener_part_config = .F."),
         &[
             "`gener_part_config`",
             "particle_input.dat, which does not exist",
@@ -540,10 +535,7 @@ fn each_unsupported_feature_is_refused_by_name() {
     refused(without("mew_w"), &["`mew_w`", "is required"]);
     refused(with("").and_then(|_| with("kn = 'soft'\n")), &["set twice"]);
     refused(
-        translate(
-            &parse_deck(&BASE.replace("kn = 100", "kn = 'soft'"), "t.mfx").unwrap(),
-            Path::new("."),
-        ),
+        replaced("kn = 100", "kn = 'soft'"),
         &["t.mfx:8", "`kn`", "must be a number (got a string: 'soft')"],
     );
 }
