@@ -140,59 +140,46 @@ impl Ctx<'_> {
             reason: reason.into(),
         }
     }
-    fn real(&self, key: &str, idx: &[u32]) -> Result<Option<f64>, DeckError> {
+    /// `key(idx)` read by `get`, or an error naming what it must be (`want`).
+    fn typed<T>(
+        &self,
+        key: &str,
+        idx: &[u32],
+        want: &str,
+        get: impl Fn(&Value) -> Option<T>,
+    ) -> Result<Option<T>, DeckError> {
         match self.entry(key, idx) {
             None => Ok(None),
-            Some(Entry {
-                value: Value::Number(x),
-                ..
-            }) => Ok(Some(*x)),
-            Some(e) => Err(self.invalid(
-                key,
-                idx,
-                format!("must be a number (got {}: {})", e.value.kind(), e.value),
-            )),
+            Some(e) => get(&e.value).map(Some).ok_or_else(|| {
+                self.invalid(
+                    key,
+                    idx,
+                    format!("must be {want} (got {}: {})", e.value.kind(), e.value),
+                )
+            }),
         }
+    }
+    fn real(&self, key: &str, idx: &[u32]) -> Result<Option<f64>, DeckError> {
+        self.typed(key, idx, "a number", |v| match v {
+            Value::Number(x) => Some(*x),
+            _ => None,
+        })
     }
     fn need(&self, key: &str, idx: &[u32], what: &str) -> Result<f64, DeckError> {
         self.real(key, idx)?
             .ok_or_else(|| self.invalid(key, idx, format!("is required ({what})")))
     }
     fn text(&self, key: &str, idx: &[u32]) -> Result<Option<String>, DeckError> {
-        match self.entry(key, idx) {
-            None => Ok(None),
-            Some(Entry {
-                value: Value::Text(s),
-                ..
-            }) => Ok(Some(s.trim().to_ascii_uppercase())),
-            Some(e) => Err(self.invalid(
-                key,
-                idx,
-                format!(
-                    "must be a quoted string (got {}: {})",
-                    e.value.kind(),
-                    e.value
-                ),
-            )),
-        }
+        self.typed(key, idx, "a quoted string", |v| match v {
+            Value::Text(s) => Some(s.trim().to_ascii_uppercase()),
+            _ => None,
+        })
     }
     fn logical(&self, key: &str, idx: &[u32]) -> Result<Option<bool>, DeckError> {
-        match self.entry(key, idx) {
-            None => Ok(None),
-            Some(Entry {
-                value: Value::Logical(b),
-                ..
-            }) => Ok(Some(*b)),
-            Some(e) => Err(self.invalid(
-                key,
-                idx,
-                format!(
-                    "must be a logical, .True. or .False. (got {}: {})",
-                    e.value.kind(),
-                    e.value
-                ),
-            )),
-        }
+        self.typed(key, idx, "a logical, .True. or .False.", |v| match v {
+            Value::Logical(b) => Some(*b),
+            _ => None,
+        })
     }
     /// The first indices used with `key` (IC/BC numbers), sorted.
     fn first_indices(&self, key: &str) -> Vec<u32> {
