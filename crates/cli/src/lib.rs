@@ -175,14 +175,31 @@ pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
     })
 }
 
+/// An error and its causes as one line, `outer: cause: …`, each cause once: a cause whose
+/// text the message so far already holds (a library error that prints its source in its own
+/// message, as `cannot read scene X: No such file or directory`) is not repeated.
+pub fn error_line(err: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in err.chain() {
+        let text = cause.to_string();
+        if line.is_empty() {
+            line = text;
+        } else if !line.contains(&text) {
+            line.push_str(": ");
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
 /// Run a binary's body and map the result to the exit code (0 ok or broken pipe, 1 error,
-/// 2 usage error), printing errors to stderr.
+/// 2 usage error), printing errors to stderr as [`error_line`].
 pub fn main_with(bin: &str, run: impl FnOnce() -> anyhow::Result<()>) -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if is_broken_pipe(&e) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("{bin}: error: {e:#}");
+            eprintln!("{bin}: error: {}", error_line(&e));
             if e.chain().any(|c| c.downcast_ref::<UsageError>().is_some()) {
                 ExitCode::from(2)
             } else {
@@ -225,6 +242,28 @@ mod tests {
         .spec(DistKind::Mono)
         .unwrap_err();
         assert!(e.to_string().contains("--mean does not apply"), "{e}");
+    }
+
+    #[test]
+    fn each_cause_is_printed_once() {
+        #[derive(Debug, thiserror::Error)]
+        #[error("cannot read scene {path}: {source}")]
+        struct Read {
+            path: String,
+            source: std::io::Error,
+        }
+        let io = std::io::Error::from_raw_os_error(2);
+        let os = io.to_string();
+        let e = anyhow::Error::new(Read {
+            path: "/nonexistent.toml".into(),
+            source: io,
+        });
+        let line = error_line(&e);
+        assert_eq!(line, format!("cannot read scene /nonexistent.toml: {os}"));
+        assert_eq!(line.matches(&os).count(), 1, "{line}");
+        // Causes not already in the message are kept, outermost first.
+        let e = anyhow::Error::new(std::io::Error::from_raw_os_error(2)).context("opening x.csv");
+        assert_eq!(error_line(&e), format!("opening x.csv: {os}"));
     }
 
     #[test]
