@@ -26,6 +26,7 @@ use polydem_psd::fit::{Family, fit};
 use polydem_psd::mfix::{self, PsdFileName, Region};
 use polydem_psd::{Psd, PsdSpec};
 use polydem_record::Recording;
+use polydem_record::layout::Layout;
 
 #[derive(Parser)]
 #[command(
@@ -362,7 +363,17 @@ fn sample_cmd(kind: DistKind, s: Sample) -> Result<()> {
         .out
         .rrd
         .as_deref()
-        .map(|p| Recording::create(p, "polydem-psd-sample"))
+        .map(|p| {
+            let group = format!("phase_{}", s.out.phase);
+            Recording::create_with(
+                p,
+                "polydem-psd-sample",
+                &format!("psd-sample {spec}"),
+                &Layout::PsdSample {
+                    groups: vec![group],
+                },
+            )
+        })
         .transpose()?;
     let mut hist = (s.out.hist.is_some() || rec.is_some()).then(|| {
         Histogram::new(
@@ -561,7 +572,14 @@ fn demo_cmd(d: Demo) -> Result<()> {
             "mass inlet (BC 2)",
         ),
     ];
-    let rec = Recording::create(&d.out_dir.join("psd.rrd"), "polydem-psd-sample")?;
+    let rec = Recording::create_with(
+        &d.out_dir.join("psd.rrd"),
+        "polydem-psd-sample",
+        "psd-sample demo: the hopper tutorial's two PSDs",
+        &Layout::PsdSample {
+            groups: phases.iter().map(|p| format!("phase_{}", p.0)).collect(),
+        },
+    )?;
     let mut hist_csv = Vec::new();
     hist_csv.extend_from_slice(polydem_core::histogram::HIST_HEADER.as_bytes());
     hist_csv.push(b'\n');

@@ -28,6 +28,7 @@ use polydem_core::csv_schema::DiameterReader;
 use polydem_core::rng;
 use polydem_geometry::{WallMesh, read_stl};
 use polydem_record::Recording;
+use polydem_record::layout::Layout;
 use polydem_seed::{
     DEFAULT_GRAVITY, Diameters, Fill, LatticeKind, LatticeParams, PhaseSpec, Quantity, Region,
     SeedError, SeedReport, Seeder,
@@ -333,7 +334,12 @@ fn record(
     t: &ParticleTable,
     report: &SeedReport,
 ) -> Result<()> {
-    let rec = Recording::create(path, "polydem-seed-lattice")?;
+    let rec = Recording::create_with(
+        path,
+        "polydem-seed-lattice",
+        &format!("seed-lattice: {} particles", report.count),
+        &Layout::SeedLattice,
+    )?;
     rec.set_time(0, Some(0.0));
     if let Some(m) = mesh {
         rec.log_mesh("world/geometry/stl", m, [160, 160, 170, 90])?;

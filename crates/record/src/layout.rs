@@ -1,0 +1,148 @@
+//! The default viewer layouts (Rerun blueprints) our recordings carry, one per stage, so a
+//! recording opens on what matters instead of Rerun's automatic grid of every entity.
+//!
+//! - [`dem_run`]: the 3-D view of `world/` (walls and particles) on the left, two thirds of
+//!   the width, with the effective scene in a second tab; on the right the diameter
+//!   histogram of each phase (`histograms/phase_<m>`) above the `stats/*` time series
+//!   (particles, kinetic energy, contacts, largest overlap ratio); the `sim_time` timeline.
+//! - [`psd_sample`]: one row per phase (`psd/<name>/`): the sampled histogram, the exact
+//!   expected counts, the exact pdf (counts per bin), and the summary table.
+//! - [`seed_lattice`]: the 3-D view of the geometry and the seeded particles, with the
+//!   seeding report beside it.
+//!
+//! The blueprint is written at the start of the file and activated when it is opened
+//! (`Recording::create_with`); the side panels start collapsed, the time panel expanded.
+
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::{
+    BarChartView, Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
+    Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
+};
+
+/// Which stage's layout a recording gets.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Layout {
+    /// `dem-run`: the phases (1-based) whose histograms are logged.
+    DemRun {
+        /// Phase ids.
+        phases: Vec<u32>,
+    },
+    /// `psd-sample`: the names of the `psd/<name>/` groups (e.g. `phase_1`).
+    PsdSample {
+        /// Group names.
+        groups: Vec<String>,
+    },
+    /// `seed-lattice`.
+    SeedLattice,
+}
+
+impl Layout {
+    /// The blueprint of this layout.
+    pub fn blueprint(&self) -> Blueprint {
+        match self {
+            Layout::DemRun { phases } => dem_run(phases),
+            Layout::PsdSample { groups } => psd_sample(groups),
+            Layout::SeedLattice => seed_lattice(),
+        }
+    }
+}
+
+fn panels(root: impl Into<ContainerLike>, timeline: &str) -> Blueprint {
+    Blueprint::new(root)
+        .with_auto_views(false)
+        .with_auto_layout(false)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_state(PanelState::Expanded)
+                .with_timeline(timeline),
+        )
+}
+
+/// The `dem-run` layout (see the module docs).
+pub fn dem_run(phases: &[u32]) -> Blueprint {
+    let world = Tabs::new([
+        Spatial3DView::new("hopper: walls and particles")
+            .with_origin("/world")
+            .into(),
+        TextDocumentView::new("scene")
+            .with_origin("/scene")
+            .with_contents(["$origin"])
+            .into(),
+    ]);
+    let hists = Horizontal::new(phases.iter().map(|m| {
+        BarChartView::new(format!("diameters, phase {m} (mm)"))
+            .with_origin(format!("/histograms/phase_{m}"))
+            .with_contents(["$origin"])
+            .into()
+    }));
+    let series = |entity: &str, title: &str| -> ContainerLike {
+        TimeSeriesView::new(title)
+            .with_origin(format!("/stats/{entity}"))
+            .with_contents(["$origin"])
+            .into()
+    };
+    let stats = Vertical::new([
+        Horizontal::new([
+            series("particles", "particles"),
+            series("contacts", "contacts"),
+        ])
+        .into(),
+        Horizontal::new([
+            series("kinetic_energy", "kinetic energy (J)"),
+            series("max_overlap_ratio", "largest overlap / d"),
+        ])
+        .into(),
+    ]);
+    let right = Vertical::new([hists.into(), stats.into()]).with_row_shares([1.0, 2.0]);
+    panels(
+        Horizontal::new([world.into(), right.into()]).with_column_shares([2.0, 1.0]),
+        "sim_time",
+    )
+}
+
+/// The `psd-sample` layout (see the module docs).
+pub fn psd_sample(groups: &[String]) -> Blueprint {
+    let rows = groups.iter().map(|g| {
+        let at = |what: &str| format!("/psd/{g}/{what}");
+        Horizontal::new([
+            BarChartView::new(format!("{g}: sampled counts per bin (mm)"))
+                .with_origin(at("histogram"))
+                .with_contents(["$origin"])
+                .into(),
+            BarChartView::new(format!("{g}: exact expected counts (mm)"))
+                .with_origin(at("expected"))
+                .with_contents(["$origin"])
+                .into(),
+            Spatial2DView::new(format!("{g}: exact pdf, counts per bin (mm)"))
+                .with_origin(at("pdf"))
+                .with_contents(["$origin"])
+                .into(),
+            TextDocumentView::new(format!("{g}: summary"))
+                .with_origin(at("summary"))
+                .with_contents(["$origin"])
+                .into(),
+        ])
+        .into()
+    });
+    panels(Vertical::new(rows), "step")
+}
+
+/// The `seed-lattice` layout (see the module docs).
+pub fn seed_lattice() -> Blueprint {
+    panels(
+        Horizontal::new([
+            Spatial3DView::new("seeded particles")
+                .with_origin("/")
+                .with_contents(["+ /world/**", "+ /seed/particles"])
+                .into(),
+            TextDocumentView::new("seeding report")
+                .with_origin("/seed/report")
+                .with_contents(["$origin"])
+                .into(),
+        ])
+        .with_column_shares([3.0, 1.0]),
+        "sim_time",
+    )
+}
