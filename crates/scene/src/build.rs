@@ -38,8 +38,8 @@ pub struct Scene {
 #[derive(Debug, Clone)]
 pub struct InletRng {
     sampler: Sampler,
-    psd: StreamRng,
-    place: StreamRng,
+    pub(crate) psd: StreamRng,
+    pub(crate) place: StreamRng,
 }
 
 impl InletRng {
@@ -454,6 +454,14 @@ impl Scene {
             return Err(invalid(
                 "output.hist_bins",
                 format!("must be in 1..=10000 (got {})", o.hist_bins),
+            ));
+        }
+        if let Some(ci) = o.checkpoint_interval
+            && !(ci.is_finite() && ci > 0.0)
+        {
+            return Err(invalid(
+                "output.checkpoint_interval",
+                format!("must be > 0 s (got {ci})"),
             ));
         }
         let r = &f.run;

@@ -61,6 +61,7 @@ mod run;
 use std::path::PathBuf;
 
 pub use build::{InletRng, Scene};
+pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
 
 /// Why a scene could not be read, built or run.

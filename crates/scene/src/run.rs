@@ -10,6 +10,10 @@ use polydem_solver::{Inlet, InletStats, Solver};
 use crate::SceneError;
 use crate::build::InletRng;
 
+/// Capture, restore and the checkpoint cadence (`resume.rs`, beside this file).
+#[path = "resume.rs"]
+pub(crate) mod resume;
+
 /// Longest chunk between two progress callbacks, in steps.
 const CHUNK_STEPS: f64 = 500.0;
 
@@ -39,6 +43,9 @@ pub struct Outcome {
     pub frames: u64,
     /// Stopped by the progress callback (Ctrl-C) before the target.
     pub interrupted: bool,
+    /// Stopped before the target because a checkpoint is due ([`Run::set_checkpoint_interval`]):
+    /// write it from [`Run::capture_state`] and call [`Run::run_to`] again.
+    pub checkpoint_due: bool,
     /// Σ over steps of the particle count.
     pub particle_steps: u128,
     /// Wall-clock seconds spent stepping (frames and inlets included).
@@ -68,6 +75,8 @@ pub struct Run {
     wall_time: Duration,
     seed_reports: Vec<SeedReport>,
     frame_clock: (Instant, u64),
+    checkpoint_interval: Option<f64>,
+    next_checkpoint: Option<f64>,
 }
 
 impl std::fmt::Debug for Run {
@@ -106,6 +115,8 @@ impl Run {
             wall_time: Duration::ZERO,
             seed_reports,
             frame_clock: (Instant::now(), 0),
+            checkpoint_interval: None,
+            next_checkpoint: None,
         }
     }
 
@@ -173,6 +184,7 @@ impl Run {
             steps: self.solver.steps(),
             frames: self.frames,
             interrupted,
+            checkpoint_due: false,
             particle_steps: self.particle_steps,
             wall_seconds: self.wall_time.as_secs_f64(),
             max_leaks: self.max_leaks,
@@ -258,6 +270,11 @@ impl Run {
             };
             if !tick(&p) {
                 return Ok(self.outcome(true));
+            }
+            if self.checkpoint_due() {
+                let mut o = self.outcome(false);
+                o.checkpoint_due = true;
+                return Ok(o);
             }
         }
         Ok(self.outcome(false))

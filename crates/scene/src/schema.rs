@@ -24,7 +24,7 @@
 //! [[inlet]]           phase, shape = circle|rectangle, center, normal (into the domain),
 //!                     radius | size = [a, b] + u_axis, velocity,
 //!                     solids_fraction | volume_rate | mass_rate, start, end, area, attempts
-//! [output]            frame_interval, hist_bins
+//! [output]            frame_interval, hist_bins, checkpoint_interval
 //! [run]               end_time, dt | dt_factor, force_dt, integrator, threads, seed, skin
 //! ```
 
@@ -467,6 +467,10 @@ pub struct Output {
     /// Equal bins of each phase's histogram over its PSD's [min, max].
     #[serde(default = "default_bins")]
     pub hist_bins: usize,
+    /// Simulated time between checkpoints, s (`dem-run --checkpoint FILE`; the flag
+    /// `--checkpoint-interval` overrides it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_interval: Option<f64>,
 }
 
 fn default_bins() -> usize {

@@ -149,12 +149,12 @@ pub struct Inlet {
     area: f64,
     u_n: f64,
     volume_rate: f64,
-    owed: f64,
-    t_last: f64,
-    pending: f64,
-    due_since: Option<f64>,
-    retry_at: Option<f64>,
-    stats: InletStats,
+    pub(crate) owed: f64,
+    pub(crate) t_last: f64,
+    pub(crate) pending: f64,
+    pub(crate) due_since: Option<f64>,
+    pub(crate) retry_at: Option<f64>,
+    pub(crate) stats: InletStats,
 }
 
 fn unit(v: Vec3) -> Option<Vec3> {

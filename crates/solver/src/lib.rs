@@ -45,4 +45,5 @@ pub use config::{
 };
 pub use error::SolverError;
 pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
+pub use solver::checkpoint::{InletState, SolverState, WallSpring};
 pub use solver::{ModelSummary, Solver, SolverWarning};

@@ -21,6 +21,10 @@ use crate::params::{ParamTable, resolve};
 use crate::timestep::stability_limit;
 use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
+/// Capture and restore of the whole state (`checkpoint.rs`, beside this file).
+#[path = "checkpoint.rs"]
+pub(crate) mod checkpoint;
+
 /// Per-contact springs (tangential and rolling).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(crate) struct PairHist {

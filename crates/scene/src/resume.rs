@@ -1,0 +1,138 @@
+//! A run's complete state, for checkpoints ([`RunState`]), and the checkpoint cadence.
+//!
+//! [`Run::capture_state`] holds the solver's state ([`SolverState`]), each inlet's state and
+//! the positions of its two random streams, the next particle id, the frame and checkpoint
+//! cadence and the run's counters. [`Run::restore_state`] puts it into a run built from the
+//! same scene, which then continues bit for bit as the captured one would have.
+//!
+//! Checkpoints fall between chunks of steps ([`Run::set_checkpoint_interval`]): a chunk ends
+//! at the same steps whether or not checkpoints are written (chunks end at frame times,
+//! inlet events, the end time and every 500 steps), so writing one changes nothing that
+//! follows.
+
+use polydem_core::rng::StreamRng;
+use polydem_solver::{InletState, SolverState};
+use serde::{Deserialize, Serialize};
+
+use super::Run;
+use crate::{SceneError, invalid};
+
+/// Everything a run needs to continue (see the module docs).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunState {
+    /// The solver.
+    pub solver: SolverState,
+    /// Per inlet: its state, and its diameter and placement streams.
+    pub inlets: Vec<(InletState, StreamRng, StreamRng)>,
+    /// The id the next injected particle gets.
+    pub next_id: u64,
+    /// Time of the next frame, s (None before the first).
+    pub next_frame: Option<f64>,
+    /// Time of the next checkpoint, s.
+    pub next_checkpoint: Option<f64>,
+    /// Frames reported.
+    pub frames: u64,
+    /// Σ over steps of the particle count.
+    pub particle_steps: u128,
+    /// Most particles outside at a frame, frames with any, and those of the last frame.
+    pub leaks: (u64, u64, u64),
+    /// Wall-clock seconds spent stepping before the capture.
+    pub wall_seconds: f64,
+}
+
+impl Run {
+    /// Write checkpoints every `interval` seconds of simulated time from now: [`Run::run_to`]
+    /// then returns with [`crate::Outcome::checkpoint_due`] set at the first chunk boundary
+    /// at or after each checkpoint time, and continues when called again. None: never.
+    ///
+    /// # Errors
+    /// [`SceneError::Invalid`] (`output.checkpoint_interval`) unless `interval` is > 0.
+    pub fn set_checkpoint_interval(&mut self, interval: Option<f64>) -> Result<(), SceneError> {
+        if let Some(ci) = interval
+            && !(ci.is_finite() && ci > 0.0)
+        {
+            return Err(invalid(
+                "output.checkpoint_interval",
+                format!("must be > 0 s (got {ci})"),
+            ));
+        }
+        self.checkpoint_interval = interval;
+        self.next_checkpoint = interval.map(|ci| self.solver.time() + ci);
+        Ok(())
+    }
+
+    /// Whether a checkpoint is due now, and if so the next one scheduled.
+    pub(super) fn checkpoint_due(&mut self) -> bool {
+        let (Some(ci), Some(next)) = (self.checkpoint_interval, self.next_checkpoint) else {
+            return false;
+        };
+        let t = self.solver.time();
+        if t < next - 0.5 * self.solver.dt() {
+            return false;
+        }
+        let mut n = next;
+        while n < t + 0.5 * self.solver.dt() {
+            n += ci;
+        }
+        self.next_checkpoint = Some(n);
+        true
+    }
+
+    /// The complete state (see [`RunState`]).
+    pub fn capture_state(&self) -> RunState {
+        RunState {
+            solver: self.solver.capture_state(),
+            inlets: self
+                .inlets
+                .iter()
+                .map(|(i, r)| (i.capture_state(), r.psd.clone(), r.place.clone()))
+                .collect(),
+            next_id: self.next_id,
+            next_frame: self.next_frame,
+            next_checkpoint: self.next_checkpoint,
+            frames: self.frames,
+            particle_steps: self.particle_steps,
+            leaks: (
+                self.max_leaks as u64,
+                self.leak_frames,
+                self.last_leaks as u64,
+            ),
+            wall_seconds: self.wall_time.as_secs_f64(),
+        }
+    }
+
+    /// Continue from `s`, captured from a run of the same scene.
+    ///
+    /// # Errors
+    /// [`SceneError::Invalid`] (key `checkpoint`) when the inlets do not match, or the
+    /// solver's refusal ([`SceneError::Solver`]); the run is unchanged then.
+    pub fn restore_state(&mut self, s: RunState) -> Result<(), SceneError> {
+        if s.inlets.len() != self.inlets.len() {
+            return Err(invalid(
+                "checkpoint",
+                format!(
+                    "holds {} inlets, the scene has {}",
+                    s.inlets.len(),
+                    self.inlets.len()
+                ),
+            ));
+        }
+        self.solver.restore_state(s.solver)?;
+        for ((inlet, rng), (st, psd, place)) in self.inlets.iter_mut().zip(s.inlets) {
+            inlet.restore_state(st);
+            rng.psd = psd;
+            rng.place = place;
+        }
+        self.next_id = s.next_id;
+        self.next_frame = s.next_frame;
+        self.next_checkpoint = s.next_checkpoint;
+        self.frames = s.frames;
+        self.particle_steps = s.particle_steps;
+        self.max_leaks = s.leaks.0 as usize;
+        self.leak_frames = s.leaks.1;
+        self.last_leaks = s.leaks.2 as usize;
+        self.wall_time = std::time::Duration::from_secs_f64(s.wall_seconds.max(0.0));
+        self.frame_clock = (std::time::Instant::now(), self.solver.steps());
+        Ok(())
+    }
+}

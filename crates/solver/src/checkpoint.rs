@@ -1,0 +1,413 @@
+//! The solver's complete state as plain data, for checkpoints: [`Solver::capture_state`] and
+//! [`Solver::restore_state`], and the same for an [`Inlet`] ([`InletState`]).
+//!
+//! A solver restored into one built from the same configuration continues bit for bit as
+//! the one captured would have: every array that a later step reads is carried in its
+//! current order (the spatial sort's), with the pair list in its order and its springs, the
+//! wall springs and wall candidates, the neighbour list's reference positions and
+//! half-skins, the packed copies the kernels read (`kin`, `kp`), the look-ahead, the
+//! rebuild and sort counters, the stability guard's energy budget, time and step. What is
+//! rewritten before it is read (the partners' force shares, the scratch buffers) and what
+//! only describes the run (warnings, wall-clock clocks) is not carried. The solver knows
+//! nothing of files: `serde` derives let a caller choose the encoding.
+//!
+//! Fields captured, by solver field: `time step dt t_c v_pred dt_sized_for guard_every skin
+//! hertz_v_ref has_spin`; per particle `id phase1 diameter radius mass inv_mass inv_inertia
+//! pos vel omega force torque x_build half_skin wall_hist`; `kin` (v, w; m and phase are
+//! re-derived from `mass` and `phase1`), `kp`, `v_max`, `look_ahead`; the pair list `list`
+//! (`start pi pj rev_start rev_pos`) with `pair_xi pair_roll pair_touch`; the wall
+//! candidates `wall_start wall_obj wall_tri`; `need_rebuild pending_gap forces_valid
+//! energy_budget energy_scale energy_ready rebuilds last_sort next_frame`. Re-derived on
+//! restore: `ids` (the id set), `summary.skin`, `partner_out` (sized to the pair list).
+
+use serde::{Deserialize, Serialize};
+
+use super::*;
+use crate::inlet::{Inlet, InletStats};
+
+fn a3(v: &Vec3) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+fn v3(a: &[f64; 3]) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+fn a3s(v: &[Vec3]) -> Vec<[f64; 3]> {
+    v.iter().map(a3).collect()
+}
+
+fn v3s(v: &[[f64; 3]]) -> Vec<Vec3> {
+    v.iter().map(v3).collect()
+}
+
+/// One wall contact's springs: the wall object, the contact point (m) it is matched by, the
+/// tangential and the rolling spring.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WallSpring {
+    /// Wall object (planes first, then meshes).
+    pub obj: u32,
+    /// Contact point, m.
+    pub point: [f64; 3],
+    /// Tangential spring, m.
+    pub xi: [f64; 3],
+    /// Rolling spring.
+    pub roll: [f64; 3],
+}
+
+/// The solver's state (see the module docs for what is carried).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct SolverState {
+    pub time: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub t_c: f64,
+    pub v_pred: f64,
+    pub dt_sized_for: Vec<f64>,
+    pub guard_every: u64,
+    pub skin: f64,
+    pub hertz_v_ref: f64,
+    pub has_spin: bool,
+    pub id: Vec<u64>,
+    pub phase: Vec<u32>,
+    pub diameter: Vec<f64>,
+    pub radius: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub inv_mass: Vec<f64>,
+    pub inv_inertia: Vec<f64>,
+    pub pos: Vec<[f64; 3]>,
+    pub vel: Vec<[f64; 3]>,
+    pub omega: Vec<[f64; 3]>,
+    pub force: Vec<[f64; 3]>,
+    pub torque: Vec<[f64; 3]>,
+    pub kin_v: Vec<[f64; 3]>,
+    pub kin_w: Vec<[f64; 3]>,
+    pub kp: Vec<[f64; 4]>,
+    pub v_max: f64,
+    pub look_ahead: f64,
+    pub x_build: Vec<[f64; 3]>,
+    pub half_skin: Vec<f64>,
+    pub pair_start: Vec<u32>,
+    pub pair_i: Vec<u32>,
+    pub pair_j: Vec<u32>,
+    pub pair_rev_start: Vec<u32>,
+    pub pair_rev_pos: Vec<u32>,
+    pub pair_xi: Vec<[f64; 3]>,
+    pub pair_roll: Vec<[f64; 3]>,
+    pub pair_touch: Vec<u8>,
+    pub wall_start: Vec<u32>,
+    pub wall_obj: Vec<u32>,
+    pub wall_tri: Vec<u32>,
+    /// Offsets of each particle's wall springs in `wall_springs` (len n + 1).
+    pub wall_spring_start: Vec<u32>,
+    pub wall_springs: Vec<WallSpring>,
+    pub need_rebuild: bool,
+    pub pending_gap: f64,
+    pub forces_valid: bool,
+    pub energy_budget: f64,
+    pub energy_scale: f64,
+    pub energy_ready: bool,
+    pub rebuilds: u64,
+    pub last_sort: Option<u64>,
+    pub next_frame: Option<f64>,
+}
+
+fn bad(problem: impl Into<String>) -> SolverError {
+    config_err("checkpoint", problem)
+}
+
+impl Solver {
+    /// The complete state (see [`SolverState`]).
+    pub fn capture_state(&self) -> SolverState {
+        let mut wall_spring_start = vec![0u32];
+        let mut wall_springs = Vec::new();
+        for hs in &self.wall_hist {
+            wall_springs.extend(hs.iter().map(|w| WallSpring {
+                obj: w.obj,
+                point: a3(&w.point),
+                xi: a3(&w.h.xi),
+                roll: a3(&w.h.roll),
+            }));
+            wall_spring_start.push(wall_springs.len() as u32);
+        }
+        SolverState {
+            time: self.time,
+            step: self.step,
+            dt: self.dt,
+            t_c: self.t_c,
+            v_pred: self.v_pred,
+            dt_sized_for: self.dt_sized_for.clone(),
+            guard_every: self.guard_every,
+            skin: self.skin,
+            hertz_v_ref: self.hertz_v_ref,
+            has_spin: self.has_spin,
+            id: self.id.clone(),
+            phase: self.phase1.clone(),
+            diameter: self.diameter.clone(),
+            radius: self.radius.clone(),
+            mass: self.mass.clone(),
+            inv_mass: self.inv_mass.clone(),
+            inv_inertia: self.inv_inertia.clone(),
+            pos: a3s(&self.pos),
+            vel: a3s(&self.vel),
+            omega: a3s(&self.omega),
+            force: a3s(&self.force),
+            torque: a3s(&self.torque),
+            kin_v: self.kin.iter().map(|k| a3(&k.v)).collect(),
+            kin_w: self.kin.iter().map(|k| a3(&k.w)).collect(),
+            kp: self.kp.clone(),
+            v_max: self.v_max,
+            look_ahead: self.look_ahead,
+            x_build: a3s(&self.x_build),
+            half_skin: self.half_skin.clone(),
+            pair_start: self.list.start.clone(),
+            pair_i: self.list.pi.clone(),
+            pair_j: self.list.pj.clone(),
+            pair_rev_start: self.list.rev_start.clone(),
+            pair_rev_pos: self.list.rev_pos.clone(),
+            pair_xi: a3s(&self.pair_xi),
+            pair_roll: a3s(&self.pair_roll),
+            pair_touch: self.pair_touch.clone(),
+            wall_start: self.wall_start.clone(),
+            wall_obj: self.wall_obj.clone(),
+            wall_tri: self.wall_tri.clone(),
+            wall_spring_start,
+            wall_springs,
+            need_rebuild: self.need_rebuild,
+            pending_gap: self.pending_gap,
+            forces_valid: self.forces_valid,
+            energy_budget: self.energy_budget,
+            energy_scale: self.energy_scale,
+            energy_ready: self.energy_ready,
+            rebuilds: self.rebuilds,
+            last_sort: self.last_sort,
+            next_frame: self.next_frame,
+        }
+    }
+
+    /// Replace this solver's state by `s`, captured from a solver built from the same
+    /// configuration (same phases, walls and contact law; the thread count may differ).
+    ///
+    /// # Errors
+    /// [`SolverError::Config`] (key `checkpoint`) when the state does not fit this solver
+    /// (inconsistent array lengths, a phase or wall that does not exist, a duplicate id);
+    /// the solver is unchanged then.
+    pub fn restore_state(&mut self, s: SolverState) -> Result<(), SolverError> {
+        let n = s.id.len();
+        let per_particle = [
+            ("phase", s.phase.len()),
+            ("diameter", s.diameter.len()),
+            ("radius", s.radius.len()),
+            ("mass", s.mass.len()),
+            ("inv_mass", s.inv_mass.len()),
+            ("inv_inertia", s.inv_inertia.len()),
+            ("pos", s.pos.len()),
+            ("vel", s.vel.len()),
+            ("omega", s.omega.len()),
+            ("force", s.force.len()),
+            ("torque", s.torque.len()),
+            ("x_build", s.x_build.len()),
+            ("half_skin", s.half_skin.len()),
+        ];
+        for (name, len) in per_particle {
+            if len != n {
+                return Err(bad(format!("{name} has {len} entries for {n} particles")));
+            }
+        }
+        let m = s.pair_j.len();
+        let offsets_ok = |v: &[u32], len: usize| {
+            v.len() <= n + 1
+                && v.windows(2).all(|w| w[0] <= w[1])
+                && v.last().is_none_or(|&l| l as usize <= len)
+        };
+        if s.pair_i.len() != m
+            || s.pair_rev_pos.len() != m
+            || s.pair_touch.len() != m
+            || !(s.pair_xi.is_empty() || s.pair_xi.len() == m)
+            || !(s.pair_roll.is_empty() || s.pair_roll.len() == m)
+            || s.pair_start.len() != n + 1
+            || s.pair_rev_start.len() != n + 1
+            || !offsets_ok(&s.pair_start, m)
+            || !offsets_ok(&s.pair_rev_start, m)
+            || s.pair_i.iter().chain(&s.pair_j).any(|&k| k as usize >= n)
+        {
+            return Err(bad("the pair list is inconsistent"));
+        }
+        if s.wall_start.len() != n + 1
+            || s.wall_obj.len() != s.wall_tri.len()
+            || !offsets_ok(&s.wall_start, s.wall_obj.len())
+            || s.wall_spring_start.len() != n + 1
+            || !offsets_ok(&s.wall_spring_start, s.wall_springs.len())
+        {
+            return Err(bad("the wall lists are inconsistent"));
+        }
+        let n_walls = (self.planes.len() + self.meshes.len()) as u32;
+        if s.wall_obj
+            .iter()
+            .chain(s.wall_springs.iter().map(|w| &w.obj))
+            .any(|&o| o >= n_walls)
+        {
+            return Err(bad(format!(
+                "a wall object beyond the scene's {n_walls} walls"
+            )));
+        }
+        let n_ph = self.phases_density.len();
+        if let Some(p) = s.phase.iter().find(|&&p| p == 0 || p as usize > n_ph) {
+            return Err(bad(format!("phase {p} is not configured (1..={n_ph})")));
+        }
+        if s.dt_sized_for.len() != n_ph
+            || s.kin_v.len() != s.kin_w.len()
+            || s.kin_v.len() > n
+            || s.kp.len() > n
+        {
+            return Err(bad("per-phase or packed arrays are inconsistent"));
+        }
+        let ids: HashSet<u64> = s.id.iter().copied().collect();
+        if ids.len() != n {
+            return Err(bad("duplicate particle ids"));
+        }
+        let wall_hist = (0..n)
+            .map(|k| {
+                let (a, b) = (
+                    s.wall_spring_start[k] as usize,
+                    s.wall_spring_start[k + 1] as usize,
+                );
+                s.wall_springs[a..b]
+                    .iter()
+                    .map(|w| WallHist {
+                        obj: w.obj,
+                        point: v3(&w.point),
+                        h: PairHist {
+                            xi: v3(&w.xi),
+                            roll: v3(&w.roll),
+                        },
+                    })
+                    .collect()
+            })
+            .collect();
+        self.kin = s
+            .kin_v
+            .iter()
+            .zip(&s.kin_w)
+            .enumerate()
+            .map(|(i, (v, w))| Kin {
+                v: v3(v),
+                w: v3(w),
+                m: s.mass[i],
+                phase: s.phase[i] - 1,
+            })
+            .collect();
+        self.time = s.time;
+        self.step = s.step;
+        self.dt = s.dt;
+        self.t_c = s.t_c;
+        self.v_pred = s.v_pred;
+        self.dt_sized_for = s.dt_sized_for;
+        self.guard_every = s.guard_every;
+        self.skin = s.skin;
+        self.summary.skin = s.skin;
+        self.hertz_v_ref = s.hertz_v_ref;
+        self.has_spin = s.has_spin;
+        self.ids = ids;
+        self.id = s.id;
+        self.phase1 = s.phase;
+        self.diameter = s.diameter;
+        self.radius = s.radius;
+        self.mass = s.mass;
+        self.inv_mass = s.inv_mass;
+        self.inv_inertia = s.inv_inertia;
+        self.pos = v3s(&s.pos);
+        self.vel = v3s(&s.vel);
+        self.omega = v3s(&s.omega);
+        self.force = v3s(&s.force);
+        self.torque = v3s(&s.torque);
+        self.kp = s.kp;
+        self.v_max = s.v_max;
+        self.look_ahead = s.look_ahead;
+        self.x_build = v3s(&s.x_build);
+        self.half_skin = s.half_skin;
+        self.list = PairList {
+            start: s.pair_start,
+            pi: s.pair_i,
+            pj: s.pair_j,
+            rev_start: s.pair_rev_start,
+            rev_pos: s.pair_rev_pos,
+        };
+        self.pair_xi = v3s(&s.pair_xi);
+        self.pair_roll = v3s(&s.pair_roll);
+        self.pair_touch = s.pair_touch;
+        self.partner_out.clear();
+        self.partner_out.resize_with(m, PartnerOut::default);
+        self.wall_start = s.wall_start;
+        self.wall_obj = s.wall_obj;
+        self.wall_tri = s.wall_tri;
+        self.wall_hist = wall_hist;
+        self.need_rebuild = s.need_rebuild;
+        self.pending_gap = s.pending_gap;
+        self.forces_valid = s.forces_valid;
+        self.energy_budget = s.energy_budget;
+        self.energy_scale = s.energy_scale;
+        self.energy_ready = s.energy_ready;
+        self.rebuilds = s.rebuilds;
+        self.last_sort = s.last_sort;
+        self.next_frame = s.next_frame;
+        self.stats_clock = (Instant::now(), self.step);
+        Ok(())
+    }
+}
+
+/// An inlet's state: what it owes, when it last accounted, the diameter drawn for its next
+/// particle, its waits and its statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[allow(missing_docs)]
+pub struct InletState {
+    pub owed: f64,
+    pub t_last: f64,
+    pub pending: f64,
+    pub due_since: Option<f64>,
+    pub retry_at: Option<f64>,
+    pub injected: u64,
+    pub injected_volume: f64,
+    pub requested_volume: f64,
+    pub blocked: u64,
+    pub max_deficit_volume: f64,
+    pub max_wait: f64,
+}
+
+impl Inlet {
+    /// The state (see [`InletState`]).
+    pub fn capture_state(&self) -> InletState {
+        let st = &self.stats;
+        InletState {
+            owed: self.owed,
+            t_last: self.t_last,
+            pending: self.pending,
+            due_since: self.due_since,
+            retry_at: self.retry_at,
+            injected: st.injected,
+            injected_volume: st.injected_volume,
+            requested_volume: st.requested_volume,
+            blocked: st.blocked,
+            max_deficit_volume: st.max_deficit_volume,
+            max_wait: st.max_wait,
+        }
+    }
+
+    /// Continue from `s`, captured from an inlet of the same configuration.
+    pub fn restore_state(&mut self, s: InletState) {
+        self.owed = s.owed;
+        self.t_last = s.t_last;
+        self.pending = s.pending;
+        self.due_since = s.due_since;
+        self.retry_at = s.retry_at;
+        self.stats = InletStats {
+            injected: s.injected,
+            injected_volume: s.injected_volume,
+            requested_volume: s.requested_volume,
+            blocked: s.blocked,
+            max_deficit_volume: s.max_deficit_volume,
+            max_wait: s.max_wait,
+        };
+    }
+}
