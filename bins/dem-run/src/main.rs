@@ -27,7 +27,9 @@ use polydem_cli::{main_with, usage};
 use polydem_core::ParticleTable;
 use polydem_core::observer::Observer;
 use polydem_record::Recording;
+use polydem_record::layout::Layout;
 use polydem_record::observer::{Fanout, HistSpec, HistogramCsv, RerunObserver, SnapshotCsv};
+use polydem_record::vtk::{VtkOutput, plane_patch};
 use polydem_scene::{Outcome, Scene};
 
 const EXAMPLES: &str = "\
@@ -62,6 +64,21 @@ struct Cli {
     /// Write every frame as a particles CSV into this folder (with an index frames.csv).
     #[arg(long)]
     snapshots: Option<PathBuf>,
+    /// Write the particles of every frame for ParaView into this folder (`.vtp` per frame,
+    /// `particles.pvd`, `walls.vtp`).
+    #[arg(long)]
+    vtk: Option<PathBuf>,
+    /// Write a checkpoint here every --checkpoint-interval (atomically: a kill leaves the
+    /// previous one intact).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Simulated time between checkpoints, s (default: the scene's [output].checkpoint_interval).
+    #[arg(long, requires = "checkpoint")]
+    checkpoint_interval: Option<f64>,
+    /// Continue the run of this checkpoint to the end time (same scene, --seed and --init;
+    /// the outputs continue where the checkpoint left them).
+    #[arg(long)]
+    restart: Option<PathBuf>,
     /// Write the final particles CSV here (`-` for stdout).
     #[arg(long, short = 'o')]
     output: Option<PathBuf>,
@@ -125,6 +142,19 @@ fn hist_specs(scene: &Scene) -> Vec<HistSpec> {
         .collect()
 }
 
+/// The walls for ParaView: the scene's mesh and each plane cut to the domain box.
+fn wall_meshes(scene: &Scene) -> Result<Vec<polydem_core::MeshData>> {
+    let f = scene.file();
+    let mut walls: Vec<_> = scene.mesh()?.into_iter().collect();
+    walls.extend(
+        f.geometry
+            .planes
+            .iter()
+            .filter_map(|p| plane_patch(p.point, p.normal, f.domain.lo, f.domain.hi)),
+    );
+    Ok(walls)
+}
+
 fn run(cli: Cli) -> Result<()> {
     let mut scene = Scene::load(&cli.scene)?;
     if cli.threads == Some(0) {
@@ -138,7 +168,28 @@ fn run(cli: Cli) -> Result<()> {
     scene.set_run(cli.end_time, cli.threads, cli.seed)?;
     let init = cli.init.as_deref().map(read_init).transpose()?;
     let from_init = init.is_some();
+    let ck_every = cli
+        .checkpoint_interval
+        .or(scene.file().output.checkpoint_interval);
+    if cli.checkpoint.is_some() && ck_every.is_none() {
+        return Err(usage(
+            "--checkpoint needs --checkpoint-interval SECONDS or [output].checkpoint_interval",
+        ));
+    }
+    let hash = (cli.checkpoint.is_some() || cli.restart.is_some())
+        .then(|| polydem_checkpoint::scene_hash(&scene))
+        .transpose()?;
+    let resume = match (&cli.restart, &hash) {
+        (Some(p), Some(h)) => Some(polydem_checkpoint::read(p, h)?),
+        _ => None,
+    };
     let mut run = scene.build(init)?;
+    if let Some(ck) = &resume {
+        run.restore_state(ck.run.clone())?;
+    }
+    if cli.checkpoint.is_some() {
+        run.set_checkpoint_interval(ck_every)?;
+    }
     let end = scene.file().run.end_time;
     let say = |s: String| {
         if !cli.quiet {
@@ -186,6 +237,15 @@ fn run(cli: Cli) -> Result<()> {
     for w in solver.warnings() {
         say(format!("warning: {w}"));
     }
+    if let Some(p) = &cli.restart {
+        say(format!(
+            "restarted from checkpoint {} at t = {} s, step {} ({} particles)",
+            p.display(),
+            solver.time(),
+            solver.steps(),
+            solver.len()
+        ));
+    }
     if from_init {
         say(format!(
             "{} initial particles from {}",
@@ -216,9 +276,30 @@ fn run(cli: Cli) -> Result<()> {
     let d_range = (1..=scene.phases() as u32).fold((f64::INFINITY, 0.0_f64), |(a, b), m| {
         (a.min(scene.psd(m).min()), b.max(scene.psd(m).max()))
     });
+    // On a restart each output continues where the checkpoint left it.
+    let from = resume.as_ref().map(|ck| &ck.outputs);
+    let missing = |flag: &str| {
+        anyhow::anyhow!(
+            "{flag}: the checkpoint was written by a run without {flag}, so its earlier frames do not exist to continue"
+        )
+    };
     let mut rrd = match &cli.rrd {
+        Some(p) if from.is_some() => {
+            let (len, id) = from
+                .and_then(|o| o.rrd.clone())
+                .ok_or_else(|| missing("--rrd"))?;
+            let rec = Recording::resume(p, "polydem-dem-run", &id, len)?;
+            Some(RerunObserver::new(rec, hist_specs(&scene), d_range))
+        }
         Some(p) => {
-            let rec = Recording::create(p, "polydem-dem-run")?;
+            let rec = Recording::create_with(
+                p,
+                "polydem-dem-run",
+                scene.file().title.as_deref().unwrap_or(scene.name()),
+                &Layout::DemRun {
+                    phases: (1..=scene.phases() as u32).collect(),
+                },
+            )?;
             rec.log_text(
                 "scene",
                 &format!("```toml\n{}```\n", scene.effective_toml()),
@@ -235,29 +316,45 @@ fn run(cli: Cli) -> Result<()> {
         }
         None => None,
     };
-    let mut hist = match &cli.hist {
-        Some(p) => Some(
+    let mut hist = match (&cli.hist, from) {
+        (Some(p), Some(o)) => Some(
+            HistogramCsv::resume(
+                p,
+                hist_specs(&scene),
+                o.hist_bytes.ok_or_else(|| missing("--hist"))?,
+            )
+            .with_context(|| format!("continuing {}", p.display()))?,
+        ),
+        (Some(p), None) => Some(
             HistogramCsv::create(p, hist_specs(&scene))
                 .with_context(|| format!("creating {}", p.display()))?,
         ),
-        None => None,
+        (None, _) => None,
     };
-    let mut snaps = match &cli.snapshots {
-        Some(d) => {
+    let mut snaps = match (&cli.snapshots, from) {
+        (Some(d), Some(o)) => {
+            let (frames, len) = o.snapshots.ok_or_else(|| missing("--snapshots"))?;
+            Some(
+                SnapshotCsv::resume(d, frames, len)
+                    .with_context(|| format!("continuing {}", d.display()))?,
+            )
+        }
+        (Some(d), None) => {
             Some(SnapshotCsv::create(d).with_context(|| format!("creating {}", d.display()))?)
         }
-        None => None,
+        (None, _) => None,
     };
-    let mut fan = Fanout::default();
-    if let Some(o) = rrd.as_mut() {
-        fan.observers.push(o as &mut dyn Observer);
-    }
-    if let Some(o) = hist.as_mut() {
-        fan.observers.push(o as &mut dyn Observer);
-    }
-    if let Some(o) = snaps.as_mut() {
-        fan.observers.push(o as &mut dyn Observer);
-    }
+    let mut vtk = match (&cli.vtk, from) {
+        (Some(d), Some(o)) => Some(
+            VtkOutput::resume(d, o.vtk.clone().ok_or_else(|| missing("--vtk"))?)
+                .with_context(|| format!("continuing {}", d.display()))?,
+        ),
+        (Some(d), None) => Some(
+            VtkOutput::create(d, &wall_meshes(&scene)?)
+                .with_context(|| format!("creating {}", d.display()))?,
+        ),
+        (None, _) => None,
+    };
 
     let stop = Arc::new(AtomicBool::new(false));
     {
@@ -292,14 +389,62 @@ fn run(cli: Cli) -> Result<()> {
         ));
         !stop.load(Ordering::SeqCst)
     };
-    let result = run.run_to(end, &mut fan, &mut tick);
+    let mut checkpoints = (0u64, 0u64, 0.0f64); // written, bytes of the last, seconds in all
+    let result = loop {
+        let mut fan = Fanout::default();
+        let outs: [Option<&mut dyn Observer>; 4] = [
+            rrd.as_mut().map(|o| o as &mut dyn Observer),
+            hist.as_mut().map(|o| o as &mut dyn Observer),
+            snaps.as_mut().map(|o| o as &mut dyn Observer),
+            vtk.as_mut().map(|o| o as &mut dyn Observer),
+        ];
+        fan.observers.extend(outs.into_iter().flatten());
+        let r = run.run_to(end, &mut fan, &mut tick);
+        drop(fan);
+        match (r, &cli.checkpoint, &hash) {
+            (Ok(o), Some(p), Some(h)) if o.checkpoint_due => {
+                let t = Instant::now();
+                let ck = polydem_checkpoint::Checkpoint {
+                    run: run.capture_state(),
+                    outputs: polydem_checkpoint::Outputs::of(
+                        rrd.as_ref().map(RerunObserver::recording),
+                        hist.as_ref(),
+                        snaps.as_ref(),
+                        vtk.as_ref(),
+                    ),
+                };
+                match polydem_checkpoint::write(p, h, &ck) {
+                    Ok(n) => {
+                        checkpoints = (
+                            checkpoints.0 + 1,
+                            n,
+                            checkpoints.2 + t.elapsed().as_secs_f64(),
+                        )
+                    }
+                    Err(e) => break Err(anyhow::Error::new(e)),
+                }
+            }
+            (r, ..) => break r.map_err(anyhow::Error::new),
+        }
+    };
     bar.finish_and_clear();
-    drop(fan);
     // Flush every output before reporting (also on error: the frames so far stay valid).
     drop(rrd);
     drop(hist);
     drop(snaps);
+    drop(vtk);
     let out = result?;
+    if checkpoints.0 > 0 && !cli.quiet {
+        eprintln!(
+            "dem-run: {} checkpoints written to {} ({} bytes each at the last, {:.3} s each on average)",
+            checkpoints.0,
+            cli.checkpoint
+                .as_ref()
+                .map_or(String::new(), |p| p.display().to_string()),
+            checkpoints.1,
+            checkpoints.2 / checkpoints.0 as f64
+        );
+    }
     let wall = t0.elapsed().as_secs_f64();
     if !cli.quiet {
         summary(&scene, &run, &out, wall, &cli);
@@ -399,6 +544,7 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
         ("--rrd", &cli.rrd),
         ("--hist", &cli.hist),
         ("--snapshots", &cli.snapshots),
+        ("--vtk", &cli.vtk),
         ("--output", &cli.output),
     ] {
         if let Some(p) = p {

@@ -8,11 +8,17 @@
 //!   namespaces `psd/…`, `seed/…`.
 //! - CSV histograms live in `polydem_core::histogram`; this crate logs them to Rerun too.
 //!
+//! - Each stage's recording carries a default layout (a Rerun blueprint, [`layout`]) and a
+//!   recording name (`dem-run`: the scene's title), through [`Recording::create_with`].
+//!
 //! Recordings carry Rerun's own chunk ids and wall-clock log times, so two runs with the
 //! same seed give recordings with the same logged data but not byte-identical files.
 
+pub mod layout;
 pub mod observer;
+pub mod vtk;
 
+use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use polydem_core::{Histogram, MeshData};
@@ -39,10 +45,26 @@ pub enum RecordError {
 }
 
 /// A Rerun recording written to an `.rrd` file.
+///
+/// A new recording goes through Rerun's file sink: one stream, its footer (the chunk index)
+/// written when the recording is dropped. A recording continued after a restart
+/// ([`Recording::resume`]) appends a second stream of the same recording id to the file,
+/// encoded here message by message at each flush, without a footer (Rerun's footer check
+/// accepts one index per recording, which the first stream may already hold or, killed,
+/// lack); Rerun reads the concatenated streams as one recording.
 pub struct Recording {
     rec: rerun::RecordingStream,
+    continued: Option<Continued>,
     path: PathBuf,
 }
+
+/// The second stream of a continued recording.
+struct Continued {
+    storage: rerun::sink::MemorySinkStorage,
+    out: std::sync::Mutex<Encoder>,
+}
+
+type Encoder = rerun::external::re_log_encoding::Encoder<std::io::BufWriter<File>>;
 
 /// Colour ramp (viridis-like, 5 stops) for a value in [0, 1], as RGBA.
 pub fn ramp(t: f64) -> [u8; 4] {
@@ -66,8 +88,68 @@ pub fn ramp(t: f64) -> [u8; 4] {
 }
 
 impl Recording {
-    /// Create `path` for application `app_id` (e.g. `polydem-psd-sample`).
+    /// Create `path` for application `app_id` (e.g. `polydem-psd-sample`), without a name
+    /// or a layout (the viewer then shows its automatic layout).
     pub fn create(path: &Path, app_id: &'static str) -> Result<Self, RecordError> {
+        Self::open(
+            path,
+            rerun::RecordingStreamBuilder::new(app_id).send_properties(false),
+            None,
+        )
+    }
+
+    /// Create `path` for application `app_id`, named `name` (the viewer's recording list and
+    /// title show it), with `layout` as the blueprint the viewer opens on.
+    pub fn create_with(
+        path: &Path,
+        app_id: &'static str,
+        name: &str,
+        layout: &layout::Layout,
+    ) -> Result<Self, RecordError> {
+        Self::open(
+            path,
+            rerun::RecordingStreamBuilder::new(app_id)
+                .recording_name(name)
+                .with_blueprint(layout.blueprint()),
+            None,
+        )
+    }
+
+    /// Continue recording `id` of application `app_id` in `path` after its first `len` bytes
+    /// (a restart from a checkpoint taken when the file held `len` bytes: what a killed run
+    /// wrote after it is cut off). Name and layout are already in the file.
+    pub fn resume(
+        path: &Path,
+        app_id: &'static str,
+        id: &str,
+        len: u64,
+    ) -> Result<Self, RecordError> {
+        Self::open(
+            path,
+            rerun::RecordingStreamBuilder::new(app_id).recording_id(id.to_owned()),
+            Some(len),
+        )
+    }
+
+    /// The recording id (to continue it with [`Recording::resume`]).
+    pub fn recording_id(&self) -> String {
+        self.rec
+            .store_info()
+            .map(|i| i.store_id.recording_id().as_str().to_owned())
+            .unwrap_or_default()
+    }
+
+    /// Bytes in the file after the last flush (where a restart cuts it back to): each
+    /// flush waits until the file holds everything logged before it.
+    pub fn bytes_flushed(&self) -> u64 {
+        std::fs::metadata(&self.path).map_or(0, |m| m.len())
+    }
+
+    fn open(
+        path: &Path,
+        builder: rerun::RecordingStreamBuilder,
+        resume: Option<u64>,
+    ) -> Result<Self, RecordError> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
             && !dir.exists()
         {
@@ -76,17 +158,36 @@ impl Recording {
                 msg: format!("directory {} does not exist", dir.display()),
             });
         }
-        let rec = rerun::RecordingStreamBuilder::new(app_id)
-            .send_properties(false)
-            .save(path)
-            .map_err(|e| RecordError::Create {
-                path: path.to_owned(),
-                msg: e.to_string(),
-            })?;
-        Ok(Recording {
-            rec,
+        let err = |e: &dyn std::fmt::Display| RecordError::Create {
             path: path.to_owned(),
-        })
+            msg: e.to_string(),
+        };
+        let Some(len) = resume else {
+            return Ok(Recording {
+                rec: builder.save(path).map_err(|e| err(&e))?,
+                continued: None,
+                path: path.to_owned(),
+            });
+        };
+        let file = observer::continue_file(path, len).map_err(|e| err(&e))?;
+        let (rec, storage) = builder.memory().map_err(|e| err(&e))?;
+        let mut enc = Encoder::new_eager(
+            rerun::external::re_build_info::CrateVersion::LOCAL,
+            rerun::external::re_log_encoding::EncodingOptions::PROTOBUF_COMPRESSED,
+            std::io::BufWriter::new(file),
+        )
+        .map_err(|e| err(&e))?;
+        enc.do_not_emit_footer();
+        let r = Recording {
+            rec,
+            continued: Some(Continued {
+                storage,
+                out: std::sync::Mutex::new(enc),
+            }),
+            path: path.to_owned(),
+        };
+        r.flush()?;
+        Ok(r)
     }
 
     fn log_err(&self, e: impl std::fmt::Display) -> RecordError {
@@ -254,13 +355,25 @@ impl Recording {
 
     /// Flush everything logged so far to the file.
     pub fn flush(&self) -> Result<(), RecordError> {
-        self.rec.flush_blocking().map_err(|e| self.log_err(e))
+        self.rec.flush_blocking().map_err(|e| self.log_err(e))?;
+        let Some(c) = &self.continued else {
+            return Ok(());
+        };
+        let mut out = c
+            .out
+            .lock()
+            .map_err(|_| self.log_err("a writer panicked"))?;
+        for msg in c.storage.take() {
+            out.append(&msg).map_err(|e| self.log_err(e))?;
+        }
+        out.flush_blocking().map_err(|e| self.log_err(e))?;
+        Ok(())
     }
 }
 
 impl Drop for Recording {
     fn drop(&mut self) {
-        self.rec.flush_blocking().ok();
+        self.flush().ok();
     }
 }
 

@@ -144,9 +144,37 @@ impl Observer for RerunObserver {
     }
 }
 
+/// Open `path` to continue it after its first `len` bytes (a restart): what follows them (the
+/// rows of a run killed after its checkpoint) is cut off.
+///
+/// # Errors
+/// The file cannot be opened, or holds fewer than `len` bytes (an error of kind
+/// `InvalidData` naming the file).
+pub fn continue_file(path: &Path, len: u64) -> std::io::Result<File> {
+    let f = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)?;
+    let have = f.metadata()?.len();
+    if have < len {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "{} holds {have} bytes, fewer than the {len} the checkpoint was written after",
+                path.display()
+            ),
+        ));
+    }
+    f.set_len(len)?;
+    let mut f = f;
+    std::io::Seek::seek(&mut f, std::io::SeekFrom::End(0))?;
+    Ok(f)
+}
+
 /// Histograms per frame into a CSV file.
 pub struct HistogramCsv {
     out: BufWriter<File>,
+    written: u64,
     specs: Vec<HistSpec>,
     buf: Vec<u8>,
     last: Vec<Histogram>,
@@ -165,11 +193,32 @@ impl HistogramCsv {
         out.flush()?;
         Ok(HistogramCsv {
             out,
+            written: HIST_HEADER.len() as u64 + 1,
             specs,
             buf: Vec::new(),
             last: Vec::new(),
             last_time: None,
         })
+    }
+
+    /// Continue `path` after its first `len` bytes (see [`continue_file`]).
+    ///
+    /// # Errors
+    /// As [`continue_file`].
+    pub fn resume(path: &Path, specs: Vec<HistSpec>, len: u64) -> std::io::Result<Self> {
+        Ok(HistogramCsv {
+            out: BufWriter::new(continue_file(path, len)?),
+            written: len,
+            specs,
+            buf: Vec::new(),
+            last: Vec::new(),
+            last_time: None,
+        })
+    }
+
+    /// Bytes written to the file (all flushed).
+    pub fn bytes_written(&self) -> u64 {
+        self.written
     }
 
     /// The histograms of the last frame written (in the order of the specs) and its time.
@@ -199,6 +248,7 @@ impl Observer for HistogramCsv {
         }
         self.out.write_all(&self.buf)?;
         self.out.flush()?;
+        self.written += self.buf.len() as u64;
         self.last = hs;
         self.last_time = Some(frame.time);
         Ok(())
@@ -209,8 +259,11 @@ impl Observer for HistogramCsv {
 pub struct SnapshotCsv {
     dir: PathBuf,
     index: BufWriter<File>,
+    index_written: u64,
     frame: u64,
 }
+
+const SNAPSHOT_INDEX_HEADER: &[u8] = b"frame,time_s,step,particles,file\n";
 
 impl SnapshotCsv {
     /// Write into `dir` (created if missing, with its parents).
@@ -220,13 +273,33 @@ impl SnapshotCsv {
     pub fn create(dir: &Path) -> std::io::Result<Self> {
         std::fs::create_dir_all(dir)?;
         let mut index = BufWriter::new(File::create(dir.join("frames.csv"))?);
-        index.write_all(b"frame,time_s,step,particles,file\n")?;
+        index.write_all(SNAPSHOT_INDEX_HEADER)?;
         index.flush()?;
         Ok(SnapshotCsv {
             dir: dir.to_owned(),
             index,
+            index_written: SNAPSHOT_INDEX_HEADER.len() as u64,
             frame: 0,
         })
+    }
+
+    /// Continue in `dir` after `frames` frames, whose index lines end at byte `index_len` of
+    /// `frames.csv` (see [`continue_file`]); later frames are written anew.
+    ///
+    /// # Errors
+    /// As [`continue_file`].
+    pub fn resume(dir: &Path, frames: u64, index_len: u64) -> std::io::Result<Self> {
+        Ok(SnapshotCsv {
+            dir: dir.to_owned(),
+            index: BufWriter::new(continue_file(&dir.join("frames.csv"), index_len)?),
+            index_written: index_len,
+            frame: frames,
+        })
+    }
+
+    /// Bytes written to the index `frames.csv` (all flushed).
+    pub fn index_bytes(&self) -> u64 {
+        self.index_written
     }
 
     /// Frames written so far.
@@ -272,6 +345,7 @@ impl Observer for SnapshotCsv {
         line.extend_from_slice(format!(",{},{},{name}\n", frame.step, frame.ids.len()).as_bytes());
         self.index.write_all(&line)?;
         self.index.flush()?;
+        self.index_written += line.len() as u64;
         self.frame += 1;
         Ok(())
     }

@@ -1,0 +1,371 @@
+//! Checkpoints and restarts end to end, and the ParaView output read back by VTK itself.
+//!
+//! - The tutorial cut to 0.1 s, killed with SIGKILL at several random instants and restarted
+//!   from its last checkpoint each time, ends with `-o`, `--hist` and the snapshots
+//!   byte-identical to an uninterrupted run's, and a recording with every frame once.
+//! - `--vtk`: each `.vtp` read by VTK's own XML reader (the `vtk` package from PyPI) holds
+//!   the snapshot CSV's particles, arrays equal bit for bit; the `.pvd` lists the frames'
+//!   times; `walls.vtp` holds the hopper mesh.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use polydem_core::ParticleTable;
+
+const SCENE: &str = "data/scenes/hopper_mass_inflow.toml";
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir()
+        .join(format!("polydem-dem-run-restart-{}", std::process::id()))
+        .join(name);
+    if d.exists() {
+        std::fs::remove_dir_all(&d).unwrap();
+    }
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn dem_run() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_dem-run"));
+    c.current_dir(repo());
+    c
+}
+
+fn ok(o: &Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(o.status.success(), "exit {:?}\n{err}", o.status.code());
+    err
+}
+
+/// The outputs of a run into `dir`, as arguments.
+fn outputs(dir: &Path) -> Vec<String> {
+    let p = |s: &str| dir.join(s).display().to_string();
+    vec![
+        "-o".into(),
+        p("final.csv"),
+        "--hist".into(),
+        p("hist.csv"),
+        "--snapshots".into(),
+        p("snaps"),
+        "--rrd".into(),
+        p("run.rrd"),
+    ]
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn rerun(args: &[&str]) -> Output {
+    Command::new("rerun")
+        .env("RERUN_ANALYTICS", "off")
+        .args(args)
+        .output()
+        .expect("the `rerun` CLI is needed: pip install rerun-sdk==0.36.3 (scripts/test.sh does)")
+}
+
+/// The `step` of every `/world/particles` row of a recording, in order, as printed by
+/// `rerun rrd print -vvv` (the independent reader).
+fn particle_steps(rrd: &Path) -> Vec<u64> {
+    let o = rerun(&["rrd", "print", "-vvv", rrd.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let mut steps = Vec::new();
+    for chunk in text.split("Chunk(").skip(1) {
+        let head = chunk.lines().next().unwrap_or("");
+        if head.split(" - ").nth(1).map(str::trim) != Some("/world/particles") {
+            continue;
+        }
+        let cells = |l: &str| -> Vec<String> {
+            l.trim_matches(|c: char| c == '│' || c.is_whitespace())
+                .split('┆')
+                .map(|c| c.trim().to_owned())
+                .collect()
+        };
+        let Some(h) = chunk
+            .lines()
+            .find(|l| l.contains("RowId") && l.contains('┆'))
+        else {
+            continue;
+        };
+        let k = cells(h)
+            .iter()
+            .position(|c| c == "step")
+            .expect("a step column");
+        for l in chunk
+            .lines()
+            .filter(|l| l.trim_start_matches(['│', ' ']).starts_with("row_"))
+        {
+            steps.push(cells(l)[k].parse().unwrap());
+        }
+    }
+    steps
+}
+
+#[test]
+fn a_run_killed_at_random_instants_and_restarted_gives_the_uninterrupted_outputs() {
+    let root = scratch("kill");
+    let (full, cut) = (root.join("full"), root.join("cut"));
+    std::fs::create_dir_all(&full).unwrap();
+    std::fs::create_dir_all(&cut).unwrap();
+    let end = ["--end-time", "0.1", "--seed", "5", "-q"];
+    ok(&dem_run()
+        .arg(SCENE)
+        .args(end)
+        .args(outputs(&full))
+        .output()
+        .unwrap());
+
+    let ck = cut.join("run.ck");
+    let mut rng = 0x2545_F491_4F6C_DD1Du64; // xorshift, fixed: the same instants every run
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 7;
+        rng ^= rng << 17;
+        (rng % 1000) as f64 / 1000.0
+    };
+    let mut restarts = 0;
+    for kill in 0..=3 {
+        let mut c = dem_run();
+        c.arg(SCENE)
+            .args(end)
+            .args(outputs(&cut))
+            .arg("--checkpoint")
+            .arg(&ck)
+            .args(["--checkpoint-interval", "0.004"]);
+        if ck.exists() {
+            c.arg("--restart").arg(&ck);
+            restarts += 1;
+        }
+        if kill == 3 {
+            ok(&c.output().unwrap());
+            break;
+        }
+        let before = std::fs::metadata(&ck).ok().and_then(|m| m.modified().ok());
+        let mut child = c.stderr(std::process::Stdio::null()).spawn().unwrap();
+        // Wait for a new checkpoint, then kill at a random instant up to 1.5 s later.
+        let t0 = Instant::now();
+        while std::fs::metadata(&ck).ok().and_then(|m| m.modified().ok()) == before {
+            assert!(
+                t0.elapsed() < Duration::from_secs(300),
+                "no checkpoint written"
+            );
+            if child.try_wait().unwrap().is_some() {
+                panic!("dem-run ended before its kill {kill}");
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_secs_f64(1.5 * next()));
+        child.kill().unwrap(); // SIGKILL
+        child.wait().unwrap();
+    }
+    assert_eq!(restarts, 3);
+    assert!(!cut.join("run.ck.tmp").exists() || bytes(&ck).len() > 0);
+
+    assert_eq!(
+        bytes(&cut.join("final.csv")),
+        bytes(&full.join("final.csv")),
+        "-o"
+    );
+    assert_eq!(
+        bytes(&cut.join("hist.csv")),
+        bytes(&full.join("hist.csv")),
+        "--hist"
+    );
+    let index = bytes(&full.join("snaps/frames.csv"));
+    assert_eq!(bytes(&cut.join("snaps/frames.csv")), index, "frames.csv");
+    let names: Vec<String> = String::from_utf8(index)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().to_owned())
+        .collect();
+    assert_eq!(names.len(), 11, "frames at 0, 0.01, …, 0.1 s");
+    for n in &names {
+        assert_eq!(
+            bytes(&cut.join("snaps").join(n)),
+            bytes(&full.join("snaps").join(n)),
+            "{n}"
+        );
+    }
+    // The recording: every frame in it once, in order; readable throughout. The uninterrupted
+    // one has its footer (the chunk index); the restarted one holds the killed runs' streams
+    // without one and continues without one, so its check skips footers.
+    for (f, footers) in [(&full, "true"), (&cut, "false")] {
+        let p = f.join("run.rrd");
+        let v = rerun(&[
+            "rrd",
+            "verify",
+            "--check-footers",
+            footers,
+            p.to_str().unwrap(),
+        ]);
+        assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    }
+    let steps = particle_steps(&full.join("run.rrd"));
+    assert_eq!(steps.len(), 11);
+    assert_eq!(particle_steps(&cut.join("run.rrd")), steps);
+}
+
+#[test]
+fn restarts_refuse_a_damaged_checkpoint_or_another_scene_by_name() {
+    let dir = scratch("refuse");
+    let ck = dir.join("a.ck");
+    let go = |args: &[&str]| {
+        dem_run()
+            .arg(SCENE)
+            .args(["--end-time", "0.004", "-q"])
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    ok(&go(&[
+        "--checkpoint",
+        ck.to_str().unwrap(),
+        "--checkpoint-interval",
+        "0.002",
+    ]));
+    let good = bytes(&ck);
+    let fails = |o: Output, needle: &str| {
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains(needle) && err.contains("a.ck"),
+            "{needle}: {err}"
+        );
+    };
+    std::fs::write(&ck, &good[..good.len() - 100]).unwrap();
+    fails(go(&["--restart", ck.to_str().unwrap()]), "truncated");
+    let mut b = good.clone();
+    b[good.len() / 2] ^= 1;
+    std::fs::write(&ck, &b).unwrap();
+    fails(go(&["--restart", ck.to_str().unwrap()]), "corrupted");
+    std::fs::write(&ck, &good).unwrap();
+    fails(
+        go(&["--restart", ck.to_str().unwrap(), "--seed", "99"]),
+        "another scene",
+    );
+    // The intact file restarts.
+    ok(&go(&["--restart", ck.to_str().unwrap()]));
+}
+
+const READ_VTK: &str = r#"
+import json, sys
+from vtkmodules.vtkIOXML import vtkXMLPolyDataReader
+from vtkmodules.util.numpy_support import vtk_to_numpy
+import numpy as np
+def values(a):
+    # Float64 as their bit patterns (exact through JSON), integers as they are.
+    a = vtk_to_numpy(a)
+    return (a.view(np.uint64) if a.dtype == np.float64 else a).tolist()
+out = {}
+for f in sys.argv[1:]:
+    r = vtkXMLPolyDataReader()
+    r.SetFileName(f)
+    r.Update()
+    if r.GetErrorCode() != 0:
+        sys.exit("cannot read " + f)
+    pd = r.GetOutput()
+    d = {"points": values(pd.GetPoints().GetData()) if pd.GetNumberOfPoints() else [],
+         "verts": pd.GetNumberOfVerts(), "polys": pd.GetNumberOfPolys()}
+    for k in range(pd.GetPointData().GetNumberOfArrays()):
+        a = pd.GetPointData().GetArray(k)
+        d[a.GetName()] = values(a)
+    out[f] = d
+print(json.dumps(out))
+"#;
+
+#[test]
+fn paraview_files_read_back_by_vtk_equal_the_snapshots() {
+    let dir = scratch("vtk");
+    let (vtk, snaps) = (dir.join("vtk"), dir.join("snaps"));
+    ok(&dem_run()
+        .arg(SCENE)
+        .args(["--end-time", "0.02", "-q", "--vtk"])
+        .arg(&vtk)
+        .arg("--snapshots")
+        .arg(&snaps)
+        .output()
+        .unwrap());
+    let pvd = std::fs::read_to_string(vtk.join("particles.pvd")).unwrap();
+    let index = std::fs::read_to_string(snaps.join("frames.csv")).unwrap();
+    let frames: Vec<(String, String)> = index
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[1].to_owned(), c[4].to_owned())
+        })
+        .collect();
+    assert_eq!(frames.len(), 3);
+    let mut files = vec![vtk.join("walls.vtp").display().to_string()];
+    for (k, (t, _)) in frames.iter().enumerate() {
+        let f = format!("particles_{k:05}.vtp");
+        assert!(
+            pvd.contains(&format!(
+                "timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\""
+            )),
+            "{pvd}"
+        );
+        files.push(vtk.join(f).display().to_string());
+    }
+    let o = Command::new("python3")
+        .arg("-c")
+        .arg(READ_VTK)
+        .args(&files)
+        .output()
+        .expect("python3 with the `vtk` package is needed: pip install vtk (scripts/test.sh does)");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let walls = &v[&files[0]];
+    assert!(
+        walls["polys"].as_u64().unwrap() > 100,
+        "the hopper mesh's triangles"
+    );
+    for (k, (_, name)) in frames.iter().enumerate() {
+        let t =
+            ParticleTable::read_csv(std::fs::File::open(snaps.join(name)).unwrap(), name).unwrap();
+        let p = &v[&files[k + 1]];
+        let n = t.len();
+        assert_eq!(p["verts"].as_u64().unwrap() as usize, n);
+        let f = |x: &serde_json::Value| f64::from_bits(x.as_u64().unwrap());
+        let int = |name: &str| -> Vec<u64> {
+            p[name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_u64().unwrap())
+                .collect()
+        };
+        let col = |name: &str, c: usize| -> Vec<f64> {
+            p[name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| if r.is_array() { f(&r[c]) } else { f(r) })
+                .collect()
+        };
+        assert_eq!(col("points", 0), t.x);
+        assert_eq!(col("points", 1), t.y);
+        assert_eq!(col("points", 2), t.z);
+        assert_eq!(col("velocity", 0), t.vx);
+        assert_eq!(col("velocity", 2), t.vz);
+        assert_eq!(col("diameter", 0), t.d);
+        assert_eq!(
+            col("radius", 0),
+            t.d.iter().map(|d| 0.5 * d).collect::<Vec<_>>()
+        );
+        assert_eq!(int("id"), t.id);
+        assert_eq!(
+            int("phase"),
+            t.phase.iter().map(|&i| u64::from(i)).collect::<Vec<_>>()
+        );
+        let spin = t.spin.as_ref().expect("the tutorial integrates rotation");
+        assert_eq!(col("angular_velocity", 1), spin[1]);
+    }
+}
