@@ -2,7 +2,6 @@
 //! checks, the recording read back with the `rerun` CLI, determinism, the pipeline from
 //! `seed-lattice`, Ctrl-C, and the error paths with their exit codes.
 
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
@@ -10,48 +9,21 @@ use polydem_analysis::{Expectations, check_histograms};
 use polydem_core::ParticleTable;
 use polydem_psd::PsdSpec;
 
+mod common;
+use common::{dem_run, ok, repo, rerun, rrd_rows, scratch};
+
 const SCENE: &str = "data/scenes/hopper_mass_inflow.toml";
 const NORMAL: &str = "normal:mean=0.002,stdev=0.0002,min=0.001,max=0.003";
 const LOGNORMAL: &str = "lognormal:mean=0.0041,stdev=0.001,min=0.002,max=0.008";
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    // Per process: other test runs sharing the target folder cannot touch it.
-    let d = std::env::temp_dir()
-        .join(format!("polydem-dem-run-cli-{}", std::process::id()))
-        .join(name);
-    if d.exists() {
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn dem_run() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_dem-run"));
-    c.current_dir(repo());
-    c
-}
 
 /// A sibling binary of the workspace (built by `cargo test --workspace`).
 fn sibling(name: &str) -> Option<PathBuf> {
     let p = Path::new(env!("CARGO_BIN_EXE_dem-run")).with_file_name(name);
     p.exists().then_some(p)
 }
-
-fn ok(o: &Output) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "exit {:?}\n{err}", o.status.code());
-    err
-}
-
 fn read_particles(p: &Path) -> ParticleTable {
     ParticleTable::read_csv(std::fs::File::open(p).unwrap(), &p.display().to_string()).unwrap()
 }
-
 /// `frames.csv` rows: (time, particles, file, step).
 fn frames(dir: &Path) -> Vec<(f64, usize, String, u64)> {
     std::fs::read_to_string(dir.join("frames.csv"))
@@ -69,51 +41,6 @@ fn frames(dir: &Path) -> Vec<(f64, usize, String, u64)> {
         })
         .collect()
 }
-
-fn rerun(args: &[&str]) -> Output {
-    Command::new("rerun")
-        .env("RERUN_ANALYTICS", "off")
-        .args(args)
-        .output()
-        .expect("the `rerun` CLI is needed: pip install rerun-sdk==0.36.3 (scripts/test.sh does)")
-}
-
-/// The rows of a recording as printed by `rerun rrd print -vvv` (the independent reader):
-/// (entity path, column name → printed cell), in logging order.
-fn rrd_rows(path: &Path) -> Vec<(String, HashMap<String, String>)> {
-    let o = rerun(&["rrd", "print", "-vvv", path.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout).into_owned();
-    let cells = |l: &str| -> Vec<String> {
-        l.trim_matches(|c: char| c == '│' || c.is_whitespace())
-            .split('┆')
-            .map(|c| c.trim().to_owned())
-            .collect()
-    };
-    let mut rows = Vec::new();
-    for chunk in text.split("Chunk(").skip(1) {
-        let head = chunk.lines().next().unwrap_or("");
-        let entity = head.split(" - ").nth(1).unwrap_or("").trim().to_owned();
-        let Some(h) = chunk
-            .lines()
-            .find(|l| l.contains("RowId") && l.contains('┆'))
-        else {
-            continue;
-        };
-        let names = cells(h);
-        for l in chunk
-            .lines()
-            .filter(|l| l.trim_start_matches(['│', ' ']).starts_with("row_"))
-        {
-            rows.push((
-                entity.clone(),
-                names.iter().cloned().zip(cells(l)).collect(),
-            ));
-        }
-    }
-    rows
-}
-
 /// Entries of a printed list cell (`[1, 1, 2]`), or `None` when the printer truncated it.
 fn list_len(cell: &str) -> Option<usize> {
     if cell.contains('…') {

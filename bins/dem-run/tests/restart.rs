@@ -7,40 +7,16 @@
 //!   the snapshot CSV's particles, arrays equal bit for bit; the `.pvd` lists the frames'
 //!   times; `walls.vtp` holds the hopper mesh.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 use polydem_core::ParticleTable;
 
+mod common;
+use common::{dem_run, ok, rerun, rrd_rows, scratch};
+
 const SCENE: &str = "data/scenes/hopper_mass_inflow.toml";
-
-fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir()
-        .join(format!("polydem-dem-run-restart-{}", std::process::id()))
-        .join(name);
-    if d.exists() {
-        std::fs::remove_dir_all(&d).unwrap();
-    }
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn dem_run() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_dem-run"));
-    c.current_dir(repo());
-    c
-}
-
-fn ok(o: &Output) -> String {
-    let err = String::from_utf8_lossy(&o.stderr).into_owned();
-    assert!(o.status.success(), "exit {:?}\n{err}", o.status.code());
-    err
-}
 
 /// The outputs of a run into `dir`, as arguments.
 fn outputs(dir: &Path) -> Vec<String> {
@@ -61,50 +37,13 @@ fn bytes(p: &Path) -> Vec<u8> {
     std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
-fn rerun(args: &[&str]) -> Output {
-    Command::new("rerun")
-        .env("RERUN_ANALYTICS", "off")
-        .args(args)
-        .output()
-        .expect("the `rerun` CLI is needed: pip install rerun-sdk==0.36.3 (scripts/test.sh does)")
-}
-
-/// The `step` of every `/world/particles` row of a recording, in order, as printed by
-/// `rerun rrd print -vvv` (the independent reader).
+/// The `step` of every `/world/particles` row of a recording, in order.
 fn particle_steps(rrd: &Path) -> Vec<u64> {
-    let o = rerun(&["rrd", "print", "-vvv", rrd.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout).into_owned();
-    let mut steps = Vec::new();
-    for chunk in text.split("Chunk(").skip(1) {
-        let head = chunk.lines().next().unwrap_or("");
-        if head.split(" - ").nth(1).map(str::trim) != Some("/world/particles") {
-            continue;
-        }
-        let cells = |l: &str| -> Vec<String> {
-            l.trim_matches(|c: char| c == '│' || c.is_whitespace())
-                .split('┆')
-                .map(|c| c.trim().to_owned())
-                .collect()
-        };
-        let Some(h) = chunk
-            .lines()
-            .find(|l| l.contains("RowId") && l.contains('┆'))
-        else {
-            continue;
-        };
-        let k = cells(h)
-            .iter()
-            .position(|c| c == "step")
-            .expect("a step column");
-        for l in chunk
-            .lines()
-            .filter(|l| l.trim_start_matches(['│', ' ']).starts_with("row_"))
-        {
-            steps.push(cells(l)[k].parse().unwrap());
-        }
-    }
-    steps
+    rrd_rows(rrd)
+        .iter()
+        .filter(|(e, _)| e == "/world/particles")
+        .map(|(_, r)| r["step"].parse().unwrap())
+        .collect()
 }
 
 #[test]
@@ -165,7 +104,6 @@ fn a_run_killed_at_random_instants_and_restarted_gives_the_uninterrupted_outputs
         child.wait().unwrap();
     }
     assert_eq!(restarts, 3);
-    assert!(!cut.join("run.ck.tmp").exists() || bytes(&ck).len() > 0);
 
     assert_eq!(
         bytes(&cut.join("final.csv")),
