@@ -10,17 +10,12 @@ use polydem_core::ParticleTable;
 use polydem_psd::PsdSpec;
 
 mod common;
-use common::{dem_run, ok, repo, rerun, rrd_rows, scratch};
+use common::{dem_run, ok, repo, rerun, rrd_rows, scratch, sibling};
 
 const SCENE: &str = "data/scenes/hopper_mass_inflow.toml";
 const NORMAL: &str = "normal:mean=0.002,stdev=0.0002,min=0.001,max=0.003";
 const LOGNORMAL: &str = "lognormal:mean=0.0041,stdev=0.001,min=0.002,max=0.008";
 
-/// A sibling binary of the workspace (built by `cargo test --workspace`).
-fn sibling(name: &str) -> Option<PathBuf> {
-    let p = Path::new(env!("CARGO_BIN_EXE_dem-run")).with_file_name(name);
-    p.exists().then_some(p)
-}
 fn read_particles(p: &Path) -> ParticleTable {
     ParticleTable::read_csv(std::fs::File::open(p).unwrap(), &p.display().to_string()).unwrap()
 }

@@ -6,6 +6,8 @@
 //! - `--vtk`: each `.vtp` read by VTK's own XML reader (the `vtk` package from PyPI) holds
 //!   the snapshot CSV's particles, arrays equal bit for bit; the `.pvd` lists the frames'
 //!   times; `walls.vtp` holds the hopper mesh.
+//! - Each stage's recording carries its layout (blueprint) and its name, as `rerun rrd print`
+//!   reads them back.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -14,7 +16,7 @@ use std::time::{Duration, Instant};
 use polydem_core::ParticleTable;
 
 mod common;
-use common::{dem_run, ok, rerun, rrd_rows, scratch};
+use common::{dem_run, ok, rerun, rrd_rows, scratch, sibling};
 
 const SCENE: &str = "data/scenes/hopper_mass_inflow.toml";
 
@@ -306,4 +308,128 @@ fn paraview_files_read_back_by_vtk_equal_the_snapshots() {
         let spin = t.spin.as_ref().expect("the tutorial integrates rotation");
         assert_eq!(col("angular_velocity", 1), spin[1]);
     }
+}
+
+/// (view class, origin) of every view in a recording's blueprint, its recording name and its
+/// time panel's timeline, as `rerun rrd print -vvv` reads them.
+fn layout_of(rrd: &Path) -> (Vec<(String, String)>, Vec<String>, Vec<String>) {
+    let rows = rrd_rows(rrd);
+    let cell = |e: &str, c: &str| -> Vec<String> {
+        rows.iter()
+            .filter(|(entity, r)| entity.starts_with(e) && r.contains_key(c))
+            .map(|(_, r)| r[c].trim_matches(['[', ']']).to_owned())
+            .collect()
+    };
+    let views = cell("/view/", "ViewBlueprint:class_identifier")
+        .into_iter()
+        .zip(cell("/view/", "ViewBlueprint:space_origin"))
+        .collect();
+    (
+        views,
+        cell("/__properties", "RecordingInfo:name"),
+        cell("/time_panel", "TimePanelBlueprint:timeline"),
+    )
+}
+
+#[test]
+fn each_recording_opens_on_its_layout_under_its_name() {
+    let dir = scratch("layout");
+    let rrd = dir.join("hopper.rrd");
+    ok(&dem_run()
+        .arg(SCENE)
+        .args(["--end-time", "0.01", "-q", "--rrd"])
+        .arg(&rrd)
+        .output()
+        .unwrap());
+    let (views, name, timeline) = layout_of(&rrd);
+    assert_eq!(
+        name,
+        [
+            "MFiX hopper_mass_inflow: HEXA bed of phase 1, log-normal phase 2 raining in from the top"
+        ]
+    );
+    assert_eq!(timeline, ["sim_time"]);
+    for (class, origin) in [
+        ("3D", "/world"),
+        ("TextDocument", "/scene"),
+        ("BarChart", "/histograms/phase_1"),
+        ("BarChart", "/histograms/phase_2"),
+        ("TimeSeries", "/stats/particles"),
+        ("TimeSeries", "/stats/contacts"),
+        ("TimeSeries", "/stats/kinetic_energy"),
+        ("TimeSeries", "/stats/max_overlap_ratio"),
+    ] {
+        assert!(
+            views.iter().any(|v| v.0 == class && v.1 == origin),
+            "{class} view of {origin} missing: {views:?}"
+        );
+    }
+    assert_eq!(views.len(), 8);
+
+    let psd = sibling("psd-sample").expect("psd-sample is built by cargo test --workspace");
+    let p = dir.join("psd.rrd");
+    ok(&Command::new(psd)
+        .args([
+            "normal", "--mean", "2e-3", "--stdev", "2e-4", "--count", "1000", "--rrd",
+        ])
+        .arg(&p)
+        .output()
+        .unwrap());
+    let (views, name, timeline) = layout_of(&p);
+    assert_eq!(name.len(), 1);
+    assert!(
+        name[0].starts_with("psd-sample normal:mean=0.002"),
+        "{name:?}"
+    );
+    assert_eq!(timeline, ["step"]);
+    let mut got: Vec<(String, String)> = views;
+    got.sort();
+    assert_eq!(
+        got,
+        [
+            ("2D", "/psd/phase_1/pdf"),
+            ("BarChart", "/psd/phase_1/expected"),
+            ("BarChart", "/psd/phase_1/histogram"),
+            ("TextDocument", "/psd/phase_1/summary"),
+        ]
+        .map(|(a, b)| (a.to_owned(), b.to_owned()))
+    );
+
+    let seed = sibling("seed-lattice").expect("seed-lattice is built by cargo test --workspace");
+    let s = dir.join("seed.rrd");
+    ok(&Command::new(seed)
+        .current_dir(common::repo())
+        .args([
+            "--stl",
+            "data/geometry/hopper.stl",
+            "--solids-fraction",
+            "0.01",
+            "--psd",
+            "normal",
+            "--mean",
+            "2e-3",
+            "--stdev",
+            "2e-4",
+            "--min",
+            "1e-3",
+            "--max",
+            "3e-3",
+            "-q",
+            "--rrd",
+        ])
+        .arg(&s)
+        .stdout(std::process::Stdio::null())
+        .output()
+        .unwrap());
+    let (views, name, _) = layout_of(&s);
+    assert!(
+        name[0].starts_with("seed-lattice: ") && name[0].ends_with(" particles"),
+        "{name:?}"
+    );
+    let mut got = views;
+    got.sort();
+    assert_eq!(
+        got,
+        [("3D", "/"), ("TextDocument", "/seed/report")].map(|(a, b)| (a.to_owned(), b.to_owned()))
+    );
 }

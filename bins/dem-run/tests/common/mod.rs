@@ -77,3 +77,9 @@ pub fn rrd_rows(path: &Path) -> Vec<(String, HashMap<String, String>)> {
     }
     rows
 }
+
+/// A sibling binary of the workspace (built by `cargo test --workspace`).
+pub fn sibling(name: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_BIN_EXE_dem-run")).with_file_name(name);
+    p.exists().then_some(p)
+}
