@@ -75,8 +75,8 @@ struct Cli {
     /// Simulated time between checkpoints, s (default: the scene's [output].checkpoint_interval).
     #[arg(long, requires = "checkpoint")]
     checkpoint_interval: Option<f64>,
-    /// Continue the run of this checkpoint to the end time (same scene, --seed and --init;
-    /// the outputs continue where the checkpoint left them).
+    /// Continue the run of this checkpoint to the end time (same scene and --seed; the
+    /// outputs continue where the checkpoint left them).
     #[arg(long)]
     restart: Option<PathBuf>,
     /// Write the final particles CSV here (`-` for stdout).
@@ -402,7 +402,9 @@ fn run(cli: Cli) -> Result<()> {
         let r = run.run_to(end, &mut fan, &mut tick);
         drop(fan);
         match (r, &cli.checkpoint, &hash) {
-            (Ok(o), Some(p), Some(h)) if o.checkpoint_due => {
+            // Due, or stopped by Ctrl-C (between chunks, so the state is one a run passes
+            // through): a checkpoint to continue from.
+            (Ok(o), Some(p), Some(h)) if o.checkpoint_due || o.interrupted => {
                 let t = Instant::now();
                 let ck = polydem_checkpoint::Checkpoint {
                     run: run.capture_state(),
@@ -422,6 +424,9 @@ fn run(cli: Cli) -> Result<()> {
                         )
                     }
                     Err(e) => break Err(anyhow::Error::new(e)),
+                }
+                if o.interrupted {
+                    break Ok(o);
                 }
             }
             (r, ..) => break r.map_err(anyhow::Error::new),

@@ -1,7 +1,8 @@
 //! Checkpoints and restarts end to end, and the ParaView output read back by VTK itself.
 //!
-//! - The tutorial cut to 0.1 s, killed with SIGKILL at several random instants and restarted
-//!   from its last checkpoint each time, ends with `-o`, `--hist` and the snapshots
+//! - The tutorial cut to 0.1 s, killed with SIGKILL at several random instants (and once
+//!   stopped by Ctrl-C, which writes a checkpoint where it stops) and restarted from its last
+//!   checkpoint each time, ends with `-o`, `--hist` and the snapshots
 //!   byte-identical to an uninterrupted run's, and a recording with every frame once.
 //! - `--vtk`: each `.vtp` read by VTK's own XML reader (the `vtk` package from PyPI) holds
 //!   the snapshot CSV's particles, arrays equal bit for bit; the `.pvd` lists the frames'
@@ -102,8 +103,18 @@ fn a_run_killed_at_random_instants_and_restarted_gives_the_uninterrupted_outputs
             std::thread::sleep(Duration::from_millis(20));
         }
         std::thread::sleep(Duration::from_secs_f64(1.5 * next()));
-        child.kill().unwrap(); // SIGKILL
-        child.wait().unwrap();
+        if kill == 1 {
+            // Ctrl-C instead: dem-run stops between chunks and writes a checkpoint there.
+            let k = Command::new("kill")
+                .args(["-INT", &child.id().to_string()])
+                .status()
+                .unwrap();
+            assert!(k.success());
+            assert_eq!(child.wait().unwrap().code(), Some(1), "interrupted");
+        } else {
+            child.kill().unwrap(); // SIGKILL
+            child.wait().unwrap();
+        }
     }
     assert_eq!(restarts, 3);
 

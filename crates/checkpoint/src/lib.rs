@@ -96,7 +96,7 @@ pub enum CheckpointError {
     /// Written by a run of another scene.
     #[error(
         "checkpoint {path}: written for another scene (scene hash {found}, this scene's is {expected}); \
-         restart with the scene, --seed and --init the checkpoint was written with"
+         restart with the scene and --seed the checkpoint was written with"
     )]
     OtherScene {
         /// The file.
