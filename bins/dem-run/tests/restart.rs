@@ -2,7 +2,7 @@
 //!
 //! - The tutorial cut to 0.1 s, killed with SIGKILL at several random instants (and once
 //!   stopped by Ctrl-C, which writes a checkpoint where it stops) and restarted from its last
-//!   checkpoint each time, ends with `-o`, `--hist` and the snapshots
+//!   checkpoint each time, ends with `-o`, `--hist`, the snapshots and `--vtk`
 //!   byte-identical to an uninterrupted run's, and a recording with every frame once.
 //! - `--vtk`: each `.vtp` read by VTK's own XML reader (the `vtk` package from PyPI) holds
 //!   the snapshot CSV's particles, arrays equal bit for bit; the `.pvd` lists the frames'
@@ -33,6 +33,8 @@ fn outputs(dir: &Path) -> Vec<String> {
         p("snaps"),
         "--rrd".into(),
         p("run.rrd"),
+        "--vtk".into(),
+        p("vtk"),
     ]
 }
 
@@ -141,6 +143,17 @@ fn a_run_killed_at_random_instants_and_restarted_gives_the_uninterrupted_outputs
         assert_eq!(
             bytes(&cut.join("snaps").join(n)),
             bytes(&full.join("snaps").join(n)),
+            "{n}"
+        );
+    }
+    // ParaView: the same files, byte for byte.
+    for n in (0..11)
+        .map(|k| format!("particles_{k:05}.vtp"))
+        .chain(["particles.pvd".to_owned(), "walls.vtp".to_owned()])
+    {
+        assert_eq!(
+            bytes(&cut.join("vtk").join(&n)),
+            bytes(&full.join("vtk").join(&n)),
             "{n}"
         );
     }
