@@ -1549,6 +1549,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
         output: Output {
             frame_interval,
             hist_bins: 20,
+            checkpoint_interval: None,
         },
         run: polydem_scene::schema::Run {
             end_time: tstop,

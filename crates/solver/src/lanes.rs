@@ -156,14 +156,6 @@ impl<S: Simd> M<S> {
             m: self.s.or_m64s(self.m, o.m),
         }
     }
-    /// Not.
-    #[inline(always)]
-    pub fn not(self) -> Self {
-        Self {
-            s: self.s,
-            m: self.s.not_m64s(self.m),
-        }
-    }
 }
 
 macro_rules! binop {
@@ -247,41 +239,41 @@ impl<S: Simd> V<S> {
             z: self.z * k,
         }
     }
-    /// Each component over `k`.
-    #[inline(always)]
-    pub fn div(self, k: F<S>) -> Self {
-        Self {
-            x: self.x / k,
-            y: self.y / k,
-            z: self.z / k,
-        }
-    }
+}
+
+impl<S: Simd> Add for V<S> {
+    type Output = V<S>;
     /// Component-wise sum.
     #[inline(always)]
-    pub fn add(self, o: Self) -> Self {
-        Self {
-            x: self.x + o.x,
-            y: self.y + o.y,
-            z: self.z + o.z,
-        }
+    fn add(self, o: Self) -> Self {
+        V::new(self.x + o.x, self.y + o.y, self.z + o.z)
     }
+}
+
+impl<S: Simd> Sub for V<S> {
+    type Output = V<S>;
     /// Component-wise difference.
     #[inline(always)]
-    pub fn sub(self, o: Self) -> Self {
-        Self {
-            x: self.x - o.x,
-            y: self.y - o.y,
-            z: self.z - o.z,
-        }
+    fn sub(self, o: Self) -> Self {
+        V::new(self.x - o.x, self.y - o.y, self.z - o.z)
     }
+}
+
+impl<S: Simd> Neg for V<S> {
+    type Output = V<S>;
     /// Component-wise negation.
     #[inline(always)]
-    pub fn neg(self) -> Self {
-        Self {
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
-        }
+    fn neg(self) -> Self {
+        V::new(-self.x, -self.y, -self.z)
+    }
+}
+
+impl<S: Simd> Div<F<S>> for V<S> {
+    type Output = V<S>;
+    /// Each component over `k`.
+    #[inline(always)]
+    fn div(self, k: F<S>) -> Self {
+        V::new(self.x / k, self.y / k, self.z / k)
     }
 }
 
@@ -293,7 +285,7 @@ pub fn rotate_onto_plane<S: Simd>(xi: V<S>, n: V<S>) -> V<S> {
     let s = xi.x.s;
     let zero = F::splat(s, 0.0);
     let len2 = xi.norm2();
-    let p = xi.sub(n.scale(xi.dot(n)));
+    let p = xi - n.scale(xi.dot(n));
     let new2 = p.norm2();
     let scaled = p.scale((len2 / new2).sqrt());
     let rotated = new2.gt(zero).select3(scaled, p);

@@ -92,7 +92,7 @@ impl RollingModel {
         match self {
             RollingModel::None => V::zeros(dt.simd()),
             RollingModel::ConstantTorque => {
-                let w = w_rel.sub(normal.scale(w_rel.dot(normal)));
+                let w = w_rel - normal.scale(w_rel.dot(normal));
                 let wn = w.norm2().sqrt();
                 let m = w.scale(-mu_r * r_eff * fn_abs / wn);
                 let off = wn.le(dt.c(1e-12)).or(mu_r.le(zero));
@@ -100,9 +100,9 @@ impl RollingModel {
             }
             RollingModel::Epsd => {
                 let sp = lanes::rotate_onto_plane(*spring, normal);
-                let w = w_rel.sub(normal.scale(w_rel.dot(normal)));
+                let w = w_rel - normal.scale(w_rel.dot(normal));
                 let kr = dt.c(2.25) * kn * mu_r * mu_r * r_eff * r_eff;
-                let m = sp.sub(w.scale(kr * dt));
+                let m = sp - w.scale(kr * dt);
                 let cap = mu_r * r_eff * fn_abs;
                 let m2 = m.norm2();
                 let m = m2.gt(cap * cap).select3(m.scale(cap / m2.sqrt()), m);

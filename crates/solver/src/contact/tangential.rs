@@ -80,16 +80,14 @@ fn spring_force_lanes<S: Simd>(
     xi: &mut V<S>,
 ) -> V<S> {
     let zero = kt.c(0.0);
-    let x = lanes::rotate_onto_plane(*xi, g.normal).add(g.v_t.scale(g.dt));
+    let x = lanes::rotate_onto_plane(*xi, g.normal) + g.v_t.scale(g.dt);
     let eta_t = p.etat_fac * nf.damping;
-    let trial = x.scale(kt).neg().sub(g.v_t.scale(eta_t));
+    let trial = -x.scale(kt) - g.v_t.scale(eta_t);
     let cap = p.mu * nf.total.abs();
     let t2 = trial.norm2();
     let slide = t2.gt(cap * cap);
     let capped = trial.scale(cap / t2.sqrt());
-    let x_capped = kt
-        .gt(zero)
-        .select3(capped.neg().div(kt), V::zeros(kt.simd()));
+    let x_capped = kt.gt(zero).select3(-capped / kt, V::zeros(kt.simd()));
     *xi = slide.select3(x_capped, x);
     slide.select3(capped, trial)
 }

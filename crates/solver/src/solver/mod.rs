@@ -22,6 +22,8 @@ use crate::params::{ParamTable, resolve};
 use crate::timestep::stability_limit;
 use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
+/// Capture and restore of the whole state, for checkpoints.
+pub(crate) mod checkpoint;
 mod guard;
 mod inject;
 mod integrate;

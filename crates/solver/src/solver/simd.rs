@@ -225,10 +225,10 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     let roll0 = ld3(RO);
     let (wi, wj) = (ld3(WI), ld3(WJ));
     // pair_geometry
-    let d = ld3(QJ).sub(ld3(QI));
+    let d = ld3(QJ) - ld3(QI);
     let dist2 = d.norm2();
     let rs = ri + rj;
-    let mut v = ld3(VI).sub(ld3(VJ));
+    let mut v = ld3(VI) - ld3(VJ);
     let dist = dist2.sqrt();
     let overlap = rs - dist;
     let le0 = overlap.le(zero);
@@ -246,7 +246,7 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     if rot {
         ai = c(0.5) * (dist2 + ri * ri - rj * rj) * inv;
         aj = dist - ai;
-        v = v.add(wi.scale(ai).add(wj.scale(aj)).cross(normal));
+        v = v + (wi.scale(ai) + wj.scale(aj)).cross(normal);
     }
     let v_n = v.dot(normal);
     let g = LaneGeometry {
@@ -255,7 +255,7 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
         r_eff: ri * rj / rs,
         m_eff: mi * mj / (mi + mj),
         v_n,
-        v_t: v.sub(normal.scale(v_n)),
+        v_t: v - normal.scale(v_n),
         dt: c(sr.dt),
     };
     // pair_kernel
@@ -270,7 +270,7 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     let (mut xi1, mut roll1) = (xi0, roll0);
     if T::ACTIVE {
         let ft = tm.force_lanes(&pl, &g, &nf, &mut xi1);
-        f = f0.add(ft);
+        f = f0 + ft;
         if rot {
             let cr = normal.cross(ft);
             ti = cr.scale(ai);
@@ -284,12 +284,12 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
             nf.total.abs(),
             nf.stiffness,
             normal,
-            wi.sub(wj),
+            wi - wj,
             g.dt,
             &mut roll1,
         );
-        ti = ti.add(mr);
-        tj = tj.sub(mr);
+        ti = ti + mr;
+        tj = tj - mr;
     }
     // Lanes with overlap ≤ 0 (within the dashpot's look-ahead) get the normal force only and
     // keep their springs; lanes apart get no force and zero springs.
