@@ -55,6 +55,8 @@ pub(super) fn split_by<'a, T>(mut v: &'a mut [T], start: &[u32]) -> Vec<&'a mut 
 /// The contacts of one block of owners: what the compaction found and a kernel filled in.
 #[derive(Debug, Default)]
 pub(super) struct Contacts {
+    /// Contacts in the list (the arrays below only grow: their tails are stale).
+    pub n: usize,
     /// Pair index (into the list) of each contact, in CSR order.
     pub pair: Vec<u32>,
     /// Owner (particle index) of each contact.
@@ -70,11 +72,15 @@ pub(super) struct Contacts {
 impl Contacts {
     /// Size the outputs for the current list, in whole batches of `lanes`.
     pub fn size_outputs(&mut self, lanes: usize) {
-        let n = self.pair.len().div_ceil(lanes) * lanes;
+        let n = self.n.div_ceil(lanes) * lanes;
         for o in &mut self.out {
-            o.resize(n, 0.0);
+            if o.len() < n {
+                o.resize(n, 0.0);
+            }
         }
-        self.hit.resize(n, 0);
+        if self.hit.len() < n {
+            self.hit.resize(n, 0);
+        }
     }
 }
 
@@ -166,8 +172,10 @@ pub(super) fn compact(
 ) {
     let start = &sr.list.start;
     let (a0, e0) = (start[owners.start] as usize, start[owners.end] as usize);
-    cs.pair.resize(e0 - a0, 0);
-    cs.owner.resize(e0 - a0, 0);
+    if cs.pair.len() < e0 - a0 {
+        cs.pair.resize(e0 - a0, 0);
+        cs.owner.resize(e0 - a0, 0);
+    }
     let mut c = 0;
     let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
     for i in owners {
@@ -196,8 +204,7 @@ pub(super) fn compact(
             }
         }
     }
-    cs.pair.truncate(c);
-    cs.owner.truncate(c);
+    cs.n = c;
 }
 
 /// Stage 2 with the scalar kernel (the oracle): one contact at a time.
@@ -212,7 +219,7 @@ pub(super) fn scalar_contacts<N: NormalModel, T: TangentialModel>(
     let (rot, rolling) = (sr.rotation, sr.spec.rolling);
     let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
     let (mut d1, mut d2) = (Vec3::zeros(), Vec3::zeros());
-    for c in 0..cs.pair.len() {
+    for c in 0..cs.n {
         let p = cs.pair[c] as usize;
         let (i, j) = (cs.owner[c] as usize, sr.list.pj[p] as usize);
         let k = p - sp.base;
@@ -267,7 +274,7 @@ pub(super) fn accumulate(
 ) {
     fs.fill(Vec3::zeros());
     ts.fill(Vec3::zeros());
-    let n = cs.pair.len();
+    let n = cs.n;
     let [fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz] = &cs.out;
     let outs = fx[..n]
         .iter()
@@ -275,7 +282,11 @@ pub(super) fn accumulate(
         .zip(&fz[..n])
         .zip(tix[..n].iter().zip(&tiy[..n]).zip(&tiz[..n]))
         .zip(tjx[..n].iter().zip(&tjy[..n]).zip(&tjz[..n]));
-    let contacts = cs.pair.iter().zip(&cs.owner).zip(&cs.hit[..n]).zip(outs);
+    let contacts = cs.pair[..n]
+        .iter()
+        .zip(&cs.owner[..n])
+        .zip(&cs.hit[..n])
+        .zip(outs);
     for (((&p, &i), &hit), (((fx, fy), fz), ((tx, ty), tz)), ((ux, uy), uz)) in
         contacts.map(|(((p, i), h), ((f, t), u))| (((p, i), h), (f, t), u))
     {

@@ -139,7 +139,7 @@ impl<N: NormalModel, T: TangentialModel> WithSimd for LaneKernel<'_, '_, '_, N, 
         let l = S::F64_LANES;
         debug_assert!(l <= 8);
         cs.size_outputs(l);
-        let n = cs.pair.len();
+        let n = cs.n;
         let mut buf = Buffers {
             a: [[0.0; 8]; SLOTS],
             hit: [0.0; 8],
