@@ -115,7 +115,7 @@ pub trait InletRandom {
 }
 
 /// What an inlet has done so far.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct InletStats {
     /// Particles placed.
     pub injected: u64,

@@ -367,30 +367,19 @@ pub struct InletState {
     pub pending: f64,
     pub due_since: Option<f64>,
     pub retry_at: Option<f64>,
-    pub injected: u64,
-    pub injected_volume: f64,
-    pub requested_volume: f64,
-    pub blocked: u64,
-    pub max_deficit_volume: f64,
-    pub max_wait: f64,
+    pub stats: InletStats,
 }
 
 impl Inlet {
     /// The state (see [`InletState`]).
     pub fn capture_state(&self) -> InletState {
-        let st = &self.stats;
         InletState {
             owed: self.owed,
             t_last: self.t_last,
             pending: self.pending,
             due_since: self.due_since,
             retry_at: self.retry_at,
-            injected: st.injected,
-            injected_volume: st.injected_volume,
-            requested_volume: st.requested_volume,
-            blocked: st.blocked,
-            max_deficit_volume: st.max_deficit_volume,
-            max_wait: st.max_wait,
+            stats: self.stats,
         }
     }
 
@@ -401,13 +390,6 @@ impl Inlet {
         self.pending = s.pending;
         self.due_since = s.due_since;
         self.retry_at = s.retry_at;
-        self.stats = InletStats {
-            injected: s.injected,
-            injected_volume: s.injected_volume,
-            requested_volume: s.requested_volume,
-            blocked: s.blocked,
-            max_deficit_volume: s.max_deficit_volume,
-            max_wait: s.max_wait,
-        };
+        self.stats = s.stats;
     }
 }

@@ -143,10 +143,7 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
                         base: bstart[b] as usize,
                     };
                     compact(sr, i0..i0 + fs.len(), pad, tch, &mut sp, cs);
-                    match sr.lanes {
-                        Lanes::Scalar => scalar_contacts(sr, nm, tm, &mut sp, cs),
-                        lanes => simd::contacts(lanes, sr, nm, tm, &mut sp, cs),
-                    }
+                    simd::contacts(sr.lanes, sr, nm, tm, &mut sp, cs);
                     accumulate(sr, i0, fs, ts, tch, sp.base, cs);
                 },
             );
@@ -275,29 +272,17 @@ pub(super) fn accumulate(
     fs.fill(Vec3::zeros());
     ts.fill(Vec3::zeros());
     let n = cs.n;
-    let [fx, fy, fz, tix, tiy, tiz, tjx, tjy, tjz] = &cs.out;
-    let outs = fx[..n]
-        .iter()
-        .zip(&fy[..n])
-        .zip(&fz[..n])
-        .zip(tix[..n].iter().zip(&tiy[..n]).zip(&tiz[..n]))
-        .zip(tjx[..n].iter().zip(&tjy[..n]).zip(&tjz[..n]));
-    let contacts = cs.pair[..n]
-        .iter()
-        .zip(&cs.owner[..n])
-        .zip(&cs.hit[..n])
-        .zip(outs);
-    for (((&p, &i), &hit), (((fx, fy), fz), ((tx, ty), tz)), ((ux, uy), uz)) in
-        contacts.map(|(((p, i), h), ((f, t), u))| (((p, i), h), (f, t), u))
-    {
-        let (p, li) = (p as usize, i as usize - i0);
+    let (pair, owner, hit) = (&cs.pair[..n], &cs.owner[..n], &cs.hit[..n]);
+    let o: [&[f64]; 9] = std::array::from_fn(|k| &cs.out[k][..n]);
+    for c in 0..n {
+        let (p, li) = (pair[c] as usize, owner[c] as usize - i0);
         let k = p - base;
         let slot = sr.list.rev_pos[p] as usize;
-        if hit != 0 {
-            let fij = Vec3::new(*fx, *fy, *fz);
+        if hit[c] != 0 {
+            let fij = Vec3::new(o[0][c], o[1][c], o[2][c]);
             fs[li] += fij;
-            ts[li] += Vec3::new(*tx, *ty, *tz);
-            sr.partner_out[slot].set(&fij, &Vec3::new(*ux, *uy, *uz));
+            ts[li] += Vec3::new(o[3][c], o[4][c], o[5][c]);
+            sr.partner_out[slot].set(&fij, &Vec3::new(o[6][c], o[7][c], o[8][c]));
             tch[k] = 1;
         } else if tch[k] != 0 {
             tch[k] = 0;

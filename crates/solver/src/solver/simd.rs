@@ -90,7 +90,7 @@ impl Lanes {
     }
 }
 
-/// Stage 2 with the vectorised kernel.
+/// Stage 2: the scalar oracle, or the vectorised kernel on this CPU's lanes.
 pub(super) fn contacts<N: NormalModel, T: TangentialModel>(
     lanes: Lanes,
     sr: &Solver,
@@ -101,7 +101,7 @@ pub(super) fn contacts<N: NormalModel, T: TangentialModel>(
 ) {
     let op = LaneKernel { sr, nm, tm, sp, cs };
     match lanes {
-        Lanes::Scalar => op.with_simd(pulp::Scalar),
+        Lanes::Scalar => scalar_contacts(sr, nm, tm, op.sp, op.cs),
         #[cfg(target_arch = "x86_64")]
         Lanes::V3(s) => Simd::vectorize(s, op),
         #[cfg(target_arch = "x86_64")]
