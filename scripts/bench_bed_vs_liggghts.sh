@@ -2,6 +2,7 @@
 # Side-by-side speed of polydem-solver and LIGGGHTS 3.8 on the same dense settled bed.
 #
 #   scripts/bench_bed_vs_liggghts.sh [N=10000] [CORES=1] [REPEATS=1] [STEPS=1000] [SKIN_M=2e-4]
+#   MODE=instructions scripts/bench_bed_vs_liggghts.sh N 1 1 STEPS   # callgrind counts instead
 #
 # The bed is `bench_bed`'s: N polydisperse spheres (d uniform in 1-3 mm, ratio 3, 2500 kg/m^3)
 # poured and settled in a box of five planes (x = 0, L; y = 0, L; floor z = 0), cached as
@@ -100,6 +101,29 @@ if [ "$cores" -gt 1 ]; then
   launch=(mpirun --allow-run-as-root --oversubscribe -np "$cores" ${MPI_FLAGS:-})
 else
   launch=()
+fi
+if [ "${MODE:-time}" = instructions ]; then
+  # Instructions per particle-step, independent of the machine's load: each code runs under
+  # callgrind twice, with STEPS and 2*STEPS timed steps; the difference of the two totals over
+  # N*STEPS excludes reading, pouring, the warm-up and exit. One core only.
+  [ "$cores" -eq 1 ] || { echo "MODE=instructions runs one core" >&2; exit 2; }
+  cg() { valgrind --tool=callgrind --cache-sim=no --callgrind-out-file="$work/cg.out" "$@" > "$work/cg.stdout" 2> "$work/cg.log"
+    sed -n 's/.*Collected : \([0-9]*\).*/\1/p' "$work/cg.log"; }
+  cd "$work"
+  sed -i "s/^run             $steps\$/run             \${steps}/" in.bed
+  lig1=$(cg liggghts -in in.bed -log log.1 -var steps "$steps")
+  lig2=$(cg liggghts -in in.bed -log log.2 -var steps "$((2 * steps))")
+  our1=$(cg "$bin" bed "$n" lsd-mfix 1 "$steps" "$dt" "$skin")
+  kernel=$(sed -n 's/.*kernel \([^ ]*\).*/\1/p' "$work/cg.stdout")
+  our2=$(cg "$bin" bed "$n" lsd-mfix 1 "$((2 * steps))" "$dt" "$skin")
+  python3 - "$n" "$steps" "$lig1" "$lig2" "$our1" "$our2" "$kernel" <<'PY'
+import sys
+n, s, l1, l2, o1, o2 = (int(x) for x in sys.argv[1:7])
+lig, our = (l2 - l1) / (n * s), (o2 - o1) / (n * s)
+print(f"instructions per particle-step: LIGGGHTS {lig:.0f}, polydem ({sys.argv[7]}) {our:.0f}; "
+      f"ratio LIGGGHTS/polydem {lig / our:.2f}")
+PY
+  exit 0
 fi
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "bed: $n spheres, box side $side m, dt $dt s, skin $skin m, $steps timed steps after 200, cores $cores"

@@ -295,7 +295,7 @@ impl Solver {
                 v: v3(v),
                 w: v3(w),
                 m: s.mass[i],
-                phase: s.phase[i] - 1,
+                phase: u64::from(s.phase[i] - 1),
             })
             .collect();
         self.time = s.time;

@@ -67,7 +67,7 @@ impl Solver {
                     v: *v + f * (c * im),
                     w: *w + torque[i] * (c * inv_inertia[i]),
                     m: mass[i],
-                    phase: phase1[i] - 1,
+                    phase: u64::from(phase1[i] - 1),
                 };
                 *q = [x.x, x.y, x.z, radius[i]];
                 // NaN and ±inf propagate through the sum.

@@ -58,14 +58,26 @@ pub(crate) struct PairHist {
 
 /// What the pair kernel reads of a particle, packed in one cache line (aligned, so a
 /// partner's never straddles two): velocities at the force's time, mass, phase (0-based);
-/// position and radius are in `kp`.
+/// position and radius are in `kp`. Laid out as eight 8-byte words in this order, so the lane
+/// kernel reads it as two rows of four ([`Kin::rows`]).
 #[derive(Debug, Clone, Copy, Default)]
-#[repr(align(64))]
+#[repr(C, align(64))]
 struct Kin {
     v: Vec3,
     w: Vec3,
     m: f64,
-    phase: u32,
+    phase: u64,
+}
+
+impl Kin {
+    /// The record as two rows of four words: (vx, vy, vz, ωx) and (ωy, ωz, m, phase bits).
+    #[inline(always)]
+    fn rows(&self) -> [[f64; 4]; 2] {
+        [
+            [self.v.x, self.v.y, self.v.z, self.w.x],
+            [self.w.y, self.w.z, self.m, f64::from_bits(self.phase)],
+        ]
+    }
 }
 
 /// The DEM solver. Build it with [`Solver::new`], step it with [`Solver::step`] or

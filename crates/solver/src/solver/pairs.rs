@@ -92,6 +92,13 @@ pub(super) struct BlockSprings<'a> {
     pub base: usize,
 }
 
+thread_local! {
+    /// Each worker thread's contact list, reused by every block it runs (a block runs to its
+    /// end on one thread, without yielding to another block): allocated and grown once, not
+    /// per block and step. Its contents never outlive a block.
+    static CONTACTS: std::cell::RefCell<Contacts> = std::cell::RefCell::new(Contacts::default());
+}
+
 /// The pair pass: each owner's sums go to `force`/`torque`, each partner's share to the pair's
 /// reverse-index slot ([`PartnerOut`]); the per-particle pass adds them up.
 pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: &N, tm: &T) {
@@ -133,9 +140,8 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
             .zip(roll_b)
             .enumerate()
             .with_max_len(1)
-            .for_each_init(
-                Contacts::default,
-                |cs, (b, ((((fs, ts), tch), xi), roll))| {
+            .for_each(|(b, ((((fs, ts), tch), xi), roll))| {
+                CONTACTS.with_borrow_mut(|cs| {
                     let i0 = b * BLOCK;
                     let mut sp = BlockSprings {
                         xi,
@@ -145,8 +151,8 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
                     compact(sr, i0..i0 + fs.len(), pad, tch, &mut sp, cs);
                     simd::contacts(sr.lanes, sr, nm, tm, &mut sp, cs);
                     accumulate(sr, i0, fs, ts, tch, sp.base, cs);
-                },
-            );
+                });
+            });
     }
     s.pair_touch = touch;
     s.pair_xi = xis;

@@ -151,7 +151,7 @@ impl Solver {
                     v: vel[i] + f[i] * (c * im[i]),
                     w: om[i] + t[i] * (c * ii[i]),
                     m: m[i],
-                    phase: ph[i] - 1,
+                    phase: u64::from(ph[i] - 1),
                 };
                 *q = [pos[i].x, pos[i].y, pos[i].z, r[i]];
                 k.v.norm_squared()

@@ -117,18 +117,22 @@ struct LaneKernel<'a, 'b, 'c, N, T> {
     cs: &'c mut Contacts,
 }
 
-/// Input slots of a batch, one array of lanes each.
+/// Input slots of a batch, one array of lanes each. The particle slots follow the records'
+/// word order (`kp`: x, y, z, r; [`Kin::rows`]: v, ω, m, phase), so a batch of 4 can be
+/// transposed from whole records.
 const QI: usize = 0; // x, y, z, r of the owner
 const QJ: usize = 4; // of the partner
-const VI: usize = 8; // v of the owner (at the force's time)
-const WI: usize = 11; // ω of the owner
-const VJ: usize = 14;
-const WJ: usize = 17;
-const MI: usize = 20;
-const MJ: usize = 21;
-const XI: usize = 22; // tangential spring
-const RO: usize = 25; // rolling spring
-const SLOTS: usize = 28;
+const KI: usize = 8; // v (at the force's time), ω, m, phase bits of the owner
+const KJ: usize = 16; // of the partner
+const VI: usize = KI;
+const WI: usize = KI + 3;
+const MI: usize = KI + 6;
+const VJ: usize = KJ;
+const WJ: usize = KJ + 3;
+const MJ: usize = KJ + 6;
+const XI: usize = 24; // tangential spring
+const RO: usize = 27; // rolling spring
+const SLOTS: usize = 30;
 
 impl<N: NormalModel, T: TangentialModel> WithSimd for LaneKernel<'_, '_, '_, N, T> {
     type Output = ();
@@ -142,6 +146,7 @@ impl<N: NormalModel, T: TangentialModel> WithSimd for LaneKernel<'_, '_, '_, N, 
         let n = cs.n;
         let mut buf = Buffers {
             a: [[0.0; 8]; SLOTS],
+            rows: [[[0.0; 4]; 8]; 6],
             hit: [0.0; 8],
             xs: [[0.0; 8]; 6],
         };
@@ -157,6 +162,8 @@ impl<N: NormalModel, T: TangentialModel> WithSimd for LaneKernel<'_, '_, '_, N, 
 /// batches: every lane in use is rewritten each time).
 struct Buffers {
     a: [[f64; 8]; SLOTS],
+    /// The gathered records, one row of four words per lane, before the transpose.
+    rows: [[[f64; 4]; 8]; 6],
     hit: [f64; 8],
     xs: [[f64; 8]; 6],
 }
@@ -182,23 +189,19 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     let np = sr.table.n;
     // Gather: contact c0 + lane (the last one again in unused lanes), transposed into lanes.
     let mut pp = [&sr.table.pp[0]; 8];
+    let rows = &mut buf.rows;
     for lane in 0..l {
         let c = c0 + lane.min(m - 1);
         let p = cs.pair[c] as usize;
         let (i, j) = (cs.owner[c] as usize, sr.list.pj[p] as usize);
-        let (qi, qj, ki, kj) = (&sr.kp[i], &sr.kp[j], &sr.kin[i], &sr.kin[j]);
-        for k in 0..4 {
-            a[QI + k][lane] = qi[k];
-            a[QJ + k][lane] = qj[k];
+        let (ki, kj) = (&sr.kin[i], &sr.kin[j]);
+        let ([ki0, ki1], [kj0, kj1]) = (ki.rows(), kj.rows());
+        for (r, x) in rows
+            .iter_mut()
+            .zip([sr.kp[i], sr.kp[j], ki0, ki1, kj0, kj1])
+        {
+            r[lane] = x;
         }
-        for k in 0..3 {
-            a[VI + k][lane] = ki.v[k];
-            a[WI + k][lane] = ki.w[k];
-            a[VJ + k][lane] = kj.v[k];
-            a[WJ + k][lane] = kj.w[k];
-        }
-        a[MI][lane] = ki.m;
-        a[MJ][lane] = kj.m;
         let k = p - sp.base;
         if has_xi {
             let x = sp.xi[k];
@@ -215,6 +218,11 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
         if np > 1 {
             pp[lane] = &sr.table.pp[ki.phase as usize * np + kj.phase as usize];
         }
+    }
+    // Six records per lane (kp and the two `Kin` rows of owner and partner), each row of four
+    // words becoming four slots: in registers on AVX2, word by word otherwise.
+    for (r, slot) in rows.iter().zip([QI, QJ, KI, KI + 4, KJ, KJ + 4]) {
+        transpose(s, r, &mut a[slot..slot + 4], l);
     }
     let ld = |k: usize| F::load(s, &a[k]);
     let ld3 = |k: usize| V::new(ld(k), ld(k + 1), ld(k + 2));
@@ -323,6 +331,40 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
         }
         if has_roll {
             sp.roll[k] = Vec3::new(xs[3][lane], xs[4][lane], xs[5][lane]);
+        }
+    }
+}
+
+/// Rows of four words, one per lane, into four slots of lanes: `out[w][lane] = rows[lane][w]`
+/// for the first `l` lanes. On AVX2 (4 lanes) the 4×4 transpose stays in registers: two
+/// unpacks and two lane permutes per pair of rows, exact moves of the words.
+#[inline(always)]
+fn transpose<S: Simd>(s: S, rows: &[[f64; 4]; 8], out: &mut [[f64; 8]], l: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(&v3) = (&s as &dyn std::any::Any).downcast_ref::<pulp::x86::V3>() {
+        use pulp::bytemuck::cast;
+        use std::arch::x86_64::__m256d;
+        let r: [__m256d; 4] = [rows[0], rows[1], rows[2], rows[3]].map(cast);
+        let avx = v3.avx;
+        let t0 = avx._mm256_unpacklo_pd(r[0], r[1]); // a0 a1 c0 c1
+        let t1 = avx._mm256_unpackhi_pd(r[0], r[1]); // b0 b1 d0 d1
+        let t2 = avx._mm256_unpacklo_pd(r[2], r[3]); // a2 a3 c2 c3
+        let t3 = avx._mm256_unpackhi_pd(r[2], r[3]); // b2 b3 d2 d3
+        let cols: [__m256d; 4] = [
+            avx._mm256_permute2f128_pd::<0x20>(t0, t2),
+            avx._mm256_permute2f128_pd::<0x20>(t1, t3),
+            avx._mm256_permute2f128_pd::<0x31>(t0, t2),
+            avx._mm256_permute2f128_pd::<0x31>(t1, t3),
+        ];
+        for (o, c) in out.iter_mut().zip(cols) {
+            let c: [f64; 4] = cast(c);
+            o[..4].copy_from_slice(&c);
+        }
+        return;
+    }
+    for (w, o) in out.iter_mut().enumerate() {
+        for lane in 0..l {
+            o[lane] = rows[lane][w];
         }
     }
 }
