@@ -41,6 +41,9 @@ impl PartnerOut {
 /// Owners per block of the pair pass (fixed, so results do not depend on the threads).
 pub(super) const BLOCK: usize = 256;
 
+/// The contact list's padding: the widest batch of lanes (AVX-512, 8 f64).
+pub(super) const PAD: usize = 8;
+
 /// Split `v` into consecutive slices of the lengths given by CSR offsets `start`.
 pub(super) fn split_by<'a, T>(mut v: &'a mut [T], start: &[u32]) -> Vec<&'a mut [T]> {
     let mut out = Vec::with_capacity(start.len().saturating_sub(1));
@@ -61,6 +64,10 @@ pub(super) struct Contacts {
     pub pair: Vec<u32>,
     /// Owner (particle index) of each contact.
     pub owner: Vec<u32>,
+    /// Partner (particle index) of each contact. These three are padded with copies of the
+    /// last contact to a whole batch of the widest lanes ([`PAD`]), so a kernel's batch reads
+    /// whole lanes without a tail case.
+    pub partner: Vec<u32>,
     /// Per contact: force on the owner (x, y, z), the owner's torque, the partner's torque;
     /// padded to whole batches of lanes.
     pub out: [Vec<f64>; 9],
@@ -175,9 +182,10 @@ pub(super) fn compact(
 ) {
     let start = &sr.list.start;
     let (a0, e0) = (start[owners.start] as usize, start[owners.end] as usize);
-    if cs.pair.len() < e0 - a0 {
-        cs.pair.resize(e0 - a0, 0);
-        cs.owner.resize(e0 - a0, 0);
+    if cs.pair.len() < e0 - a0 + PAD {
+        cs.pair.resize(e0 - a0 + PAD, 0);
+        cs.owner.resize(e0 - a0 + PAD, 0);
+        cs.partner.resize(e0 - a0 + PAD, 0);
     }
     let mut c = 0;
     let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
@@ -191,6 +199,7 @@ pub(super) fn compact(
             let inside = d2 < reach * reach;
             cs.pair[c] = p as u32;
             cs.owner[c] = i as u32;
+            cs.partner[c] = j;
             c += usize::from(inside);
             let k = p - a0;
             if !inside && tch[k] != 0 {
@@ -208,6 +217,12 @@ pub(super) fn compact(
         }
     }
     cs.n = c;
+    if c > 0 {
+        let last = (cs.pair[c - 1], cs.owner[c - 1], cs.partner[c - 1]);
+        for k in c..c.div_ceil(PAD) * PAD {
+            (cs.pair[k], cs.owner[k], cs.partner[k]) = last;
+        }
+    }
 }
 
 /// Stage 2 with the scalar kernel (the oracle): one contact at a time.
@@ -224,7 +239,7 @@ pub(super) fn scalar_contacts<N: NormalModel, T: TangentialModel>(
     let (mut d1, mut d2) = (Vec3::zeros(), Vec3::zeros());
     for c in 0..cs.n {
         let p = cs.pair[c] as usize;
-        let (i, j) = (cs.owner[c] as usize, sr.list.pj[p] as usize);
+        let (i, j) = (cs.owner[c] as usize, cs.partner[c] as usize);
         let k = p - sp.base;
         let (qi, qj) = (&sr.kp[i], &sr.kp[j]);
         let x = if has_xi { &mut sp.xi[k] } else { &mut d1 };

@@ -4,8 +4,10 @@
 //! Each batch gathers its contacts' particle records (`kp`: x, y, z, r; `kin`: v, ω, m) and
 //! pair parameters into lanes, runs [`super::kernel::pair_kernel`]'s operations in its order on
 //! every lane — the laws' `force_lanes`, branches as selects — and stores the force and both
-//! torques per contact (structure of arrays) and the springs back per pair. A batch's tail
-//! repeats its last contact in the unused lanes, whose results are dropped. The test
+//! torques per contact (structure of arrays) and the springs back per pair. The compaction
+//! pads the list with copies of its last contact to whole batches, so a tail batch computes
+//! them in its unused lanes and drops their results. On AVX2 the records are transposed in
+//! registers (4×4 unpack/permute). The test
 //! `simd_kernel_matches_the_scalar_oracle_bit_for_bit` holds it to the scalar kernel's bits.
 
 use pulp::{Simd, WithSimd};
@@ -187,13 +189,18 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     let (rot, rolling) = (sr.rotation, sr.spec.rolling);
     let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
     let np = sr.table.n;
-    // Gather: contact c0 + lane (the last one again in unused lanes), transposed into lanes.
+    // Gather: contact c0 + lane, transposed into lanes.
     let mut pp = [&sr.table.pp[0]; 8];
     let rows = &mut buf.rows;
+    // The list is padded to whole batches with copies of its last contact (`PAD`).
+    let (pair, owner, partner) = (
+        &cs.pair[c0..c0 + l],
+        &cs.owner[c0..c0 + l],
+        &cs.partner[c0..c0 + l],
+    );
     for lane in 0..l {
-        let c = c0 + lane.min(m - 1);
-        let p = cs.pair[c] as usize;
-        let (i, j) = (cs.owner[c] as usize, sr.list.pj[p] as usize);
+        let p = pair[lane] as usize;
+        let (i, j) = (owner[lane] as usize, partner[lane] as usize);
         let (ki, kj) = (&sr.kin[i], &sr.kin[j]);
         let ([ki0, ki1], [kj0, kj1]) = (ki.rows(), kj.rows());
         for (r, x) in rows
