@@ -163,6 +163,12 @@ fn lsd_mfix(dt: f64, skin: f64) -> SolverConfig {
     c
 }
 
+/// Warm-up steps of `table` before the timed ones: 200, or `POLYDEM_WARMUP` (fewer under
+/// callgrind, where only the difference of two runs' counts is used).
+fn warm_up() -> Result<u64, std::num::ParseIntError> {
+    std::env::var("POLYDEM_WARMUP").map_or(Ok(200), |v| v.parse())
+}
+
 fn sort_every() -> Result<u64, std::num::ParseIntError> {
     std::env::var("POLYDEM_SORT_EVERY").map_or(Ok(1000), |v| v.parse())
 }
@@ -207,7 +213,7 @@ fn bed(
 /// The cost table's bed: `bench_bed`'s 10^4 bed poured with diameters uniform in
 /// d_max/ratio..d_max (d_max = 3 mm; ratio 3 is `bed`'s), then tiled k × k in x and y
 /// (k² · 10^4 spheres in a box k times as wide) and run as `bed` (lsd, 1 g, t_c/50 of the
-/// smallest, 200 warm-up steps) for STEPS timed steps. Tiles meet where their side walls
+/// smallest, 200 warm-up steps or `POLYDEM_WARMUP`) for STEPS timed steps. Tiles meet where their side walls
 /// were, so the seams carry at most the walls' overlaps. Up to ratio 3 the pour is `bed`'s
 /// (kn = 1000 N/m) for the same simulated time (steps scaled by t_c ∝ d_min^1.5); above, a
 /// 3 mm sphere pressing a small one into the floor needs kn ∝ ratio³ to keep the overlap under
@@ -265,7 +271,7 @@ fn table(
     cfg.threads = threads;
     cfg.sort_every = sort_every()?;
     let mut s = Solver::new(&cfg, &p)?;
-    s.run_steps(200)?;
+    s.run_steps(warm_up()?)?;
     let t0 = Instant::now();
     s.run_steps(steps as u64)?;
     let wall = t0.elapsed().as_secs_f64();
