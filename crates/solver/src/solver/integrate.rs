@@ -46,51 +46,67 @@ impl Solver {
         let (mass, phase1, radius) = (&self.mass, &self.phase1, &self.radius);
         self.kin.resize(self.pos.len(), Kin::default());
         self.kp.resize(self.pos.len(), [0.0; 4]);
-        // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`).
+        // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`). Runs of
+        // GRAIN particles, each a plain loop over slices of one length (no per-element bounds
+        // checks or iterator plumbing); the maxima and the first bad index are exact, so the
+        // runs' order does not matter.
+        let combine = |a: (f64, usize, f64, f64), b: (f64, usize, f64, f64)| {
+            (
+                if a.0 >= b.0 { a.0 } else { b.0 },
+                a.1.min(b.1),
+                if a.2 >= b.2 { a.2 } else { b.2 },
+                if a.3 >= b.3 { a.3 } else { b.3 },
+            )
+        };
         let (excess, bad, v2max, drift2) = self
             .pos
-            .par_iter_mut()
-            .zip(self.vel.par_iter_mut())
-            .zip(self.omega.par_iter_mut())
-            .zip(self.kin.par_iter_mut())
-            .zip(self.kp.par_iter_mut())
+            .par_chunks_mut(GRAIN)
+            .zip(self.vel.par_chunks_mut(GRAIN))
+            .zip(self.omega.par_chunks_mut(GRAIN))
+            .zip(self.kin.par_chunks_mut(GRAIN))
+            .zip(self.kp.par_chunks_mut(GRAIN))
             .enumerate()
-            .with_max_len(GRAIN)
-            .map(|(i, ((((x, v), w), k), q))| {
-                let (f, im) = (force[i], inv_mass[i]);
-                *v += f * (im * kick);
-                *x += *v * dt;
-                if rot {
-                    *w += torque[i] * (inv_inertia[i] * kick);
+            .with_max_len(1)
+            .map(|(b, ((((xs, vs), ws), ks), qs))| {
+                let (i0, m) = (b * GRAIN, xs.len());
+                let r = i0..i0 + m;
+                let (f, t) = (&force[r.clone()], &torque[r.clone()]);
+                let (im, ii) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
+                let (xb, hs) = (&x_build[r.clone()], &half_skin[r.clone()]);
+                let (ms, ph, rad) = (&mass[r.clone()], &phase1[r.clone()], &radius[r]);
+                let (vs, ws, ks, qs) = (&mut vs[..m], &mut ws[..m], &mut ks[..m], &mut qs[..m]);
+                let mut acc = (0.0, usize::MAX, 0.0, 0.0);
+                for l in 0..m {
+                    let (x, v, w) = (&mut xs[l], &mut vs[l], &mut ws[l]);
+                    *v += f[l] * (im[l] * kick);
+                    *x += *v * dt;
+                    if rot {
+                        *w += t[l] * (ii[l] * kick);
+                    }
+                    let k = Kin {
+                        v: *v + f[l] * (c * im[l]),
+                        w: *w + t[l] * (c * ii[l]),
+                        m: ms[l],
+                        phase: u64::from(ph[l] - 1),
+                    };
+                    ks[l] = k;
+                    qs[l] = [x.x, x.y, x.z, rad[l]];
+                    // NaN and ±inf propagate through the sum.
+                    let ok = (x.x + x.y + x.z + v.x + v.y + v.z).is_finite();
+                    acc = combine(
+                        acc,
+                        (
+                            // > 0: moved beyond its half-skin (less the pair pass's look-ahead).
+                            (*x - xb[l]).norm_squared() - (hs[l] - look).max(0.0).powi(2),
+                            if ok { usize::MAX } else { i0 + l },
+                            k.v.norm_squared(),
+                            v.norm_squared(),
+                        ),
+                    );
                 }
-                *k = Kin {
-                    v: *v + f * (c * im),
-                    w: *w + torque[i] * (c * inv_inertia[i]),
-                    m: mass[i],
-                    phase: u64::from(phase1[i] - 1),
-                };
-                *q = [x.x, x.y, x.z, radius[i]];
-                // NaN and ±inf propagate through the sum.
-                let ok = (x.x + x.y + x.z + v.x + v.y + v.z).is_finite();
-                (
-                    // > 0: moved beyond its half-skin (less the pair pass's look-ahead).
-                    (*x - x_build[i]).norm_squared() - (half_skin[i] - look).max(0.0).powi(2),
-                    if ok { usize::MAX } else { i },
-                    k.v.norm_squared(),
-                    v.norm_squared(),
-                )
+                acc
             })
-            .reduce(
-                || (0.0, usize::MAX, 0.0, 0.0),
-                |a, b| {
-                    (
-                        if a.0 >= b.0 { a.0 } else { b.0 },
-                        a.1.min(b.1),
-                        if a.2 >= b.2 { a.2 } else { b.2 },
-                        if a.3 >= b.3 { a.3 } else { b.3 },
-                    )
-                },
-            );
+            .reduce(|| (0.0, usize::MAX, 0.0, 0.0), combine);
         self.v_max = v2max.sqrt();
         if self.pending_gap.is_finite() {
             // Particles added since the rebuild have no pairs: rebuild before any pair with
