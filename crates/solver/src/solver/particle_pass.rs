@@ -29,43 +29,46 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
     {
         let sr: &Solver = s;
         let keep_hist = sr.history;
+        // Runs of GRAIN particles, each a plain loop over slices of one length.
         force
-            .par_iter_mut()
-            .zip(torque.par_iter_mut())
-            .zip(wall_hist.par_iter_mut())
-            .zip(vel.par_iter_mut())
-            .zip(omega.par_iter_mut())
+            .par_chunks_mut(GRAIN)
+            .zip(torque.par_chunks_mut(GRAIN))
+            .zip(wall_hist.par_chunks_mut(GRAIN))
+            .zip(vel.par_chunks_mut(GRAIN))
+            .zip(omega.par_chunks_mut(GRAIN))
             .enumerate()
-            .with_max_len(GRAIN)
-            .for_each_init(
-                || {
-                    (
-                        Vec::<RawBuf>::new(),
-                        Vec::<WallContact>::new(),
-                        Vec::<WallHist>::new(),
-                    )
-                },
-                |(raw, wcs, newh), (i, ((((f, t), wh), v), w))| {
-                    let mut fi = *f + sr.gravity * sr.mass[i];
+            .with_max_len(1)
+            .for_each(|(b, ((((fs, ts), whs), vs), ws))| {
+                let (i0, m) = (b * GRAIN, fs.len());
+                let (ts, whs, vs, ws) = (&mut ts[..m], &mut whs[..m], &mut vs[..m], &mut ws[..m]);
+                let mass = &sr.mass[i0..i0 + m];
+                let (im, ii) = (&sr.inv_mass[i0..i0 + m], &sr.inv_inertia[i0..i0 + m]);
+                let rev = &sr.list.rev_start[i0..=i0 + m];
+                let wst = &sr.wall_start[i0..=i0 + m];
+                let (mut raw, mut wcs, mut newh) = (
+                    Vec::<RawBuf>::new(),
+                    Vec::<WallContact>::new(),
+                    Vec::<WallHist>::new(),
+                );
+                for l in 0..m {
+                    let i = i0 + l;
+                    let (f, t, wh) = (&mut fs[l], &mut ts[l], &mut whs[l]);
+                    let mut fi = *f + sr.gravity * mass[l];
                     let mut ti = *t;
-                    let (a, b) = (
-                        sr.list.rev_start[i] as usize,
-                        sr.list.rev_start[i + 1] as usize,
-                    );
-                    for o in &sr.partner_out[a..b] {
+                    for o in &sr.partner_out[rev[l] as usize..rev[l + 1] as usize] {
                         let (f, tj) = o.get();
                         fi -= f;
                         ti += tj;
                     }
-                    let (ws, we) = (sr.wall_start[i] as usize, sr.wall_start[i + 1] as usize);
-                    if ws < we {
+                    let (ws_, we) = (wst[l] as usize, wst[l + 1] as usize);
+                    if ws_ < we {
                         let vw = (sr.kin[i].v, sr.kin[i].w);
                         let margin = if N::DASHPOT_JUMPS {
                             0.5 * sr.dt * vw.0.norm()
                         } else {
                             0.0
                         };
-                        wall_contacts(sr, i, ws, we, margin, raw, wcs);
+                        wall_contacts(sr, i, ws_, we, margin, &mut raw, &mut wcs);
                         newh.clear();
                         for wc in wcs.iter() {
                             let mut h = if keep_hist {
@@ -85,7 +88,7 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
                             }
                         }
                         if keep_hist {
-                            std::mem::swap(wh, newh);
+                            std::mem::swap(wh, &mut newh);
                         }
                     } else if !wh.is_empty() {
                         wh.clear();
@@ -93,13 +96,13 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
                     *f = fi;
                     *t = ti;
                     if kick > 0.0 {
-                        *v += fi * (kick * sr.inv_mass[i]);
+                        vs[l] += fi * (kick * im[l]);
                         if rot {
-                            *w += ti * (kick * sr.inv_inertia[i]);
+                            ws[l] += ti * (kick * ii[l]);
                         }
                     }
-                },
-            );
+                }
+            });
     }
     s.force = force;
     s.torque = torque;
