@@ -321,6 +321,8 @@ pub struct SolverConfig {
     pub planes: Vec<PlaneWall>,
     /// Triangle-mesh walls.
     pub meshes: Vec<MeshWallConfig>,
+    /// Outlets: regions that remove the particles reaching them.
+    pub outlets: Vec<crate::outlet::OutletConfig>,
 }
 
 impl SolverConfig {
@@ -341,6 +343,7 @@ impl SolverConfig {
             guard: GuardConfig::default(),
             planes: Vec::new(),
             meshes: Vec::new(),
+            outlets: Vec::new(),
         }
     }
 }

@@ -35,6 +35,7 @@ pub mod error;
 pub mod inlet;
 pub mod lanes;
 mod neighbor;
+pub mod outlet;
 mod params;
 mod solver;
 pub mod timestep;
@@ -46,5 +47,6 @@ pub use config::{
 };
 pub use error::SolverError;
 pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
+pub use outlet::{OutletConfig, OutletShape, OutletStats};
 pub use solver::checkpoint::{InletState, SolverState, WallSpring};
 pub use solver::{ModelSummary, Solver, SolverWarning};

@@ -17,7 +17,8 @@
 //! re-derived from `mass` and `phase1`), `kp`, `v_max`, `look_ahead`; the pair list `list`
 //! (`start pi pj rev_start rev_pos`) with `pair_xi pair_roll pair_touch`; the wall
 //! candidates `wall_start wall_obj wall_tri`; `need_rebuild pending_gap forces_valid
-//! energy_budget energy_scale energy_ready rebuilds last_sort next_frame`. Re-derived on
+//! energy_budget energy_scale energy_ready rebuilds last_sort next_frame`, and what left through
+//! each outlet (`outlets`). Re-derived on
 //! restore: `ids` (the id set), `summary.skin`, `partner_out` (sized to the pair list).
 
 use serde::{Deserialize, Serialize};
@@ -111,6 +112,8 @@ pub struct SolverState {
     pub rebuilds: u64,
     pub last_sort: Option<u64>,
     pub next_frame: Option<f64>,
+    /// What left through each outlet.
+    pub outlets: Vec<crate::outlet::OutletStats>,
 }
 
 fn bad(problem: impl Into<String>) -> SolverError {
@@ -183,6 +186,7 @@ impl Solver {
             rebuilds: self.rebuilds,
             last_sort: self.last_sort,
             next_frame: self.next_frame,
+            outlets: self.outlets.iter().map(|o| o.1.clone()).collect(),
         }
     }
 
@@ -262,6 +266,17 @@ impl Solver {
             || s.kp.len() > n
         {
             return Err(bad("per-phase or packed arrays are inconsistent"));
+        }
+        if s.outlets.len() != self.outlets.len()
+            || s.outlets
+                .iter()
+                .any(|o| o.count.len() != n_ph || o.mass.len() != n_ph)
+        {
+            return Err(bad(format!(
+                "outlet statistics for {} outlets, the scene has {}",
+                s.outlets.len(),
+                self.outlets.len()
+            )));
         }
         let ids: HashSet<u64> = s.id.iter().copied().collect();
         if ids.len() != n {
@@ -352,6 +367,9 @@ impl Solver {
         self.rebuilds = s.rebuilds;
         self.last_sort = s.last_sort;
         self.next_frame = s.next_frame;
+        for (o, st) in self.outlets.iter_mut().zip(s.outlets) {
+            o.1 = st;
+        }
         self.stats_clock = (Instant::now(), self.step);
         Ok(())
     }

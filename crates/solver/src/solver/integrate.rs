@@ -113,6 +113,8 @@ impl Solver {
         if !(excess <= 0.0) {
             self.need_rebuild = true;
         }
+        // Outlets remove what reached them; the lists are rebuilt below.
+        self.apply_outlets();
         self.compute_forces_with(true, if vv { 0.5 * dt } else { 0.0 });
         if self.step.is_multiple_of(self.guard.check_interval) {
             self.check_guard(false)?;

@@ -33,6 +33,7 @@ mod kernel_tests;
 mod pairs;
 mod particle_pass;
 mod rebuild;
+mod remove;
 mod run;
 mod simd;
 mod summary;
@@ -129,6 +130,9 @@ pub struct Solver {
     wall_hist: Vec<Vec<WallHist>>,
     planes: Vec<Plane>,
     meshes: Vec<TriMesh>,
+    /// Outlets (unit normals) and what left through each; their names apart.
+    outlets: Vec<(crate::outlet::OutletShape, crate::outlet::OutletStats)>,
+    outlet_names: Vec<String>,
     // run control
     pool: Arc<rayon::ThreadPool>,
     /// The contact kernel's lanes.
@@ -233,6 +237,11 @@ impl Solver {
             meshes
                 .push(TriMesh::new(m).map_err(|problem| SolverError::Mesh { index: k, problem })?);
         }
+        let mut outlets = Vec::new();
+        for (k, o) in cfg.outlets.iter().enumerate() {
+            let shape = o.shape.checked(&format!("outlets[{k}]"))?;
+            outlets.push((shape, crate::outlet::OutletStats::new(cfg.phases.len())));
+        }
         let g = &cfg.guard;
         if !(g.max_overlap_fraction > 0.0 && g.energy_tolerance > 0.0 && g.check_interval > 0) {
             return Err(config_err(
@@ -307,6 +316,8 @@ impl Solver {
             wall_hist: Vec::new(),
             planes,
             meshes,
+            outlets,
+            outlet_names: cfg.outlets.iter().map(|o| o.name.clone()).collect(),
             pool: Arc::new(pool),
             lanes,
             rotation,

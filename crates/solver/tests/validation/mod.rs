@@ -3,6 +3,7 @@ mod hertz;
 mod inject;
 mod integrate;
 mod lsd;
+mod outlet;
 mod rolling;
 mod stability;
 mod walls;

@@ -1,0 +1,134 @@
+//! Particles leaving the run through outlets: the mirror of `inject.rs`. Every per-particle
+//! array is compacted in order (so the survivors keep their relative order and the spatial
+//! sort stays as good as it was), the id set forgets the removed ids, wall springs go with
+//! their particle, and the pair springs of surviving pairs are carried into the rebuild that
+//! follows at once (pairs with a removed particle are dropped).
+
+use super::*;
+
+impl Solver {
+    /// Check the outlets after a drift: remove the particles that reached one and count them.
+    /// True when any was removed (the lists then need the rebuild that `need_rebuild` asks).
+    pub(super) fn apply_outlets(&mut self) -> bool {
+        if self.outlets.is_empty() {
+            return false;
+        }
+        let outlets = &self.outlets;
+        // The first outlet (in the configuration's order) that holds each centre.
+        let hit: Vec<u32> = self
+            .pos
+            .par_iter()
+            .with_max_len(GRAIN)
+            .map(|p| {
+                outlets
+                    .iter()
+                    .position(|o| o.0.contains(p))
+                    .map_or(u32::MAX, |k| k as u32)
+            })
+            .collect();
+        if hit.iter().all(|&h| h == u32::MAX) {
+            return false;
+        }
+        let keep: Vec<bool> = hit.iter().map(|&h| h == u32::MAX).collect();
+        for (i, &h) in hit.iter().enumerate() {
+            if h != u32::MAX {
+                let ph = self.phase1[i] as usize - 1;
+                let st = &mut self.outlets[h as usize].1;
+                st.count[ph] += 1;
+                st.mass[ph] += self.mass[i];
+                st.last = Some(self.time);
+            }
+        }
+        self.remove_where(&keep);
+        true
+    }
+
+    /// Remove the particles with `keep[i] == false`; the lists are left for the next rebuild,
+    /// which `need_rebuild` asks for (nothing may read them before it).
+    pub(super) fn remove_where(&mut self, keep: &[bool]) {
+        let n = self.len();
+        debug_assert_eq!(keep.len(), n);
+        // New index of each old one (u32::MAX: removed).
+        let mut new_of_old = vec![u32::MAX; n];
+        let mut next = 0u32;
+        for (i, &k) in keep.iter().enumerate() {
+            if k {
+                new_of_old[i] = next;
+                next += 1;
+            }
+        }
+        // The energy the removed particles carry leaves the guard's budget with them.
+        for i in (0..n).filter(|&i| !keep[i]) {
+            let (m, r) = (self.mass[i], self.radius[i]);
+            self.energy_budget -= 0.5 * m * self.vel[i].norm_squared()
+                + 0.2 * m * r * r * self.omega[i].norm_squared()
+                - m * self.gravity.dot(&self.pos[i]);
+            self.ids.remove(&self.id[i]);
+        }
+        fn compact<T>(v: &mut Vec<T>, keep: &[bool]) {
+            let mut k = keep.iter();
+            v.retain(|_| *k.next().unwrap_or(&true));
+        }
+        compact(&mut self.id, keep);
+        compact(&mut self.phase1, keep);
+        compact(&mut self.diameter, keep);
+        compact(&mut self.radius, keep);
+        compact(&mut self.mass, keep);
+        compact(&mut self.inv_mass, keep);
+        compact(&mut self.inv_inertia, keep);
+        compact(&mut self.pos, keep);
+        compact(&mut self.vel, keep);
+        compact(&mut self.omega, keep);
+        compact(&mut self.force, keep);
+        compact(&mut self.torque, keep);
+        compact(&mut self.wall_hist, keep);
+        // Pair springs: the surviving pairs, renumbered, stand in for the old list until the
+        // rebuild carries them (it reads only the pairs' two ends and their springs).
+        let m = self.list.pj.len();
+        let survives: Vec<bool> = (0..m)
+            .map(|p| {
+                new_of_old[self.list.pi[p] as usize] != u32::MAX
+                    && new_of_old[self.list.pj[p] as usize] != u32::MAX
+            })
+            .collect();
+        let pi: Vec<u32> = (0..m)
+            .filter(|&p| survives[p])
+            .map(|p| new_of_old[self.list.pi[p] as usize])
+            .collect();
+        let pj: Vec<u32> = (0..m)
+            .filter(|&p| survives[p])
+            .map(|p| new_of_old[self.list.pj[p] as usize])
+            .collect();
+        if !self.pair_xi.is_empty() {
+            compact(&mut self.pair_xi, &survives);
+        }
+        if !self.pair_roll.is_empty() {
+            compact(&mut self.pair_roll, &survives);
+        }
+        self.list = PairList {
+            start: Vec::new(),
+            pi,
+            pj,
+            rev_start: Vec::new(),
+            rev_pos: Vec::new(),
+        };
+        self.pair_touch.clear();
+        self.partner_out.clear();
+        // Rewritten by the rebuild.
+        self.x_build.clear();
+        self.half_skin.clear();
+        self.kin.truncate(self.id.len());
+        self.kp.truncate(self.id.len());
+        self.need_rebuild = true;
+        self.forces_valid = false;
+    }
+
+    /// What left through each outlet so far, in the configuration's order.
+    pub fn outlet_stats(&self) -> Vec<(&str, &crate::outlet::OutletStats)> {
+        self.outlets
+            .iter()
+            .zip(&self.outlet_names)
+            .map(|(o, n)| (n.as_str(), &o.1))
+            .collect()
+    }
+}
