@@ -31,6 +31,7 @@ use polydem_core::ParticleTable;
 use polydem_core::observer::Observer;
 use polydem_record::Recording;
 use polydem_record::layout::Layout;
+use polydem_record::monitor::MonitorCsv;
 use polydem_record::observer::{Fanout, HistSpec, HistogramCsv, RerunObserver, SnapshotCsv};
 use polydem_record::vtk::{VtkOutput, plane_patch};
 use polydem_scene::{Outcome, Scene};
@@ -74,6 +75,10 @@ struct Cli {
     /// `particles.pvd`, `walls.vtp`).
     #[arg(long)]
     vtk: Option<PathBuf>,
+    /// Write each monitor's samples as `<name>.csv` into this folder (default: the current
+    /// folder, when the scene has monitors).
+    #[arg(long)]
+    monitors: Option<PathBuf>,
     /// Write a checkpoint here every --checkpoint-interval (atomically: a kill leaves the
     /// previous one intact).
     #[arg(long)]
@@ -334,6 +339,29 @@ fn run(cli: Cli) -> Result<()> {
         ));
     }
 
+    for o in &scene.file().outlets {
+        let name = o.name.as_deref().unwrap_or("outlet");
+        match (o.point, o.normal, o.region_box) {
+            (Some(p), Some(n), _) => say(format!(
+                "outlet '{name}': removes particles whose centre is behind the plane through {p:?} m with normal {n:?} (into the domain)"
+            )),
+            (_, _, Some(b)) => say(format!(
+                "outlet '{name}': removes particles whose centre enters the box {b:?} m"
+            )),
+            _ => {}
+        }
+    }
+    for m in &scene.file().monitors {
+        say(format!(
+            "monitor '{}': {} every {} s ({}) -> {}.csv",
+            m.name,
+            polydem_scene::monitor::kind_name(m.kind),
+            m.interval,
+            m.variables.join(", "),
+            m.name
+        ));
+    }
+
     // Outputs.
     let d_range = (1..=scene.phases() as u32).fold((f64::INFINITY, 0.0_f64), |(a, b), m| {
         (a.min(scene.psd(m).min()), b.max(scene.psd(m).max()))
@@ -418,6 +446,24 @@ fn run(cli: Cli) -> Result<()> {
         (None, _) => None,
     };
 
+    let monitor_dir = cli
+        .monitors
+        .clone()
+        .or_else(|| (!scene.file().monitors.is_empty()).then(|| PathBuf::from(".")));
+    let mut monitors = match (&monitor_dir, from) {
+        (Some(d), Some(o)) => Some(
+            MonitorCsv::resume(
+                d,
+                o.monitors.as_deref().ok_or_else(|| missing("--monitors"))?,
+            )
+            .with_context(|| format!("continuing the monitors in {}", d.display()))?,
+        ),
+        (Some(d), None) => {
+            Some(MonitorCsv::create(d).with_context(|| format!("creating {}", d.display()))?)
+        }
+        (None, _) => None,
+    };
+
     let stop = Arc::new(AtomicBool::new(false));
     {
         let stop = Arc::clone(&stop);
@@ -454,11 +500,12 @@ fn run(cli: Cli) -> Result<()> {
     let mut checkpoints = (0u64, 0u64, 0.0f64); // written, bytes of the last, seconds in all
     let result = loop {
         let mut fan = Fanout::default();
-        let outs: [Option<&mut dyn Observer>; 4] = [
+        let outs: [Option<&mut dyn Observer>; 5] = [
             rrd.as_mut().map(|o| o as &mut dyn Observer),
             hist.as_mut().map(|o| o as &mut dyn Observer),
             snaps.as_mut().map(|o| o as &mut dyn Observer),
             vtk.as_mut().map(|o| o as &mut dyn Observer),
+            monitors.as_mut().map(|o| o as &mut dyn Observer),
         ];
         fan.observers.extend(outs.into_iter().flatten());
         let r = run.run_to(end, &mut fan, &mut tick);
@@ -468,14 +515,16 @@ fn run(cli: Cli) -> Result<()> {
             // through): a checkpoint to continue from.
             (Ok(o), Some(p), Some(h)) if o.checkpoint_due || o.interrupted => {
                 let t = Instant::now();
+                let mut outputs = polydem_checkpoint::Outputs::of(
+                    rrd.as_ref().map(RerunObserver::recording),
+                    hist.as_ref(),
+                    snaps.as_ref(),
+                    vtk.as_ref(),
+                );
+                outputs.monitors = monitors.as_ref().map(MonitorCsv::written);
                 let ck = polydem_checkpoint::Checkpoint {
                     run: run.capture_state(),
-                    outputs: polydem_checkpoint::Outputs::of(
-                        rrd.as_ref().map(RerunObserver::recording),
-                        hist.as_ref(),
-                        snaps.as_ref(),
-                        vtk.as_ref(),
-                    ),
+                    outputs,
                 };
                 match polydem_checkpoint::write(p, h, &ck) {
                     Ok(n) => {
@@ -500,6 +549,7 @@ fn run(cli: Cli) -> Result<()> {
     drop(hist);
     drop(snaps);
     drop(vtk);
+    drop(monitors);
     let out = result?;
     if checkpoints.0 > 0 && !cli.quiet {
         eprintln!(
@@ -603,6 +653,34 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
             st.max_wait
         );
     }
+    for (name, st) in &out.outlets {
+        let per: Vec<String> = st
+            .count
+            .iter()
+            .zip(&st.mass)
+            .enumerate()
+            .map(|(k, (n, m))| format!("phase {}: {n} ({m:e} kg)", k + 1))
+            .collect();
+        eprintln!(
+            "dem-run: outlet '{name}': {} particles left ({:e} kg): {}{}",
+            st.total_count(),
+            st.total_mass(),
+            per.join(", "),
+            st.last
+                .map_or(String::new(), |t| format!("; last at t = {t:.6} s"))
+        );
+    }
+    if out.monitor_samples > 0 {
+        eprintln!(
+            "dem-run: {} monitor samples written ({})",
+            out.monitor_samples,
+            run.monitor_names()
+                .iter()
+                .map(|n| format!("{n}.csv"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     eprintln!(
         "dem-run: leaks: {} frames with particles outside the geometry (at most {})",
         out.leak_frames, out.max_leaks
@@ -612,6 +690,7 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
         ("--hist", &cli.hist),
         ("--snapshots", &cli.snapshots),
         ("--vtk", &cli.vtk),
+        ("--monitors", &cli.monitors),
         ("--output", &cli.output),
     ] {
         if let Some(p) = p {

@@ -135,6 +135,8 @@ pub struct Outputs {
     pub vtk: Option<Vec<(f64, String)>>,
     /// Bytes of the recording (`--rrd`) after its last flush, and its recording id.
     pub rrd: Option<(u64, String)>,
+    /// Monitor CSVs (`--monitors`): per monitor, its file and bytes written.
+    pub monitors: Option<Vec<(String, u64)>>,
 }
 
 impl Outputs {
@@ -150,6 +152,7 @@ impl Outputs {
             snapshots: snapshots.map(|s| (s.frames(), s.index_bytes())),
             vtk: vtk.map(|v| v.frame_list().to_vec()),
             rrd: rrd.map(|r| (r.bytes_flushed(), r.recording_id())),
+            monitors: None,
         }
     }
 }

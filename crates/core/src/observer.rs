@@ -68,6 +68,26 @@ pub struct StepStats {
     pub wall_seconds_per_step: f64,
 }
 
+/// One sample of a monitor: a statistic of the particles in a region or through a plane
+/// (MFiX's particle monitors), taken every monitor interval.
+#[derive(Debug, Clone, Copy)]
+pub struct MonitorSample<'a> {
+    /// The monitor's index in its scene (0-based).
+    pub index: usize,
+    /// Its name (the CSV file is `<name>.csv`).
+    pub name: &'a str,
+    /// What it measures, in words (the CSV's comment line).
+    pub description: &'a str,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Step index.
+    pub step: u64,
+    /// The variables' names, one per value.
+    pub columns: &'a [String],
+    /// The values (NaN for an average over no particle).
+    pub values: &'a [f64],
+}
+
 /// Why an observer could not take a frame. The solver stops and passes it on.
 #[derive(Debug, thiserror::Error)]
 pub enum ObserverError {
@@ -95,6 +115,15 @@ pub trait Observer {
         let _ = stats;
         Ok(())
     }
+
+    /// Called with each monitor sample. The default ignores them.
+    ///
+    /// # Errors
+    /// Whatever the implementation fails with; the run stops and returns it.
+    fn on_monitor(&mut self, sample: &MonitorSample<'_>) -> Result<(), ObserverError> {
+        let _ = sample;
+        Ok(())
+    }
 }
 
 /// The observer that ignores everything.
@@ -110,5 +139,8 @@ impl<O: Observer + ?Sized> Observer for &mut O {
     }
     fn on_stats(&mut self, stats: &StepStats) -> Result<(), ObserverError> {
         (**self).on_stats(stats)
+    }
+    fn on_monitor(&mut self, sample: &MonitorSample<'_>) -> Result<(), ObserverError> {
+        (**self).on_monitor(sample)
     }
 }

@@ -130,6 +130,31 @@ pub const USED: &[&str] = &[
     "bc_mi_start_time",
     "bc_mi_end_time",
     "bc_po_apply_to_des",
+    // Particle monitors (types 101–110).
+    "monitor_type",
+    "monitor_name",
+    "monitor_dt",
+    "monitor_x_w",
+    "monitor_x_e",
+    "monitor_y_s",
+    "monitor_y_n",
+    "monitor_z_b",
+    "monitor_z_t",
+    "monitor_part_phase",
+    "monitor_radius",
+    "monitor_pmass",
+    "monitor_pcount",
+    "monitor_pvol",
+    "monitor_ro_p",
+    "monitor_vel_x",
+    "monitor_vel_y",
+    "monitor_vel_z",
+    "monitor_pos_x",
+    "monitor_pos_y",
+    "monitor_pos_z",
+    "monitor_rot_x",
+    "monitor_rot_y",
+    "monitor_rot_z",
     "bc_mi_apply_to_des",
     // Output.
     "write_vtk_files",
@@ -384,17 +409,145 @@ pub const IRRELEVANT: &[Irrelevant] = &[
 /// does not have.
 pub const REFUSED: &[(&str, &str)] = &[
     (
-        "monitor_type",
-        "MFiX monitors are not translated yet; use dem-run's --hist and --snapshots outputs",
+        "monitor_t_p",
+        "particle temperature: polydem solves no energy equation",
     ),
-    ("monitor_name", "MFiX monitors are not translated yet"),
-    ("monitor_dt", "MFiX monitors are not translated yet"),
-    ("monitor_x_w", "MFiX monitors are not translated yet"),
-    ("monitor_x_e", "MFiX monitors are not translated yet"),
-    ("monitor_y_s", "MFiX monitors are not translated yet"),
-    ("monitor_y_n", "MFiX monitors are not translated yet"),
-    ("monitor_z_b", "MFiX monitors are not translated yet"),
-    ("monitor_z_t", "MFiX monitors are not translated yet"),
+    (
+        "monitor_x_p",
+        "particle species: polydem solves no species equations",
+    ),
+    (
+        "monitor_des_usr_var",
+        "user particle variables need MFiX's user routines (usr*.f)",
+    ),
+    (
+        "monitor_part_rrate",
+        "particle reaction rates: polydem has no chemistry",
+    ),
+    (
+        "monitor_part_residence_time",
+        "particle residence time is not tracked by polydem",
+    ),
+    (
+        "monitor_tavg",
+        "time-averaged monitors (_tavg.csv) are not written; average the CSV's rows",
+    ),
+    (
+        "monitor_tavg_start",
+        "time-averaged monitors (_tavg.csv) are not written; average the CSV's rows",
+    ),
+    (
+        "monitor_tavg_reset_dt",
+        "time-averaged monitors (_tavg.csv) are not written; average the CSV's rows",
+    ),
+    (
+        "monitor_ep_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_ro_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_p_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_u_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_v_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_w_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_t_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_mw_mix_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_x_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_y_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_k_turb_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_e_turb_g",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_ep_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_rop_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_ro_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_p_star",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_p_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_u_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_v_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_w_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_t_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_x_s",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_theta_m",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_scalar",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_rrate",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_fluid_rrate",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
+    (
+        "monitor_des_rrate",
+        "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)",
+    ),
     (
         "cg_stat_wt",
         "coarse-grained DEM (CGDEM) is not supported: polydem particles are real particles",

@@ -21,8 +21,8 @@ use polydem_psd::{PsdSpec, fmt_real};
 use polydem_scene::Scene;
 use polydem_scene::schema::{
     Contact, DampingKw, Domain, FillKw, Geometry, Init, InletSpec, IntegratorKw, LatticeKw,
-    NormalKw, Output, PairOverride, Params, Phase, PhaseWallOverride, Plane, RollingKw, SceneFile,
-    ShapeKw, TangentialKw,
+    MonitorKind, MonitorSpec, NormalKw, OutletShapeKw, OutletSpec, Output, PairOverride, Params,
+    Phase, PhaseWallOverride, Plane, RollingKw, SceneFile, ShapeKw, TangentialKw,
 };
 
 use crate::parse::{Deck, Entry, Value, parse_deck};
@@ -941,6 +941,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     }
     let mut inlet_phases = Vec::new();
     let mut cg_walls = Vec::new();
+    let mut outlets: Vec<OutletSpec> = Vec::new();
+    let mut open_faces: [[Option<(u32, String)>; 2]; 3] = Default::default();
     for bc in cx.first_indices("bc_type") {
         let ty = cx.text("bc_type", &[bc])?.unwrap_or_default();
         let box_ = region_box(&cx, "bc", bc)?;
@@ -1028,11 +1030,55 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                 if cx.logical("bc_po_apply_to_des", &[bc])? == Some(false) {
                     continue;
                 }
-                return Err(cx.refused(
-                    "bc_type",
-                    &[bc],
-                    "outlets (PO/MO) that remove DEM particles are not supported yet",
-                ));
+                let b = box_.ok_or_else(|| {
+                    cx.invalid(
+                        "bc_x_w",
+                        &[bc],
+                        format!("BC {bc} ('{ty}') needs its region"),
+                    )
+                })?;
+                let Some((axis, side)) = face_of(b) else {
+                    return Err(cx.refused(
+                        "bc_type",
+                        &[bc],
+                        "an outlet must lie on a domain face (its plane says which side is outside)",
+                    ));
+                };
+                let whole =
+                    (0..3).all(|a| a == axis || (b.0[a] <= lo[a] + tol && b.1[a] >= hi[a] - tol));
+                if !whole {
+                    return Err(cx.refused(
+                        "bc_type",
+                        &[bc],
+                        format!(
+                            "an outlet on part of the domain face {}_{}: polydem's domain walls are whole planes, so the rest of the face cannot stay a wall; make the outlet the whole face (an STL can close the rest)",
+                            AXES[axis],
+                            if side == 0 { "min" } else { "max" }
+                        ),
+                    ));
+                }
+                let mut point = [lo[0], lo[1], lo[2]];
+                let mut normal = [0.0; 3];
+                if side == 0 {
+                    normal[axis] = 1.0;
+                } else {
+                    point[axis] = hi[axis];
+                    normal[axis] = -1.0;
+                }
+                let name = format!("BC {bc} {ty}");
+                open_faces[axis][side] = Some((bc, name.clone()));
+                if ty == "MO" || ty == "MASS_OUTFLOW" {
+                    notes.push(format!(
+                        "{name}: removes particles as a PO does; MFiX's MO also sets the velocity of particles in their last radius before the plane to the BC's solids velocity"
+                    ));
+                }
+                outlets.push(OutletSpec {
+                    name: Some(name),
+                    shape: OutletShapeKw::Plane,
+                    point: Some(point),
+                    normal: Some(normal),
+                    region_box: None,
+                });
             }
             "CG_MI" | "CG_PO" | "OUTFLOW" | "P_INFLOW" | "PI" | "OF" => {
                 return Err(cx.refused(
@@ -1053,9 +1099,24 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             }
         }
     }
-    // Every domain face is a wall, as MFiX's default walls.
+    // Every domain face is a wall, as MFiX's default walls, except those an outlet opens.
     for (a, faces) in face_names.iter().enumerate() {
         for (s, bcs) in faces.iter().enumerate() {
+            if let Some((bc, name)) = &open_faces[a][s] {
+                if !bcs.is_empty() {
+                    return Err(cx.refused(
+                        "bc_type",
+                        &[*bc],
+                        format!(
+                            "{name} opens the domain face {}_{} that {} also claims",
+                            AXES[a],
+                            if s == 0 { "min" } else { "max" },
+                            bcs.join(", ")
+                        ),
+                    ));
+                }
+                continue;
+            }
             let mut point = [lo[0], lo[1], lo[2]];
             let mut normal = [0.0; 3];
             if s == 0 {
@@ -1078,8 +1139,11 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     }
     // Walls of the whole domain are MFiX's default walls; note once.
     notes.push(
-        "walls: every domain face is a wall (MFiX's default walls); wall BCs on a face are that wall, not a second one".to_owned(),
+        "walls: every domain face is a wall (MFiX's default walls) unless a PO/MO opens it; wall BCs on a face are that wall, not a second one".to_owned(),
     );
+    if !outlets.is_empty() {
+        notes.push("outlets (PO/MO): a particle is removed once its centre is on or beyond the outlet plane, as MFiX; MFiX's EXITING state in the last radius (PO: tangential velocity zeroed, no wall contacts) is not modelled".to_owned());
+    }
     // PSDs: a phase carried by no IC or BC is monodisperse at D_P0.
     let mut phases = Vec::new();
     let mut psds = Vec::new();
@@ -1502,6 +1566,86 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     if cg_walls.is_empty() && wall.is_some() {
         notes.push("the STL is a wall although no CG_ wall BC names it (MFiX makes every STL facet a DEM wall)".into());
     }
+    // Particle monitors (types 101–110).
+    let mut monitors = Vec::new();
+    for i in cx.first_indices("monitor_type") {
+        let t = cx.need("monitor_type", &[i], "the monitor's type")?;
+        let Some(kind) = MonitorKind::from_mfix(t as u32).filter(|_| t.fract() == 0.0) else {
+            return Err(cx.refused(
+                "monitor_type",
+                &[i],
+                "only particle monitors (types 101–110) are supported; cell-field monitors (0–14) need MFiX's Eulerian fields",
+            ));
+        };
+        let name = match cx.entry("monitor_name", &[i]) {
+            Some(Entry {
+                value: Value::Text(s),
+                ..
+            }) => s.trim().to_owned(),
+            Some(_) => {
+                return Err(cx.invalid("monitor_name", &[i], "must be a quoted string"));
+            }
+            None => format!("monitor_{i:03}"),
+        };
+        let interval = cx.need("monitor_dt", &[i], "the time between samples, s")?;
+        let b = region_box(&cx, "monitor", i)?.ok_or_else(|| {
+            cx.invalid(
+                "monitor_x_w",
+                &[i],
+                format!("is required: monitor {i} is given by monitor_x_w … monitor_z_t"),
+            )
+        })?;
+        let mut phases = Vec::new();
+        for m in 1..=mmax {
+            if cx.logical("monitor_part_phase", &[i, m])? == Some(true) {
+                phases.push(m);
+            }
+        }
+        let mut variables = Vec::new();
+        for (key, var) in [
+            ("monitor_radius", "r_p"),
+            ("monitor_pmass", "pmass"),
+            ("monitor_pcount", "pcount"),
+            ("monitor_pvol", "pvol"),
+            ("monitor_ro_p", "ro_p"),
+            ("monitor_vel_x", "vel_x"),
+            ("monitor_vel_y", "vel_y"),
+            ("monitor_vel_z", "vel_z"),
+            ("monitor_pos_x", "pos_x"),
+            ("monitor_pos_y", "pos_y"),
+            ("monitor_pos_z", "pos_z"),
+            ("monitor_rot_x", "rot_x"),
+            ("monitor_rot_y", "rot_y"),
+            ("monitor_rot_z", "rot_z"),
+        ] {
+            if cx.logical(key, &[i])? == Some(true) {
+                variables.push(var.to_owned());
+            }
+        }
+        if variables.is_empty() {
+            return Err(cx.invalid(
+                "monitor_type",
+                &[i],
+                "the monitor selects no variable (monitor_pmass, monitor_pcount, monitor_vel_x, …)",
+            ));
+        }
+        if phases.is_empty() {
+            notes.push(format!(
+                "monitor {i} ('{name}'): no monitor_part_phase({i},m) set, so every phase counts"
+            ));
+        }
+        monitors.push(MonitorSpec {
+            name,
+            kind,
+            region_box: [b.0[0], b.0[1], b.0[2], b.1[0], b.1[1], b.1[2]],
+            interval,
+            phases,
+            variables,
+        });
+    }
+    if !monitors.is_empty() {
+        notes.push("monitors: region monitors use the given coordinates (MFiX snaps them to the fluid grid's cell faces); written as <monitor_name>.csv by dem-run --monitors DIR".to_owned());
+    }
     // Output.
     let mut frame = None;
     if cx.logical("write_vtk_files", &[])? != Some(false) {
@@ -1546,6 +1690,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
         contact,
         inits,
         inlets,
+        outlets,
+        monitors,
         output: Output {
             frame_interval,
             hist_bins: 20,

@@ -466,8 +466,8 @@ fn unknown_keywords_name_their_line_and_the_nearest_key() {
 fn each_unsupported_feature_is_refused_by_name() {
     let cases: &[(&str, &[&str])] = &[
         (
-            "monitor_type(1) = 101\n",
-            &["t.mfx:16", "`monitor_type(1)`", "monitors"],
+            "monitor_type(1) = 1\n",
+            &["t.mfx:16", "monitor_type(1) = 1", "types 101–110"],
         ),
         ("units = 'CGS'\n", &["units = 'CGS'", "SI"]),
         ("run_type = 'restart_1'\n", &["run_type", "restart"]),
@@ -488,8 +488,8 @@ fn each_unsupported_feature_is_refused_by_name() {
         ),
         ("cg_stat_wt(1) = 8\n", &["CGDEM"]),
         (
-            "bc_type(1) = 'PO'\nbc_x_w(1) = 0 bc_x_e(1) = 0.01 bc_y_s(1) = 0 bc_y_n(1) = 0.01 bc_z_b(1) = 0 bc_z_t(1) = 0\n",
-            &["bc_type(1) = 'PO'", "outlets"],
+            "bc_type(1) = 'PO'\nbc_x_w(1) = 0 bc_x_e(1) = 0.005 bc_y_s(1) = 0 bc_y_n(1) = 0.01 bc_z_b(1) = 0 bc_z_t(1) = 0\n",
+            &["bc_type(1) = 'PO'", "part of the domain face"],
         ),
         (
             "bc_type(1) = 'CG_MI'\n",

@@ -15,6 +15,7 @@
 //! same seed give recordings with the same logged data but not byte-identical files.
 
 pub mod layout;
+pub mod monitor;
 pub mod observer;
 pub mod vtk;
 

@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 
 use polydem_core::csv_schema::push_f64;
 use polydem_core::histogram::HIST_HEADER;
-use polydem_core::observer::{FrameView, Observer, ObserverError, StepStats};
+use polydem_core::observer::{FrameView, MonitorSample, Observer, ObserverError, StepStats};
 use polydem_core::{Histogram, ParticleTable};
 
 use crate::{RecordError, Recording};
@@ -141,6 +141,18 @@ impl Observer for RerunObserver {
             self.rec.log_scalar(name, v).map_err(rec_err)?;
         }
         self.rec.flush().map_err(rec_err)
+    }
+
+    fn on_monitor(&mut self, m: &MonitorSample<'_>) -> Result<(), ObserverError> {
+        self.rec.set_time(m.step as i64, Some(m.time));
+        for (c, v) in m.columns.iter().zip(m.values) {
+            if v.is_finite() {
+                self.rec
+                    .log_scalar(&format!("monitors/{}/{c}", m.name), *v)
+                    .map_err(rec_err)?;
+            }
+        }
+        Ok(())
     }
 }
 
@@ -368,6 +380,12 @@ impl Observer for Fanout<'_> {
     fn on_stats(&mut self, stats: &StepStats) -> Result<(), ObserverError> {
         for o in &mut self.observers {
             o.on_stats(stats)?;
+        }
+        Ok(())
+    }
+    fn on_monitor(&mut self, sample: &MonitorSample<'_>) -> Result<(), ObserverError> {
+        for o in &mut self.observers {
+            o.on_monitor(sample)?;
         }
         Ok(())
     }

@@ -13,15 +13,15 @@ use polydem_seed::{
 };
 use polydem_solver::{
     ContactConfig, Inlet, InletConfig, InletRandom, InletRate, InletShape, IntegratorKind,
-    Interaction, MeshWallConfig, PhaseMaterial, PlaneWall, Solver, SolverConfig, SolverError,
-    TimeStepRule,
+    Interaction, MeshWallConfig, OutletConfig, OutletShape, PhaseMaterial, PlaneWall, Solver,
+    SolverConfig, SolverError, TimeStepRule,
 };
 use rand_core::Rng as _;
 
 use crate::run::Run;
 use crate::schema::{
-    DampingKw, FillKw, IntegratorKw, LatticeKw, NormalKw, Params, RollingKw, SceneFile, ShapeKw,
-    TangentialKw,
+    DampingKw, FillKw, IntegratorKw, LatticeKw, NormalKw, OutletShapeKw, Params, RollingKw,
+    SceneFile, ShapeKw, TangentialKw,
 };
 use crate::{SceneError, invalid};
 
@@ -449,6 +449,74 @@ impl Scene {
                 ));
             }
         }
+        let mut outlet_names = Vec::new();
+        for (k, o) in f.outlets.iter().enumerate() {
+            let key = format!("outlet[{}]", k + 1);
+            let name = o
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("outlet {}", k + 1));
+            if outlet_names.contains(&name) {
+                return Err(invalid(
+                    format!("{key}.name"),
+                    format!("'{name}' is used twice"),
+                ));
+            }
+            outlet_names.push(name);
+            match o.shape {
+                OutletShapeKw::Plane => {
+                    if o.region_box.is_some() {
+                        return Err(invalid(
+                            format!("{key}.box"),
+                            "applies to shape = \"box\" only",
+                        ));
+                    }
+                    if !o.point.as_ref().is_some_and(finite3) {
+                        return Err(invalid(
+                            format!("{key}.point"),
+                            "shape = \"plane\" needs a finite point (m)",
+                        ));
+                    }
+                    if !o.normal.as_ref().is_some_and(nonzero3) {
+                        return Err(invalid(
+                            format!("{key}.normal"),
+                            "shape = \"plane\" needs a finite non-zero normal into the domain",
+                        ));
+                    }
+                }
+                OutletShapeKw::Box => {
+                    if o.point.is_some() || o.normal.is_some() {
+                        return Err(invalid(
+                            format!("{key}.point"),
+                            "point and normal apply to shape = \"plane\" only",
+                        ));
+                    }
+                    let ok = o.region_box.is_some_and(|b| {
+                        b.iter().all(|x| !x.is_nan()) && (0..3).all(|a| b[a] < b[a + 3])
+                    });
+                    if !ok {
+                        return Err(invalid(
+                            format!("{key}.box"),
+                            "shape = \"box\" needs [xlo, ylo, zlo, xhi, yhi, zhi] with lo < hi",
+                        ));
+                    }
+                }
+            }
+        }
+        let mut monitor_names = Vec::new();
+        for (k, m) in f.monitors.iter().enumerate() {
+            crate::monitor::Monitor::new(m, k + 1, f.phases.len())?;
+            if monitor_names.contains(&m.name) {
+                return Err(invalid(
+                    format!("monitor[{}].name", k + 1),
+                    format!(
+                        "'{}' is used twice (each monitor writes <name>.csv)",
+                        m.name
+                    ),
+                ));
+            }
+            monitor_names.push(m.name.clone());
+        }
         let o = &f.output;
         if !(o.frame_interval.is_finite() && o.frame_interval > 0.0) {
             return Err(invalid(
@@ -781,6 +849,30 @@ impl Scene {
                 one_sided: f.geometry.one_sided,
             });
         }
+        cfg.outlets = f
+            .outlets
+            .iter()
+            .enumerate()
+            .map(|(k, o)| OutletConfig {
+                name: o
+                    .name
+                    .clone()
+                    .unwrap_or_else(|| format!("outlet {}", k + 1)),
+                shape: match o.shape {
+                    OutletShapeKw::Plane => OutletShape::Plane {
+                        point: v3(o.point.unwrap_or_default()),
+                        normal: v3(o.normal.unwrap_or_default()),
+                    },
+                    OutletShapeKw::Box => {
+                        let b = o.region_box.unwrap_or_default();
+                        OutletShape::Box {
+                            min: Vec3::new(b[0], b[1], b[2]),
+                            max: Vec3::new(b[3], b[4], b[5]),
+                        }
+                    }
+                },
+            })
+            .collect();
         cfg
     }
 
@@ -879,6 +971,13 @@ impl Scene {
             })?;
             inlets.push((inlet, r));
         }
+        let mut monitors = Vec::new();
+        for (k, m) in self.file.monitors.iter().enumerate() {
+            let mut m = crate::monitor::Monitor::new(m, k + 1, self.file.phases.len())?;
+            m.next = solver.time();
+            monitors.push(m);
+        }
+        let densities = self.file.phases.iter().map(|p| p.density).collect();
         let contain = if self.file.geometry.contain {
             wall
         } else {
@@ -892,6 +991,7 @@ impl Scene {
             (self.file.domain.lo, self.file.domain.hi),
             self.file.output.frame_interval,
             reports,
+            (monitors, densities),
         ))
     }
 }

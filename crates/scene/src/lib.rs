@@ -56,6 +56,7 @@
 pub mod schema;
 
 mod build;
+pub mod monitor;
 mod run;
 
 use std::path::PathBuf;

@@ -38,6 +38,8 @@ pub struct RunState {
     pub leaks: (u64, u64, u64),
     /// Wall-clock seconds spent stepping before the capture.
     pub wall_seconds: f64,
+    /// Per monitor: the time of its next sample, s; and the samples taken.
+    pub monitors: (Vec<f64>, u64),
 }
 
 impl Run {
@@ -98,6 +100,10 @@ impl Run {
                 self.last_leaks as u64,
             ),
             wall_seconds: self.wall_time.as_secs_f64(),
+            monitors: (
+                self.monitors.iter().map(|m| m.next).collect(),
+                self.monitor_samples,
+            ),
         }
     }
 
@@ -117,7 +123,21 @@ impl Run {
                 ),
             ));
         }
+        if s.monitors.0.len() != self.monitors.len() {
+            return Err(invalid(
+                "checkpoint",
+                format!(
+                    "holds {} monitors, the scene has {}",
+                    s.monitors.0.len(),
+                    self.monitors.len()
+                ),
+            ));
+        }
         self.solver.restore_state(s.solver)?;
+        for (m, next) in self.monitors.iter_mut().zip(&s.monitors.0) {
+            m.next = *next;
+        }
+        self.monitor_samples = s.monitors.1;
         for ((inlet, rng), (st, psd, place)) in self.inlets.iter_mut().zip(s.inlets) {
             inlet.restore_state(st);
             rng.psd = psd;

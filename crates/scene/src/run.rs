@@ -2,10 +2,10 @@
 
 use std::time::{Duration, Instant};
 
-use polydem_core::observer::Observer;
+use polydem_core::observer::{MonitorSample, Observer};
 use polydem_geometry::{Point3, WallMesh};
 use polydem_seed::SeedReport;
-use polydem_solver::{Inlet, InletStats, Solver};
+use polydem_solver::{Inlet, InletStats, OutletStats, Solver};
 
 use crate::SceneError;
 use crate::build::InletRng;
@@ -56,6 +56,10 @@ pub struct Outcome {
     pub leak_frames: u64,
     /// Per inlet: what it did.
     pub inlets: Vec<InletStats>,
+    /// Per outlet: its name and what left through it.
+    pub outlets: Vec<(String, OutletStats)>,
+    /// Monitor samples taken.
+    pub monitor_samples: u64,
 }
 
 /// A built scene, ready to step.
@@ -77,6 +81,10 @@ pub struct Run {
     frame_clock: (Instant, u64),
     checkpoint_interval: Option<f64>,
     next_checkpoint: Option<f64>,
+    monitors: Vec<crate::monitor::Monitor>,
+    /// Density per phase (the monitors' masses).
+    densities: Vec<f64>,
+    monitor_samples: u64,
 }
 
 impl std::fmt::Debug for Run {
@@ -98,6 +106,7 @@ impl Run {
         domain: ([f64; 3], [f64; 3]),
         frame_interval: f64,
         seed_reports: Vec<SeedReport>,
+        (monitors, densities): (Vec<crate::monitor::Monitor>, Vec<f64>),
     ) -> Self {
         Run {
             solver,
@@ -117,7 +126,49 @@ impl Run {
             frame_clock: (Instant::now(), 0),
             checkpoint_interval: None,
             next_checkpoint: None,
+            monitors,
+            densities,
+            monitor_samples: 0,
         }
+    }
+
+    /// The monitors' names, in the scene's order.
+    pub fn monitor_names(&self) -> Vec<&str> {
+        self.monitors.iter().map(|m| m.name.as_str()).collect()
+    }
+
+    /// Sample the monitors that are due (each at most once per call), reporting through `obs`.
+    fn sample_monitors<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<(), SceneError> {
+        let t = self.solver.time();
+        let half = 0.5 * self.solver.dt();
+        for (k, m) in self.monitors.iter_mut().enumerate() {
+            if t < m.next - half {
+                continue;
+            }
+            let f = self.solver.frame();
+            let values = m.sample(&f, &self.densities);
+            obs.on_monitor(&MonitorSample {
+                index: k,
+                name: &m.name,
+                description: &m.description,
+                time: t,
+                step: f.step,
+                columns: &m.columns,
+                values: &values,
+            })?;
+            self.monitor_samples += 1;
+            while m.next < t + half {
+                m.next += m.interval;
+            }
+        }
+        Ok(())
+    }
+
+    fn next_monitor(&self) -> f64 {
+        self.monitors
+            .iter()
+            .map(|m| m.next)
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// The solver.
@@ -190,6 +241,13 @@ impl Run {
             max_leaks: self.max_leaks,
             leak_frames: self.leak_frames,
             inlets: self.inlets.iter().map(|(i, _)| *i.stats()).collect(),
+            outlets: self
+                .solver
+                .outlet_stats()
+                .into_iter()
+                .map(|(n, s)| (n.to_owned(), s.clone()))
+                .collect(),
+            monitor_samples: self.monitor_samples,
         }
     }
 
@@ -226,6 +284,7 @@ impl Run {
             // Inlets due at the start place their particles before the first frame.
             self.inject()?;
             self.report(obs)?;
+            self.sample_monitors(obs)?;
             self.next_frame = Some(self.solver.time() + self.frame_interval);
         }
         let clock = Instant::now();
@@ -241,6 +300,7 @@ impl Run {
                 }
                 self.solver.run_until(next, None, &mut ())?;
                 self.inject()?;
+                self.sample_monitors(obs)?;
                 continue;
             }
             if t >= t_end - 0.5 * dt {
@@ -250,12 +310,14 @@ impl Run {
             let target = t_end
                 .min(nf)
                 .min(self.next_event())
+                .min(self.next_monitor())
                 .min(t + CHUNK_STEPS * dt)
                 .max(t + dt);
             let (s0, n0) = (self.solver.steps(), self.solver.len());
             self.solver.run_until(target, None, &mut ())?;
             self.particle_steps += u128::from(self.solver.steps() - s0) * n0 as u128;
             self.inject()?;
+            self.sample_monitors(obs)?;
             let dt = self.solver.dt();
             if self.solver.time() >= nf - 0.5 * dt {
                 self.report(obs)?;

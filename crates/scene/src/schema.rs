@@ -25,6 +25,12 @@
 //! [[inlet]]           phase, shape = circle|rectangle, center, normal (into the domain),
 //!                     radius | size = [a, b] + u_axis, velocity,
 //!                     solids_fraction | volume_rate | mass_rate, start, end, area, attempts
+//! [[outlet]]          name, shape = plane|box, point + normal (plane: the side the normal
+//!                     points away from is outside) | box = [xlo, ylo, zlo, xhi, yhi, zhi]
+//! [[monitor]]         name (file <name>.csv), kind = sum|min|max|average|stdev|
+//!                     mass_average|volume_average|flow|mass_flow|volume_flow (MFiX 101…110),
+//!                     box = [xlo, ylo, zlo, xhi, yhi, zhi] (flow kinds: one side flat, the
+//!                     plane), interval (s), phases (default all), variables
 //! [output]            frame_interval, hist_bins, checkpoint_interval
 //! [run]               end_time, dt | dt_factor, force_dt, integrator, threads, seed, skin
 //! ```
@@ -56,10 +62,139 @@ pub struct SceneFile {
     /// Mass inlets.
     #[serde(default, rename = "inlet", skip_serializing_if = "Vec::is_empty")]
     pub inlets: Vec<InletSpec>,
+    /// Outlets.
+    #[serde(default, rename = "outlet", skip_serializing_if = "Vec::is_empty")]
+    pub outlets: Vec<OutletSpec>,
+    /// Particle monitors.
+    #[serde(default, rename = "monitor", skip_serializing_if = "Vec::is_empty")]
+    pub monitors: Vec<MonitorSpec>,
     /// Outputs.
     pub output: Output,
     /// Run control.
     pub run: Run,
+}
+
+/// Outlet shapes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutletShapeKw {
+    /// A plane (`point`, `normal` into the domain): centres behind it have left.
+    Plane,
+    /// A box (`box`): centres inside it have left.
+    Box,
+}
+
+/// `[[outlet]]`: particles whose centre reaches it leave the run.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutletSpec {
+    /// Name for the log and the summary (default `outlet <k>`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub name: Option<String>,
+    /// Its shape.
+    pub shape: OutletShapeKw,
+    /// Plane: a point on it, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point: Option<[f64; 3]>,
+    /// Plane: its normal, pointing into the domain.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 3]>,
+    /// Box: `[xlo, ylo, zlo, xhi, yhi, zhi]`, m.
+    #[serde(default, rename = "box", skip_serializing_if = "Option::is_none")]
+    pub region_box: Option<[f64; 6]>,
+}
+
+/// What a monitor computes (MFiX's DEM monitor types 101…110).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MonitorKind {
+    /// 101: Σ of each variable over the particles in the box.
+    Sum,
+    /// 102: minimum.
+    Min,
+    /// 103: maximum.
+    Max,
+    /// 104: arithmetic mean.
+    Average,
+    /// 105: standard deviation (population, as MFiX).
+    Stdev,
+    /// 106: mass-weighted mean.
+    MassAverage,
+    /// 107: volume-weighted mean.
+    VolumeAverage,
+    /// 108: flow through the plane: Σ var·v_n/(2r) over the particles within 2r of the
+    /// plane (shifted by r), the larger in magnitude of the two sides (so `pmass` gives
+    /// kg/s, `pcount` particles/s; positive along the axis).
+    Flow,
+    /// 109: the same with each particle weighted by its mass.
+    MassFlow,
+    /// 110: the same with each particle weighted by its volume.
+    VolumeFlow,
+}
+
+impl MonitorKind {
+    /// MFiX's `monitor_type` number.
+    pub fn mfix_type(self) -> u32 {
+        match self {
+            MonitorKind::Sum => 101,
+            MonitorKind::Min => 102,
+            MonitorKind::Max => 103,
+            MonitorKind::Average => 104,
+            MonitorKind::Stdev => 105,
+            MonitorKind::MassAverage => 106,
+            MonitorKind::VolumeAverage => 107,
+            MonitorKind::Flow => 108,
+            MonitorKind::MassFlow => 109,
+            MonitorKind::VolumeFlow => 110,
+        }
+    }
+
+    /// The kind of MFiX's `monitor_type` number, if it is a particle monitor.
+    pub fn from_mfix(t: u32) -> Option<MonitorKind> {
+        Some(match t {
+            101 => MonitorKind::Sum,
+            102 => MonitorKind::Min,
+            103 => MonitorKind::Max,
+            104 => MonitorKind::Average,
+            105 => MonitorKind::Stdev,
+            106 => MonitorKind::MassAverage,
+            107 => MonitorKind::VolumeAverage,
+            108 => MonitorKind::Flow,
+            109 => MonitorKind::MassFlow,
+            110 => MonitorKind::VolumeFlow,
+            _ => return None,
+        })
+    }
+
+    /// Whether it measures a flow through a plane.
+    pub fn is_flow(self) -> bool {
+        matches!(
+            self,
+            MonitorKind::Flow | MonitorKind::MassFlow | MonitorKind::VolumeFlow
+        )
+    }
+}
+
+/// `[[monitor]]`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonitorSpec {
+    /// Name: the CSV is `<name>.csv`, the recording's scalars `monitors/<name>/<variable>`.
+    pub name: String,
+    /// What it computes.
+    pub kind: MonitorKind,
+    /// The region `[xlo, ylo, zlo, xhi, yhi, zhi]`, m (bounds included); for a flow, the
+    /// plane: one axis with lo = hi, the other two bounding the patch.
+    #[serde(rename = "box")]
+    pub region_box: [f64; 6],
+    /// Simulated time between samples, s (the first at the start).
+    pub interval: f64,
+    /// Phases counted (default: all).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub phases: Vec<u32>,
+    /// Variables, MFiX's names: `pmass`, `pcount`, `pvol`, `r_p`, `ro_p`, `vel_x`, `vel_y`,
+    /// `vel_z`, `pos_x`, `pos_y`, `pos_z`, `rot_x`, `rot_y`, `rot_z`.
+    pub variables: Vec<String>,
 }
 
 /// `[domain]`.
