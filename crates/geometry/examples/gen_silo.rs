@@ -2,9 +2,9 @@
 //! orifice (the hopper generator with a 0.1 mm high "cone", i.e. a flat floor, no outlet
 //! tube, open top and bottom), for the Beverloo discharge scene `data/scenes/silo_discharge.toml`.
 //!
-//! Axis along y at x = z = 0.025 m; regular 32-gon, circumradius 25 mm (silo) and 10 mm
-//! (orifice: equal-area diameter 19.936 mm); floor at y = 0 (to 0.1 mm at the wall); top at
-//! y = 0.09 m; normals inward.
+//! The shape is [`HopperSpec::polydem_silo`]. The test
+//! `committed_silo_stl_is_regenerated_byte_identically` fails when the committed file
+//! differs from what this writes.
 //!
 //! ```sh
 //! cargo run --release -p polydem-geometry --example gen_silo            # writes data/geometry/silo.stl
@@ -26,24 +26,7 @@ fn main() -> ExitCode {
         },
         PathBuf::from,
     );
-    let spec = HopperSpec {
-        axis_x: 0.025,
-        axis_z: 0.025,
-        cylinder_radius: 0.025,
-        orifice_radius: 0.01,
-        y_outlet_bottom: 0.0,
-        y_cone_bottom: 0.0,
-        y_cone_top: 1e-4,
-        y_top: 0.09,
-        segments: 32,
-        angle_offset: 0.0,
-        cylinder_bands: 4,
-        cone_bands: 1,
-        outlet_bands: 1,
-        open_top: true,
-        open_bottom: true,
-        inward_normals: true,
-    };
+    let spec = HopperSpec::polydem_silo();
     let params = match HopperParams::new(spec) {
         Ok(p) => p,
         Err(e) => {

@@ -134,6 +134,34 @@ impl HopperSpec {
     }
 }
 
+impl HopperSpec {
+    /// polydem's flat-bottomed silo (`data/geometry/silo.stl`, the Beverloo discharge scene
+    /// `data/scenes/silo_discharge.toml`): axis along y at x = z = 0.025 m, a regular 32-gon of
+    /// circumradius 25 mm up to y = 0.09 m, a floor at y = 0 (a "cone" 0.1 mm high, 0.4°)
+    /// around a central orifice of circumradius 10 mm (equal-area diameter 19.936 mm), no
+    /// outlet tube; open top and bottom; inward normals.
+    pub fn polydem_silo() -> Self {
+        Self {
+            axis_x: 0.025,
+            axis_z: 0.025,
+            cylinder_radius: 0.025,
+            orifice_radius: 0.01,
+            y_outlet_bottom: 0.0,
+            y_cone_bottom: 0.0,
+            y_cone_top: 1e-4,
+            y_top: 0.09,
+            segments: 32,
+            angle_offset: 0.0,
+            cylinder_bands: 4,
+            cone_bands: 1,
+            outlet_bands: 1,
+            open_top: true,
+            open_bottom: true,
+            inward_normals: true,
+        }
+    }
+}
+
 /// Validated hopper parameters (see [`HopperSpec`] for their meaning); build with
 /// [`HopperParams::new`] or [`HopperParams::mfix_tutorial`], mesh with [`hopper`].
 #[derive(Debug, Clone, PartialEq)]

@@ -991,8 +991,8 @@ impl Scene {
             (self.file.domain.lo, self.file.domain.hi),
             self.file.output.frame_interval,
             reports,
-            (monitors, densities),
-        ))
+        )
+        .with_monitors(monitors, densities))
     }
 }
 

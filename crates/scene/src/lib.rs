@@ -10,9 +10,11 @@
 //!   initial particles (the scene's `[[init]]` lattices, or particles given by the caller,
 //!   checked for overlaps and for lying in the domain), a [`polydem_solver::Solver`] with
 //!   only the model parts the scene needs, and the inlets.
-//! - [`Run::run_to`] steps the solver between inlet events and frame times, reporting frames
-//!   through a [`polydem_core::observer::Observer`] and counting particles outside the
-//!   geometry (leaks) at every frame.
+//! - [`Run::run_to`] steps the solver between inlet events, monitor samples and frame
+//!   times, reporting frames and monitor samples ([`monitor`]) through a
+//!   [`polydem_core::observer::Observer`] and counting particles outside the geometry
+//!   (leaks) at every frame; outlets remove particles inside the solver and the
+//!   [`Outcome`] counts them.
 //!
 //! Random streams (all from `[run].seed`): the first `[[init]]` samples its PSD on
 //! `"psd-sample"` and jitters on `"seed-lattice/jitter"`, the streams `psd-sample` and

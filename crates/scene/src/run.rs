@@ -106,7 +106,6 @@ impl Run {
         domain: ([f64; 3], [f64; 3]),
         frame_interval: f64,
         seed_reports: Vec<SeedReport>,
-        (monitors, densities): (Vec<crate::monitor::Monitor>, Vec<f64>),
     ) -> Self {
         Run {
             solver,
@@ -126,10 +125,21 @@ impl Run {
             frame_clock: (Instant::now(), 0),
             checkpoint_interval: None,
             next_checkpoint: None,
-            monitors,
-            densities,
+            monitors: Vec::new(),
+            densities: Vec::new(),
             monitor_samples: 0,
         }
+    }
+
+    /// The monitors and the density of each phase (their masses).
+    pub(crate) fn with_monitors(
+        mut self,
+        monitors: Vec<crate::monitor::Monitor>,
+        densities: Vec<f64>,
+    ) -> Self {
+        self.monitors = monitors;
+        self.densities = densities;
+        self
     }
 
     /// The monitors' names, in the scene's order.

@@ -241,3 +241,20 @@ fn committed_hopper_stl_is_regenerated_byte_identically() {
         "data/geometry/hopper.stl is stale: run the gen_hopper example"
     );
 }
+
+/// `data/geometry/silo.stl` is exactly what `examples/gen_silo.rs` writes now.
+#[test]
+fn committed_silo_stl_is_regenerated_byte_identically() {
+    let committed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/geometry/silo.stl"
+    ))
+    .expect("data/geometry/silo.stl is committed");
+    let mesh = hopper(&HopperParams::new(HopperSpec::polydem_silo()).unwrap());
+    let mut now = Vec::new();
+    write_stl_ascii_to(&mut now, &mesh, "polydem_silo").unwrap();
+    assert!(
+        committed == now,
+        "data/geometry/silo.stl is stale: run the gen_silo example"
+    );
+}
