@@ -515,6 +515,12 @@ fn run(cli: Cli) -> Result<()> {
             // through): a checkpoint to continue from.
             (Ok(o), Some(p), Some(h)) if o.checkpoint_due || o.interrupted => {
                 let t = Instant::now();
+                // Monitor scalars logged since the last frame are in the recording too.
+                if let Some(r) = rrd.as_ref()
+                    && let Err(e) = r.recording().flush()
+                {
+                    break Err(anyhow::Error::new(e));
+                }
                 let mut outputs = polydem_checkpoint::Outputs::of(
                     rrd.as_ref().map(RerunObserver::recording),
                     hist.as_ref(),

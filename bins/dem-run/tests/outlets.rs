@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 mod common;
-use common::{dem_run, ok, repo, scratch};
+use common::{dem_run, ok, repo, rrd_rows, scratch};
 
 /// A monitor CSV: its column names and rows (the comment line skipped).
 fn monitor_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
@@ -228,4 +228,37 @@ fn monitor_csvs_continue_across_a_restart() {
         .output()
         .unwrap());
     assert_eq!(files(&full), files(&cut));
+}
+
+#[test]
+fn monitors_are_scalars_in_the_recording_with_the_csv_values() {
+    let dir = scratch("drain-rrd");
+    let rrd = dir.join("run.rrd");
+    ok(&dem_run()
+        .arg(DRAIN)
+        .args(["--end-time", "0.005", "-q", "--monitors"])
+        .arg(dir.join("mon"))
+        .arg("--rrd")
+        .arg(&rrd)
+        .output()
+        .unwrap());
+    let csv = monitor_csv(&dir.join("mon/InBox.csv"));
+    let want: Vec<f64> = column(&csv, "pcount").iter().map(|x| x.1).collect();
+    assert_eq!(want.len(), 6);
+    let got: Vec<f64> = rrd_rows(&rrd)
+        .iter()
+        .filter(|(e, _)| e == "/monitors/InBox/pcount")
+        .map(|(_, r)| {
+            let cell = r
+                .iter()
+                .find(|(k, _)| k.contains("Scalars"))
+                .map(|(_, v)| v.clone())
+                .unwrap();
+            cell.trim_matches(|c| c == '[' || c == ']')
+                .trim()
+                .parse()
+                .unwrap()
+        })
+        .collect();
+    assert_eq!(got, want);
 }
