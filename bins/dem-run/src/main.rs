@@ -351,14 +351,23 @@ fn run(cli: Cli) -> Result<()> {
             _ => {}
         }
     }
+    // Monitors write into --monitors, or the current folder (as MFiX writes into its run
+    // folder).
+    let monitor_dir = cli
+        .monitors
+        .clone()
+        .or_else(|| (!scene.file().monitors.is_empty()).then(|| PathBuf::from(".")));
     for m in &scene.file().monitors {
+        let file = monitor_dir
+            .as_ref()
+            .map_or_else(PathBuf::new, |d| d.join(format!("{}.csv", m.name)));
         say(format!(
-            "monitor '{}': {} every {} s ({}) -> {}.csv",
+            "monitor '{}': {} every {} s ({}) -> {}",
             m.name,
             polydem_scene::monitor::kind_name(m.kind),
             m.interval,
             m.variables.join(", "),
-            m.name
+            file.display()
         ));
     }
 
@@ -446,10 +455,6 @@ fn run(cli: Cli) -> Result<()> {
         (None, _) => None,
     };
 
-    let monitor_dir = cli
-        .monitors
-        .clone()
-        .or_else(|| (!scene.file().monitors.is_empty()).then(|| PathBuf::from(".")));
     let mut monitors = match (&monitor_dir, from) {
         (Some(d), Some(o)) => Some(
             MonitorCsv::resume(
