@@ -152,6 +152,8 @@ fn outputs(dir: &Path) -> Vec<String> {
         p("snaps"),
         "--monitors".into(),
         p("mon"),
+        "--vtk".into(),
+        p("vtk"),
     ]
 }
 
@@ -165,6 +167,8 @@ fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
         "mon/InBox.csv",
         "mon/floor_flow.csv",
         "mon/monitor_003.csv",
+        "vtk/particles.pvd",
+        "vtk/particles_00003.vtp",
     ] {
         let p = dir.join(rel);
         out.push((
