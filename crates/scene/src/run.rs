@@ -303,8 +303,9 @@ impl Run {
             let dt = self.solver.dt();
             let t = self.solver.time();
             if dt <= 0.0 {
-                // Nothing to step yet (no particle, none due): jump to the next event.
-                let next = self.next_event().min(t_end);
+                // Nothing to step yet (no particle, none due): jump to the next event (an
+                // inlet's or a monitor's).
+                let next = self.next_event().min(self.next_monitor()).min(t_end);
                 if next <= t || t >= t_end {
                     break;
                 }

@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use polydem_core::observer::{FrameView, MonitorSample, Observer, ObserverError};
 use polydem_scene::{Scene, SceneError};
 
 /// A box open at the bottom (no floor), fed from the top by an inlet; `extra` appended.
@@ -139,4 +140,42 @@ fn an_inlet_and_an_outlet_conserve_particles_and_ids() {
     ids.dedup();
     assert_eq!(ids.len(), run.solver().len());
     assert!(ids.iter().all(|&i| i < injected));
+}
+
+/// Collects (time, first value) of each monitor sample.
+#[derive(Default)]
+struct Samples(Vec<(f64, f64)>);
+
+impl Observer for Samples {
+    fn on_frame(&mut self, _f: &FrameView<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+    fn on_monitor(&mut self, m: &MonitorSample<'_>) -> Result<(), ObserverError> {
+        self.0.push((m.time, m.values[0]));
+        Ok(())
+    }
+}
+
+#[test]
+fn monitors_sample_on_time_while_the_run_is_still_empty() {
+    // No initial particle, the inlet starts at 0.02 s: the monitor still samples every
+    // 5 ms from t = 0 (zeros), then counts what came in.
+    let text = scene(
+        "[[monitor]]\nname = \"n\"\nkind = \"sum\"\nbox = [0.0, -0.02, 0.0, 0.02, 0.05, 0.02]\ninterval = 0.005\nvariables = [\"pcount\"]\n",
+    )
+    .replace("solids_fraction = 0.05", "solids_fraction = 0.05\nstart = 0.02");
+    let mut run = parse(&text).unwrap().build(None).unwrap();
+    assert_eq!(run.solver().len(), 0);
+    let mut obs = Samples::default();
+    run.run_to(0.04, &mut obs, &mut |_| true).unwrap();
+    let early: Vec<(f64, f64)> = obs.0.iter().copied().filter(|s| s.0 < 0.0199).collect();
+    assert_eq!(early.len(), 4, "{:?}", obs.0);
+    // At the first step within half a step of each sample time.
+    let dt = run.solver().dt();
+    for (k, (t, n)) in early.iter().enumerate() {
+        assert!((t - 0.005 * k as f64).abs() <= 0.5 * dt, "{t}");
+        assert_eq!(*n, 0.0);
+    }
+    assert!(obs.0.last().unwrap().1 > 0.0);
+    assert!(obs.0.len() >= 8);
 }
