@@ -7,7 +7,7 @@
 //! counters) and where each output stood ([`Outputs`]), so that a restart cuts off what a
 //! killed run wrote after it and continues each output from there.
 //!
-//! # File format, version 1
+//! # File format, version 2 (version 2 added the outlets' and monitors' state)
 //!
 //! All integers little-endian.
 //!
@@ -41,7 +41,7 @@ use serde::{Deserialize, Serialize};
 use sha2::Digest as _;
 
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 const MAGIC: &[u8; 8] = b"PDEMCKPT";
 const HEAD: usize = 52;
@@ -135,6 +135,8 @@ pub struct Outputs {
     pub vtk: Option<Vec<(f64, String)>>,
     /// Bytes of the recording (`--rrd`) after its last flush, and its recording id.
     pub rrd: Option<(u64, String)>,
+    /// Monitor CSVs (`--monitors`): per monitor, its file and bytes written.
+    pub monitors: Option<Vec<(String, u64)>>,
 }
 
 impl Outputs {
@@ -150,6 +152,7 @@ impl Outputs {
             snapshots: snapshots.map(|s| (s.frames(), s.index_bytes())),
             vtk: vtk.map(|v| v.frame_list().to_vec()),
             rrd: rrd.map(|r| (r.bytes_flushed(), r.recording_id())),
+            monitors: None,
         }
     }
 }
