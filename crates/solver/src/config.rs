@@ -311,7 +311,9 @@ pub struct SolverConfig {
     /// last sort, the particles are renumbered in cell order, so neighbours in space are
     /// neighbours in memory. The solver's index order then differs from the input's and
     /// changes at those rebuilds (ids do not); without it indices stay as given. Particles
-    /// added by [`crate::Solver::add_particles`] always come last until the next step.
+    /// added by [`crate::Solver::add_particles`] always come last until the next step. The
+    /// results per id are the same bits whatever the index order (pairs, sums and springs
+    /// follow the ids).
     pub sort_every: u64,
     /// Which contact kernel runs the pair pass (all give the same bits).
     pub kernel: KernelChoice,

@@ -1,7 +1,9 @@
 //! Neighbour search: a cell list feeding a Verlet (half) list with a skin.
 //!
-//! Pair ownership follows size: particle `i` owns pair (i, j) when r_j < r_i, or r_j = r_i and
-//! j > i. An owner searches only the cells within 2 r_i + skin of itself, so most particles
+//! Pair ownership follows size, then the global id: particle `i` owns pair (i, j) when
+//! r_j < r_i, or r_j = r_i and id_j > id_i. Nothing in the list depends on the particles' index
+//! order (the input's order, the spatial sort, or on an MPI rank the local numbering): rows are
+//! sorted by partner id, the reverse index by owner id, and springs are carried by ids. An owner searches only the cells within 2 r_i + skin of itself, so most particles
 //! scan a 27-cell stencil and only the few big ones scan wider: the search is correct for any
 //! diameter ratio (the reach follows the largest diameter actually present, recomputed at every
 //! rebuild, so particles injected later that are bigger than any before are found; MFiX sizes
@@ -11,8 +13,13 @@
 //! half-skin; it is rebuilt when any particle has moved more than its own h_k since the last
 //! build (then d_i + d_j ≤ h_i + h_j for every pair, so no pair left out can touch), or
 //! particles were added. With one skin for all, h = skin/2. Pairs are stored in
-//! CSR order (by owner, partners sorted), with a reverse index (pairs by partner) so forces can
-//! be summed per particle in a fixed order: results do not depend on the number of threads.
+//! CSR order (by owner, partners by id), with a reverse index (pairs by partner, owners by id) so
+//! forces can be summed per particle in a fixed order: results depend neither on the number of
+//! threads nor on the index order.
+//!
+//! Ghosts (periodic images, later a neighbour rank's particles) follow the `owned` particles in
+//! the arrays a build reads; a pair is listed when at least one side is owned, in the same
+//! orientation by (radius, id), so a pair across a periodic face appears once from each side.
 //!
 //! `cell_order` gives the particles in the same grid's cell order, for the solver's spatial sort
 //! (`SolverConfig::sort_every`); `carry_history` carries the springs across it.
@@ -32,14 +39,28 @@ pub(crate) struct PairList {
     /// Offsets of the reverse index by partner (len n + 1).
     pub rev_start: Vec<u32>,
     /// Each pair's slot in the reverse index: pairs grouped by partner (partner `j` owns slots
-    /// `rev_start[j]..rev_start[j + 1]`), ascending pair index within a partner. The partner's
+    /// `rev_start[j]..rev_start[j + 1]`), ascending owner id within a partner. The partner's
     /// share goes there, so each particle sums its shares as one contiguous run.
     pub rev_pos: Vec<u32>,
+    /// The pair in each reverse-index slot (the inverse of `rev_pos`).
+    pub rev_pair: Vec<u32>,
 }
 
+/// Whether the particle of id `idi` and radius `ri` owns its pair with (`idj`, `rj`): the
+/// bigger one, or for equal radii the smaller id. Never true both ways, and independent of
+/// where either sits in memory.
 #[inline]
-fn owns(i: usize, j: usize, ri: f64, rj: f64) -> bool {
-    rj < ri || (rj == ri && j > i)
+pub(crate) fn owns(idi: u64, idj: u64, ri: f64, rj: f64) -> bool {
+    rj < ri || (rj == ri && idj > idi)
+}
+
+/// Indices `0..id.len()` in ascending id (the identity when the ids are already ascending).
+fn by_id(id: &[u64]) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..id.len() as u32).collect();
+    if !id.is_sorted() {
+        order.sort_unstable_by_key(|&i| id[i as usize]);
+    }
+    order
 }
 
 /// Owners per work block of the build (fixed: the list does not depend on the threads).
@@ -135,7 +156,9 @@ pub(crate) fn cell_order(pos: &[Vec3], radius: &[f64], half_skin: f64) -> Vec<u3
 }
 
 /// Build the half list of all pairs closer than r_i + r_j + h_i + h_j, h the particles'
-/// half-skins (all equal to skin/2 for a uniform skin).
+/// half-skins (all equal to skin/2 for a uniform skin), among particles `0..owned` and the
+/// ghosts after them (pairs of two ghosts are left out). `id`: each particle's global id (a
+/// ghost has its source's); no particle may reach two particles of one id.
 ///
 /// The cell size is the reach of a median particle, 2 (r_med + h_min): an owner scans the cells
 /// overlapping the box [p − R, p + R] of its own reach R = 2 r_i + 2h for a uniform skin (its
@@ -145,8 +168,15 @@ pub(crate) fn cell_order(pos: &[Vec3], radius: &[f64], half_skin: f64) -> Vec<u3
 /// with the tutorial's 8 mm inlet particles over a bed of 2 mm ones that was 20 times the
 /// volume and half of the run time.) Positions are copied into cell order first, so the scan
 /// reads contiguous memory.
-pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList {
+pub(crate) fn build(
+    pos: &[Vec3],
+    radius: &[f64],
+    half_skin: &[f64],
+    id: &[u64],
+    owned: usize,
+) -> PairList {
     let n = pos.len();
+    debug_assert!(radius.len() == n && half_skin.len() == n && id.len() == n && owned <= n);
     if n == 0 {
         return PairList {
             start: vec![0],
@@ -198,7 +228,9 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
             let mut counts = Vec::with_capacity(BUILD_BLOCK);
             for i in b * BUILD_BLOCK..((b + 1) * BUILD_BLOCK).min(n) {
                 let p = pos[i];
-                let (ri, hi) = (radius[i], half_skin[i]);
+                let (ri, hi, idi) = (radius[i], half_skin[i], id[i]);
+                // A ghost owner pairs with owned partners only.
+                let ghost = i >= owned;
                 let reach = ri + hi + reach_of_bin[bin_of(ri)];
                 let first = pj.len();
                 let (x0, x1) = (coord(p.x - reach, 0), coord(p.x + reach, 0));
@@ -213,7 +245,8 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
                             packed[a..e].iter().zip(&sorted[a..e]).zip(&packed_h[a..e])
                         {
                             let rj = q[3];
-                            if !owns(i, j as usize, ri, rj) {
+                            if !owns(idi, id[j as usize], ri, rj) || (ghost && j as usize >= owned)
+                            {
                                 continue;
                             }
                             let cut = ri + rj + hi + hj;
@@ -224,7 +257,7 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
                         }
                     }
                 }
-                pj[first..].sort_unstable();
+                pj[first..].sort_unstable_by_key(|&j| id[j as usize]);
                 counts.push((pj.len() - first) as u32);
             }
             (pj, counts)
@@ -251,11 +284,18 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
     for k in 0..n {
         rev_start[k + 1] += rev_start[k];
     }
+    // Owners in id order fill each partner's run, so a run is in owner-id order.
     let mut fill = rev_start.clone();
     let mut rev_pos = vec![0u32; pj.len()];
-    for (p, &j) in pj.iter().enumerate() {
-        rev_pos[p] = fill[j as usize];
-        fill[j as usize] += 1;
+    let mut rev_pair = vec![0u32; pj.len()];
+    for i in by_id(id) {
+        let i = i as usize;
+        for p in start[i] as usize..start[i + 1] as usize {
+            let j = pj[p] as usize;
+            rev_pos[p] = fill[j];
+            rev_pair[fill[j] as usize] = p as u32;
+            fill[j] += 1;
+        }
     }
     PairList {
         start,
@@ -263,41 +303,65 @@ pub(crate) fn build(pos: &[Vec3], radius: &[f64], half_skin: &[f64]) -> PairList
         pj,
         rev_start,
         rev_pos,
+        rev_pair,
     }
 }
 
-/// Carry per-pair history from `old` to `new`: pairs in both keep theirs, new pairs start from
-/// `T::default()`. `new_of_old[i]` is old particle i's new index (the identity unless the
-/// particles were renumbered), `radius` is by new index. A pair whose owner changes (equal
-/// radii whose index order flipped) takes the negated value, since springs are the owner's
-/// displacement relative to the partner. Only non-default values are carried.
+/// A built list with the ids of the particles it indexes and how many of them are owned (the
+/// rest are ghosts).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Listed<'a> {
+    pub list: &'a PairList,
+    pub id: &'a [u64],
+    pub owned: usize,
+}
+
+/// Carry per-pair history from `old` to `new` by global ids: a pair in both keeps its springs,
+/// new pairs start from `T::default()`. `new_of_old[i]` is old owned particle i's new index (the
+/// identity unless the particles were renumbered); ghosts are found through their ids. Ownership
+/// by (radius, id) never changes, so a spring never changes sign.
+///
+/// Each owned particle holds a copy of its pairs' springs, as LAMMPS' `fix_neigh_history` packs
+/// them per atom: a new pair whose owner is owned takes the owner's copy (the old pair with
+/// that owner owned and that partner id); a new pair with a ghost owner takes its owned
+/// partner's copy (the old pair with that partner owned and that owner id). Without ghosts the
+/// two copies are one spring. Only non-default values are carried.
 pub(crate) fn carry_history<T>(
-    old: &PairList,
+    old: Listed<'_>,
     old_hist: &[T],
-    new: &PairList,
+    new: Listed<'_>,
     new_of_old: &[u32],
-    radius: &[f64],
 ) -> Vec<T>
 where
-    T: Copy + Default + PartialEq + std::ops::Neg<Output = T>,
+    T: Copy + Default + PartialEq,
 {
-    let mut h = vec![T::default(); new.pj.len()];
+    let (ol, nl) = (old.list, new.list);
+    let mut h = vec![T::default(); nl.pj.len()];
     for (p, &v) in old_hist.iter().enumerate() {
         if v == T::default() {
             continue;
         }
-        let (a, b) = (
-            new_of_old[old.pi[p] as usize] as usize,
-            new_of_old[old.pj[p] as usize] as usize,
-        );
-        let (o, q, v) = if owns(a, b, radius[a], radius[b]) {
-            (a, b, v)
-        } else {
-            (b, a, -v)
-        };
-        let (s, e) = (new.start[o] as usize, new.start[o + 1] as usize);
-        if let Ok(k) = new.pj[s..e].binary_search(&(q as u32)) {
-            h[s + k] = v;
+        let (o, q) = (ol.pi[p] as usize, ol.pj[p] as usize);
+        let (a, b) = (old.id[o], old.id[q]);
+        if o < old.owned {
+            // The owner's copy, to the pair of the same owner and partner id.
+            let o2 = new_of_old[o] as usize;
+            let (s, e) = (nl.start[o2] as usize, nl.start[o2 + 1] as usize);
+            if let Ok(k) = nl.pj[s..e].binary_search_by_key(&b, |&j| new.id[j as usize]) {
+                h[s + k] = v;
+            }
+        }
+        if q < old.owned {
+            // The partner's copy, to the pair of the same partner and owner id if that owner
+            // is now a ghost.
+            let q2 = new_of_old[q] as usize;
+            let run = &nl.rev_pair[nl.rev_start[q2] as usize..nl.rev_start[q2 + 1] as usize];
+            if let Ok(k) = run.binary_search_by_key(&a, |&r| new.id[nl.pi[r as usize] as usize]) {
+                let r = run[k] as usize;
+                if nl.pi[r] as usize >= new.owned {
+                    h[r] = v;
+                }
+            }
         }
     }
     h
@@ -314,7 +378,7 @@ mod tests {
         let mut v = Vec::new();
         for i in 0..pos.len() {
             for j in 0..pos.len() {
-                if i != j && owns(i, j, radius[i], radius[j]) {
+                if i != j && owns(i as u64, j as u64, radius[i], radius[j]) {
                     let c = radius[i] + radius[j] + h[i] + h[j];
                     if (pos[i] - pos[j]).norm_squared() < c * c {
                         v.push((i as u32, j as u32));
@@ -348,6 +412,11 @@ mod tests {
         (pos, rad)
     }
 
+    /// Ids equal to the indices.
+    fn iota(n: usize) -> Vec<u64> {
+        (0..n as u64).collect()
+    }
+
     fn listed(l: &PairList) -> Vec<(u32, u32)> {
         let mut got: Vec<(u32, u32)> = l.pi.iter().zip(&l.pj).map(|(&a, &b)| (a, b)).collect();
         got.sort_unstable();
@@ -363,7 +432,7 @@ mod tests {
             let n = 600;
             let (pos, rad) = random_box(&mut rng, n, ratio);
             let h = vec![0.1e-3; n]; // skin 0.2 mm
-            let l = build(&pos, &rad, &h);
+            let l = build(&pos, &rad, &h, &iota(n), n);
             assert_eq!(listed(&l), brute(&pos, &rad, &h), "ratio {ratio}");
             // The reverse index gives every pair its own slot, inside its partner's run.
             let mut seen = vec![0u8; l.pj.len()];
@@ -398,7 +467,7 @@ mod tests {
                 })
                 .collect();
             assert_eq!(
-                listed(&build(&pos, &rad, &h)),
+                listed(&build(&pos, &rad, &h, &iota(n), n)),
                 brute(&pos, &rad, &h),
                 "ratio {ratio}"
             );
@@ -413,44 +482,56 @@ mod tests {
             Vec3::new(3.0e-3, 0.0, 0.0),
         ];
         let rad = vec![1e-3; 3];
-        let a = build(&pos, &rad, &[0.5e-4; 3]);
+        let ids = iota(3);
+        let a = build(&pos, &rad, &[0.5e-4; 3], &ids, 3);
         let hist: Vec<f64> = (0..a.pj.len()).map(|k| k as f64 + 100.0).collect();
         let mut pos2 = pos.clone();
         pos2[2].x = 10.0; // pair (1,2) breaks
-        let b = build(&pos2, &rad, &[0.5e-4; 3]);
-        let h2 = carry_history(&a, &hist, &b, &[0, 1, 2], &rad);
+        let b = build(&pos2, &rad, &[0.5e-4; 3], &ids, 3);
+        let at = |list| Listed {
+            list,
+            id: &ids,
+            owned: 3,
+        };
+        let h2 = carry_history(at(&a), &hist, at(&b), &[0, 1, 2]);
         assert_eq!(b.pj.len(), 1);
         assert_eq!(h2[0], hist[0]);
     }
 
     #[test]
-    fn springs_follow_a_renumbering_and_change_sign_with_their_owner() {
-        // Equal radii (ownership by index, so a renumbering hands many pairs to the other
-        // particle) and a random permutation. Each old pair's spring is a value unique to the
-        // pair and odd in its orientation, g(a, b) = −g(b, a) (a, b: particle labels), so the
-        // carried list must hold g(owner, partner) for every surviving pair and 0 for new ones.
+    fn springs_follow_a_renumbering_by_id_and_keep_their_owner() {
+        // Equal radii (ownership by id) and a random permutation of the particles, ids moving
+        // with them. Each old pair's spring is a value unique to the pair and odd in its
+        // orientation, g(a, b) = −g(b, a) (a, b: ids), so the carried list must hold
+        // g(owner, partner) for every surviving pair and 0 for new ones; the owner is the
+        // smaller id before and after, rows are in partner-id order and the reverse runs in
+        // owner-id order.
         let mut rng = stream(11, "renumber");
         let (pos, _) = random_box(&mut rng, 1500, 1.0);
-        let rad = vec![0.8e-3; pos.len()];
-        let h = vec![0.1e-3; pos.len()];
-        let g = |a: usize, b: usize| {
+        let n = pos.len();
+        let rad = vec![0.8e-3; n];
+        let h = vec![0.1e-3; n];
+        // Ids are not the indices: 7 k + 3 for index k.
+        let id: Vec<u64> = (0..n as u64).map(|k| 7 * k + 3).collect();
+        let g = |a: u64, b: u64| {
             let (lo, hi) = (a.min(b) as f64, a.max(b) as f64);
             let s = if a < b { 1.0 } else { -1.0 };
-            Vec3::new(s * (lo * 1000.0 + hi), s * lo, s * hi)
+            Vec3::new(s * (lo * 1e4 + hi), s * lo, s * hi)
         };
-        let old = build(&pos, &rad, &h);
+        let old = build(&pos, &rad, &h, &id, n);
         let hist: Vec<Vec3> = (0..old.pj.len())
-            .map(|p| g(old.pi[p] as usize, old.pj[p] as usize))
+            .map(|p| g(id[old.pi[p] as usize], id[old.pj[p] as usize]))
             .collect();
         // new index k holds old particle order[k]; the new positions move a little.
-        let mut order: Vec<u32> = (0..pos.len() as u32).collect();
+        let mut order: Vec<u32> = (0..n as u32).collect();
         for k in (1..order.len()).rev() {
             order.swap(k, rng.random_range(0..=k));
         }
-        let mut new_of_old = vec![0u32; pos.len()];
+        let mut new_of_old = vec![0u32; n];
         for (k, &o) in order.iter().enumerate() {
             new_of_old[o as usize] = k as u32;
         }
+        let id2: Vec<u64> = order.iter().map(|&o| id[o as usize]).collect();
         let pos2: Vec<Vec3> = order
             .iter()
             .map(|&o| {
@@ -458,25 +539,52 @@ mod tests {
                 pos[o as usize] + Vec3::new(d[0] - 0.5, d[1] - 0.5, d[2] - 0.5) * 0.6e-3
             })
             .collect();
-        let new = build(&pos2, &rad, &h);
-        let carried = carry_history(&old, &hist, &new, &new_of_old, &rad);
-        let old_pairs: std::collections::HashSet<(u32, u32)> = listed(&old).into_iter().collect();
-        let (mut kept, mut flipped, mut fresh) = (0, 0, 0);
+        let new = build(&pos2, &rad, &h, &id2, n);
+        let carried = carry_history(
+            Listed {
+                list: &old,
+                id: &id,
+                owned: n,
+            },
+            &hist,
+            Listed {
+                list: &new,
+                id: &id2,
+                owned: n,
+            },
+            &new_of_old,
+        );
+        let old_pairs: std::collections::HashSet<(u64, u64)> = (0..old.pj.len())
+            .map(|p| (id[old.pi[p] as usize], id[old.pj[p] as usize]))
+            .collect();
+        let (mut kept, mut fresh) = (0, 0);
         for p in 0..new.pj.len() {
-            let (a, b) = (order[new.pi[p] as usize], order[new.pj[p] as usize]);
-            if old_pairs.contains(&(a, b)) || old_pairs.contains(&(b, a)) {
-                assert_eq!(carried[p], g(a as usize, b as usize), "pair {a}-{b}");
+            let (a, b) = (id2[new.pi[p] as usize], id2[new.pj[p] as usize]);
+            assert!(a < b, "pair {a}-{b} owned by the larger id");
+            assert!(!old_pairs.contains(&(b, a)), "pair {a}-{b} changed owner");
+            if old_pairs.contains(&(a, b)) {
+                assert_eq!(carried[p], g(a, b), "pair {a}-{b}");
                 kept += 1;
-                flipped += usize::from(old_pairs.contains(&(b, a)));
             } else {
                 assert_eq!(carried[p], Vec3::zeros());
                 fresh += 1;
             }
         }
-        assert!(
-            kept > 300 && flipped > 100 && fresh > 50,
-            "{kept} {flipped} {fresh}"
-        );
+        assert!(kept > 300 && fresh > 50, "{kept} {fresh}");
+        for i in 0..n {
+            let row = &new.pj[new.start[i] as usize..new.start[i + 1] as usize];
+            assert!(
+                row.windows(2)
+                    .all(|w| id2[w[0] as usize] < id2[w[1] as usize])
+            );
+            let run = &new.rev_pair[new.rev_start[i] as usize..new.rev_start[i + 1] as usize];
+            assert!(run.windows(2).all(|w| {
+                id2[new.pi[w[0] as usize] as usize] < id2[new.pi[w[1] as usize] as usize]
+            }));
+            for &r in run {
+                assert_eq!(new.pj[r as usize] as usize, i);
+            }
+        }
     }
 
     #[test]

@@ -223,6 +223,7 @@ impl Solver {
         };
         if s.pair_i.len() != m
             || s.pair_rev_pos.len() != m
+            || s.pair_rev_pos.iter().any(|&k| k as usize >= m)
             || s.pair_touch.len() != m
             || !(s.pair_xi.is_empty() || s.pair_xi.len() == m)
             || !(s.pair_roll.is_empty() || s.pair_roll.len() == m)
@@ -327,13 +328,20 @@ impl Solver {
         self.look_ahead = s.look_ahead;
         self.x_build = v3s(&s.x_build);
         self.half_skin = s.half_skin;
+        let mut rev_pair = vec![0u32; m];
+        for (p, &slot) in s.pair_rev_pos.iter().enumerate() {
+            rev_pair[slot as usize] = p as u32;
+        }
         self.list = PairList {
             start: s.pair_start,
             pi: s.pair_i,
             pj: s.pair_j,
             rev_start: s.pair_rev_start,
             rev_pos: s.pair_rev_pos,
+            rev_pair,
         };
+        // The list indexes the particles as they are now (captured in the list's order).
+        self.list_id.clone_from(&self.id);
         self.pair_xi = v3s(&s.pair_xi);
         self.pair_roll = v3s(&s.pair_roll);
         self.pair_touch = s.pair_touch;

@@ -12,7 +12,19 @@ use crate::config::{ContactConfig, PhaseMaterial, PlaneWall};
 /// velocities up to 0.3 m/s and spins up to 300 rad/s (so contacts both slide and stick),
 /// above a floor; two phases; plus one pair apart from the rest placed exactly touching
 /// (radii and positions powers of two, so the overlap is exactly 0).
-fn bed(n: usize, seed: u64) -> ParticleTable {
+pub(super) fn bed(n: usize, seed: u64) -> ParticleTable {
+    bed_with(n, seed, 0.03, 0.6, 600.0)
+}
+
+/// [`bed`] with overlaps of up to `overlap` × the smaller diameter, velocity components up to
+/// ±`speed`/2 and spin components up to ±`spin`/2.
+pub(super) fn bed_with(
+    n: usize,
+    seed: u64,
+    overlap: f64,
+    speed: f64,
+    spin_range: f64,
+) -> ParticleTable {
     let mut rng = stream(seed, "kernel-bitwise-bed");
     let mut t = ParticleTable::default();
     let mut spin: [Vec<f64>; 3] = Default::default();
@@ -41,23 +53,23 @@ fn bed(n: usize, seed: u64) -> ParticleTable {
                     break u.normalize();
                 }
             };
-            let ov = 0.03 * rng.random::<f64>() * d.min(2.0 * rad[a]);
+            let ov = overlap * rng.random::<f64>() * d.min(2.0 * rad[a]);
             pos[a] + dir * (r + rad[a] - ov)
         };
         let ok = p.z > r
             && pos.iter().zip(&rad).all(|(q, &rq)| {
                 let ov = r + rq - (p - q).norm();
-                ov <= 0.03 * d.min(2.0 * rq)
+                ov <= overlap * d.min(2.0 * rq)
             });
         if !ok {
             continue;
         }
         pos.push(p);
         rad.push(r);
-        let v = [0, 1, 2].map(|_| (rng.random::<f64>() - 0.5) * 0.6);
+        let v = [0, 1, 2].map(|_| (rng.random::<f64>() - 0.5) * speed);
         t.push_moving(k as u64 + 1, 1 + (k % 2) as u32, d, [p.x, p.y, p.z], v);
         for s in &mut spin {
-            s.push((rng.random::<f64>() - 0.5) * 600.0);
+            s.push((rng.random::<f64>() - 0.5) * spin_range);
         }
     }
     assert_eq!(pos.len(), n, "the aggregate could not grow");
@@ -73,7 +85,7 @@ fn bed(n: usize, seed: u64) -> ParticleTable {
 }
 
 /// The laws of the registry, each with friction where it has a tangential part.
-fn laws() -> Vec<(&'static str, ContactConfig)> {
+pub(super) fn laws() -> Vec<(&'static str, ContactConfig)> {
     let mut out = Vec::new();
     for (normal, damping, tangential, rolling) in [
         ("hooke", "restitution", "none", "none"),
@@ -107,7 +119,7 @@ fn laws() -> Vec<(&'static str, ContactConfig)> {
     out
 }
 
-fn config(contact: ContactConfig, kernel: KernelChoice, threads: usize) -> SolverConfig {
+pub(super) fn config(contact: ContactConfig, kernel: KernelChoice, threads: usize) -> SolverConfig {
     let phase = |rho: f64| {
         let mut p = PhaseMaterial::new(rho);
         p.young_modulus = Some(5e6);

@@ -30,6 +30,8 @@ mod integrate;
 mod kernel;
 #[cfg(test)]
 mod kernel_tests;
+#[cfg(test)]
+mod order_tests;
 mod pairs;
 mod particle_pass;
 mod rebuild;
@@ -101,6 +103,9 @@ pub struct Solver {
     has_spin: bool,
     // neighbours and walls
     list: PairList,
+    /// Global ids of the particles `list` indexes, as at its build (a later sort renumbers
+    /// the particles; the springs are carried by these ids).
+    list_id: Vec<u64>,
     /// Tangential springs per listed pair (empty without tangential history).
     pair_xi: Vec<Vec3>,
     /// Rolling springs per listed pair (empty without EPSD).
@@ -289,6 +294,7 @@ impl Solver {
             torque: Vec::new(),
             has_spin: false,
             list: PairList::default(),
+            list_id: Vec::new(),
             pair_xi: Vec::new(),
             pair_roll: Vec::new(),
             partner_out: Vec::new(),

@@ -72,14 +72,26 @@ impl Solver {
 
     /// Rebuild the lists; with `sort`, renumber the particles in cell order first.
     pub(super) fn rebuild(&mut self, sort: bool) {
+        // The ids the current list indexes, before a sort renumbers the particles.
+        let old_id = std::mem::take(&mut self.list_id);
         let renumbered = if sort { self.sort_particles() } else { None };
         self.half_skin = self.half_skins();
-        let new = neighbor::build(&self.pos, &self.radius, &self.half_skin);
-        let new_of_old =
-            renumbered.unwrap_or_else(|| (0..self.pos.len() as u32).collect::<Vec<u32>>());
-        let carry = |old: &[Vec3]| {
-            neighbor::carry_history(&self.list, old, &new, &new_of_old, &self.radius)
-        };
+        let n = self.pos.len();
+        let new = neighbor::build(&self.pos, &self.radius, &self.half_skin, &self.id, n);
+        let new_of_old = renumbered.unwrap_or_else(|| (0..n as u32).collect::<Vec<u32>>());
+        let (old_l, new_l) = (
+            neighbor::Listed {
+                list: &self.list,
+                id: &old_id,
+                owned: old_id.len(),
+            },
+            neighbor::Listed {
+                list: &new,
+                id: &self.id,
+                owned: n,
+            },
+        );
+        let carry = |old: &[Vec3]| neighbor::carry_history(old_l, old, new_l, &new_of_old);
         if self.spec.tangential != TangentialKind::None {
             self.pair_xi = carry(&self.pair_xi);
             self.pair_xi.resize(new.pj.len(), Vec3::zeros());
@@ -89,6 +101,7 @@ impl Solver {
             self.pair_roll.resize(new.pj.len(), Vec3::zeros());
         }
         self.list = new;
+        self.list_id.clone_from(&self.id);
         self.partner_out.clear();
         self.partner_out
             .resize_with(self.list.pj.len(), PartnerOut::default);

@@ -230,13 +230,11 @@ fn per_particle_skins_leave_trajectories_exactly_as_a_fresh_list_every_step() {
 #[test]
 fn spatial_sorts_renumber_particles_without_changing_their_motion() {
     // With `sort_every`, the particles are renumbered in cell order at construction and then
-    // at rebuilds, and every per-particle array and pair spring moves with them (equal sizes,
-    // so many pairs change owner and their springs change sign). Only the order of the force
-    // sums changes, so the trajectories may differ by round-off amplified by the collisions
-    // (here they are identical: with one to three contacts a sphere's sum has terms that
-    // commute); springs not carried across the sorts move spheres by 1.3e-4 m (measured).
-    // Tolerance 1e-10 m (1e-7 d). The sign flip of a spring whose pair changes owner is
-    // tested on its own in the neighbour module.
+    // at rebuilds, and every per-particle array and pair spring moves with them. Pair
+    // orientation (by size, then id), the order of each particle's sums (partners by id) and
+    // the springs (carried by ids) do not depend on the index order, so the trajectories are
+    // the same bits (springs not carried across the sorts move spheres by 1.3e-4 m, measured
+    // before ids keyed them).
     let run = |sort_every: u64, threads: usize| {
         let (mut cfg, p) = bombarded_bed();
         cfg.skin = Some(1e-4);
@@ -274,8 +272,10 @@ fn spatial_sorts_renumber_particles_without_changing_their_motion() {
         assert_eq!(a.0, b.0);
         worst = worst.max((a.1 - b.1).norm());
     }
-    eprintln!("sorted vs unsorted: worst position difference {worst:e} m");
-    assert!(worst < 1e-10, "positions differ by {worst:e} m");
+    assert_eq!(
+        plain, sorted,
+        "sorted and unsorted differ (positions by {worst:e} m)"
+    );
     // The bed was hit.
     assert!(
         plain.iter().take(100).any(|r| r.2.norm() > 0.05),
