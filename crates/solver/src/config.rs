@@ -319,6 +319,9 @@ pub struct SolverConfig {
     pub kernel: KernelChoice,
     /// Stability guard.
     pub guard: GuardConfig,
+    /// A periodic box (None: open space): particles live in it, periodic along the axes it
+    /// names; planes must be parallel to those axes and meshes inside the box.
+    pub periodic: Option<crate::domain::PeriodicBox>,
     /// Plane walls.
     pub planes: Vec<PlaneWall>,
     /// Triangle-mesh walls.
@@ -341,6 +344,7 @@ impl SolverConfig {
             sort_every: 0,
             kernel: KernelChoice::Auto,
             guard: GuardConfig::default(),
+            periodic: None,
             planes: Vec::new(),
             meshes: Vec::new(),
         }

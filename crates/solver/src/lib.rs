@@ -10,12 +10,16 @@
 //!   parts, picked by keyword in [`contact::registry`].
 //! - Neighbour search: a size-aware cell list feeding a Verlet half list with a skin; walls:
 //!   planes and triangle meshes with one contact per touching patch.
+//! - [`domain`]: the sub-domain the solver knows its surroundings through (owned box, ghost
+//!   layer, exchange, forward refresh); the serial [`PeriodicDomain`] makes periodic images
+//!   ghosts with a shift (`SolverConfig::periodic`).
 //! - The time step comes from the shortest collision time over the pairs that can occur,
 //!   walls included, divided by a factor (50); a stability guard stops a run that blows up
 //!   with [`SolverError::Unstable`].
 //!
 //! Results do not depend on the thread count: forces are computed per pair and summed per
-//! particle in a fixed order, and every reduction uses fixed chunks.
+//! particle in a fixed order, and every reduction uses fixed chunks. Nor do they depend on the
+//! particles' index order: pairs are oriented, summed and carried by global id.
 //!
 //! ```
 //! use polydem_core::{ParticleTable, Vec3};
@@ -31,6 +35,7 @@
 
 pub mod config;
 pub mod contact;
+pub mod domain;
 pub mod error;
 pub mod inlet;
 pub mod lanes;
@@ -44,7 +49,8 @@ pub use config::{
     ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
     PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
 };
+pub use domain::{Domain, Ghost, PeriodicBox, PeriodicDomain};
 pub use error::SolverError;
 pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
 pub use solver::checkpoint::{InletState, SolverState, WallSpring};
-pub use solver::{ModelSummary, Solver, SolverWarning};
+pub use solver::{Kin, ModelSummary, Solver, SolverWarning};

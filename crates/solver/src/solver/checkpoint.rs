@@ -120,6 +120,7 @@ fn bad(problem: impl Into<String>) -> SolverError {
 impl Solver {
     /// The complete state (see [`SolverState`]).
     pub fn capture_state(&self) -> SolverState {
+        let n = self.id.len();
         let mut wall_spring_start = vec![0u32];
         let mut wall_springs = Vec::new();
         for hs in &self.wall_hist {
@@ -154,9 +155,10 @@ impl Solver {
             omega: a3s(&self.omega),
             force: a3s(&self.force),
             torque: a3s(&self.torque),
-            kin_v: self.kin.iter().map(|k| a3(&k.v)).collect(),
-            kin_w: self.kin.iter().map(|k| a3(&k.w)).collect(),
-            kp: self.kp.clone(),
+            // The owned particles' entries: the ghosts' are re-derived on restore.
+            kin_v: self.kin.iter().take(n).map(|k| a3(&k.v)).collect(),
+            kin_w: self.kin.iter().take(n).map(|k| a3(&k.w)).collect(),
+            kp: self.kp.iter().take(n).copied().collect(),
             v_max: self.v_max,
             look_ahead: self.look_ahead,
             x_build: a3s(&self.x_build),
@@ -216,8 +218,23 @@ impl Solver {
             }
         }
         let m = s.pair_j.len();
+        // In a periodic box the list also indexes the ghosts of the last build: they are a
+        // function of the positions then (`x_build`), the diameters and the skin.
+        let ghosts = if self.domain.is_some() && s.x_build.len() == n {
+            let (d, skin) = (
+                std::mem::replace(&mut self.diameter, s.diameter.clone()),
+                std::mem::replace(&mut self.skin, s.skin),
+            );
+            let g = self.ghost_layer_at(&v3s(&s.x_build));
+            self.diameter = d;
+            self.skin = skin;
+            g
+        } else {
+            Vec::new()
+        };
+        let n_all = n + ghosts.len();
         let offsets_ok = |v: &[u32], len: usize| {
-            v.len() <= n + 1
+            v.len() <= n_all + 1
                 && v.windows(2).all(|w| w[0] <= w[1])
                 && v.last().is_none_or(|&l| l as usize <= len)
         };
@@ -227,17 +244,20 @@ impl Solver {
             || s.pair_touch.len() != m
             || !(s.pair_xi.is_empty() || s.pair_xi.len() == m)
             || !(s.pair_roll.is_empty() || s.pair_roll.len() == m)
-            || s.pair_start.len() != n + 1
-            || s.pair_rev_start.len() != n + 1
+            || s.pair_start.len() != n_all + 1
+            || s.pair_rev_start.len() != n_all + 1
             || !offsets_ok(&s.pair_start, m)
             || !offsets_ok(&s.pair_rev_start, m)
-            || s.pair_i.iter().chain(&s.pair_j).any(|&k| k as usize >= n)
+            || s.pair_i
+                .iter()
+                .chain(&s.pair_j)
+                .any(|&k| k as usize >= n_all)
         {
             return Err(bad("the pair list is inconsistent"));
         }
         if s.wall_start.len() != n + 1
             || s.wall_obj.len() != s.wall_tri.len()
-            || !offsets_ok(&s.wall_start, s.wall_obj.len())
+            || !offsets_ok(&s.wall_start[..], s.wall_obj.len())
             || s.wall_spring_start.len() != n + 1
             || !offsets_ok(&s.wall_spring_start, s.wall_springs.len())
         {
@@ -340,8 +360,16 @@ impl Solver {
             rev_pos: s.pair_rev_pos,
             rev_pair,
         };
-        // The list indexes the particles as they are now (captured in the list's order).
+        // The list indexes the particles as they are now (captured in the list's order),
+        // then the ghosts.
         self.list_id.clone_from(&self.id);
+        self.list_id
+            .extend(ghosts.iter().map(|g| self.id[g.source as usize]));
+        self.list_owned = n;
+        self.ghosts = ghosts;
+        if self.kin.len() >= n && self.kp.len() >= n {
+            self.forward_ghosts();
+        }
         self.pair_xi = v3s(&s.pair_xi);
         self.pair_roll = v3s(&s.pair_roll);
         self.pair_touch = s.pair_touch;

@@ -179,6 +179,10 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
             for p in c * CHUNK..((c + 1) * CHUNK).min(np) {
                 let i = s.list.pi[p] as usize;
                 let j = s.list.pj[p] as usize;
+                if i >= n {
+                    // A ghost's pair: counted from the side where the owner is owned.
+                    continue;
+                }
                 let (qi, qj) = (&s.kp[i], &s.kp[j]);
                 let sep = separation(qi, qj);
                 // Apart (most listed pairs): nothing more to read.
@@ -193,10 +197,10 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                     if T::HISTORY && !s.pair_xi.is_empty() {
                         part.el += tm.energy(pp, &g, &s.pair_xi[p]);
                     }
-                    let ratio = g.overlap / s.diameter[i].min(s.diameter[j]);
+                    let ratio = g.overlap / s.diameter[i].min(s.diameter[s.source_of(j)]);
                     if ratio > part.max_ratio {
                         part.max_ratio = ratio;
-                        part.worst = (i as u32, j as u32);
+                        part.worst = (i as u32, s.source_of(j) as u32);
                     }
                 }
             }

@@ -39,6 +39,9 @@ impl Solver {
             if self.ids.contains(&id) {
                 return Err(bad("duplicate id".into()));
             }
+            if let Some(problem) = self.outside_periodic_box(&p) {
+                return Err(bad(problem));
+            }
             // Only new ids are inserted: an error leaves the state unchanged below.
             let _ = p;
         }
@@ -105,6 +108,7 @@ impl Solver {
         // The current lists can take the new particles unless a rebuild was due anyway or
         // the new time step changes the skin.
         let (listed, skin) = (!self.need_rebuild, self.skin);
+        self.check_ghost_width(t.d.iter().copied().fold(0.0, f64::max))?;
         let (ke, pe) = self.append(t)?;
         self.energy_budget += ke + pe;
         self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
@@ -126,6 +130,10 @@ impl Solver {
     /// rebuilds (pairs close at most at twice the largest speed). False when some particle is
     /// not clear (a full rebuild is needed).
     pub(super) fn insert_pending(&mut self, n_old: usize) -> bool {
+        if self.domain.is_some() {
+            // Ghosts follow the owned particles in the packed arrays: a rebuild remakes them.
+            return false;
+        }
         let n = self.len();
         let gap = (n_old..n).fold(self.pending_gap, |g, k| {
             g.min(self.clearance(&self.pos[k], self.radius[k], k))
@@ -207,7 +215,7 @@ impl Solver {
         self.pos[..upto]
             .iter()
             .zip(&self.radius)
-            .map(|(q, rq)| (q - p).norm() - r - rq)
+            .map(|(q, rq)| self.nearest_image(q - p).norm() - r - rq)
             .fold(f64::INFINITY, f64::min)
     }
 }

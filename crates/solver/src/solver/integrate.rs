@@ -33,6 +33,7 @@ impl Solver {
         let kick = if vv { 0.5 * dt } else { dt };
         // Kick (full for Euler, half for Verlet) and drift; find whether any particle has
         // outrun its half-skin, and the first non-finite particle.
+        self.forward_ghosts_sized();
         let c = self.v_pred;
         let look = self.look_ahead;
         let (force, torque, inv_mass, inv_inertia, x_build, half_skin) = (
@@ -44,16 +45,15 @@ impl Solver {
             &self.half_skin,
         );
         let (mass, phase1, radius) = (&self.mass, &self.phase1, &self.radius);
-        self.kin.resize(self.pos.len(), Kin::default());
-        self.kp.resize(self.pos.len(), [0.0; 4]);
+        let n = self.pos.len();
         // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`).
         let (excess, bad, v2max, drift2) = self
             .pos
             .par_iter_mut()
             .zip(self.vel.par_iter_mut())
             .zip(self.omega.par_iter_mut())
-            .zip(self.kin.par_iter_mut())
-            .zip(self.kp.par_iter_mut())
+            .zip(self.kin[..n].par_iter_mut())
+            .zip(self.kp[..n].par_iter_mut())
             .enumerate()
             .with_max_len(GRAIN)
             .map(|(i, ((((x, v), w), k), q))| {
@@ -92,6 +92,7 @@ impl Solver {
                 },
             );
         self.v_max = v2max.sqrt();
+        self.forward_ghosts();
         if self.pending_gap.is_finite() {
             // Particles added since the rebuild have no pairs: rebuild before any pair with
             // one of them could come within the kernel's reach (the dashpot looks dt·v_max

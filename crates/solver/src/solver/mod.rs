@@ -16,6 +16,7 @@ use crate::contact::{
     ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel, hertz_contact_time,
     lsd_contact_time,
 };
+use crate::domain::{AXES, Domain, Ghost, PeriodicDomain};
 use crate::error::{SolverError, config_err};
 use crate::neighbor::{self, PairList};
 use crate::params::{ParamTable, resolve};
@@ -34,6 +35,7 @@ mod kernel_tests;
 mod order_tests;
 mod pairs;
 mod particle_pass;
+mod periodic;
 mod rebuild;
 mod run;
 mod simd;
@@ -43,6 +45,7 @@ mod time_step;
 use kernel::*;
 use pairs::*;
 use particle_pass::*;
+use periodic::check_periodic;
 use simd::Lanes;
 pub use summary::{ModelSummary, SolverWarning};
 
@@ -60,14 +63,19 @@ pub(crate) struct PairHist {
 
 /// What the pair kernel reads of a particle, packed in one cache line (aligned, so a
 /// partner's never straddles two): velocities at the force's time, mass, phase (0-based);
-/// position and radius are in `kp`.
-#[derive(Debug, Clone, Copy, Default)]
+/// position and radius are in `kp`. Ghosts get theirs from their sources
+/// ([`crate::Domain::forward`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 #[repr(align(64))]
-struct Kin {
-    v: Vec3,
-    w: Vec3,
-    m: f64,
-    phase: u32,
+pub struct Kin {
+    /// Velocity at the force's time, m/s.
+    pub v: Vec3,
+    /// Angular velocity at the force's time, rad/s.
+    pub w: Vec3,
+    /// Mass, kg.
+    pub m: f64,
+    /// Phase, 0-based.
+    pub phase: u32,
 }
 
 /// The DEM solver. Build it with [`Solver::new`], step it with [`Solver::step`] or
@@ -104,8 +112,18 @@ pub struct Solver {
     // neighbours and walls
     list: PairList,
     /// Global ids of the particles `list` indexes, as at its build (a later sort renumbers
-    /// the particles; the springs are carried by these ids).
+    /// the particles; the springs are carried by these ids): owned, then ghosts.
     list_id: Vec<u64>,
+    /// Owned particles when `list` was built (the rest of `list_id` are ghosts).
+    list_owned: usize,
+    /// The sub-domain (None: open space, no ghosts).
+    domain: Option<Box<dyn Domain>>,
+    /// Largest diameter the run declared it can hold (the ghost width's base), m.
+    max_diameter: f64,
+    /// The ghosts, after the owned particles in `kp` and `kin`, from the last rebuild.
+    ghosts: Vec<Ghost>,
+    /// Particles shifted back into the box across a periodic face so far.
+    wraps: u64,
     /// Tangential springs per listed pair (empty without tangential history).
     pair_xi: Vec<Vec3>,
     /// Rolling springs per listed pair (empty without EPSD).
@@ -295,6 +313,11 @@ impl Solver {
             has_spin: false,
             list: PairList::default(),
             list_id: Vec::new(),
+            list_owned: 0,
+            domain: None,
+            max_diameter: 0.0,
+            ghosts: Vec::new(),
+            wraps: 0,
             pair_xi: Vec::new(),
             pair_roll: Vec::new(),
             partner_out: Vec::new(),
@@ -337,6 +360,10 @@ impl Solver {
             summary,
             stats_clock: (Instant::now(), 0),
         };
+        if let Some(b) = &cfg.periodic {
+            s.domain = Some(Box::new(check_periodic(cfg, b)?));
+            s.max_diameter = b.max_diameter.unwrap_or(0.0);
+        }
         s.append(particles)?;
         if cfg.hertz_reference_speed.is_none() {
             // Two particles at the top speed can meet head on: twice the speed.
@@ -346,6 +373,7 @@ impl Solver {
             return Err(config_err("hertz_reference_speed", "must be > 0 m/s"));
         }
         s.set_time_step(true)?;
+        s.check_ghost_width(0.0)?;
         let pool = Arc::clone(&s.pool);
         let sort = s.sort_every > 0;
         pool.install(|| s.rebuild(sort));
@@ -380,9 +408,18 @@ impl Solver {
     pub fn rebuilds(&self) -> u64 {
         self.rebuilds
     }
-    /// Pairs in the Verlet list (touching or within the skin).
+    /// Pairs in the Verlet list (touching or within the skin; a pair across a periodic face
+    /// is listed from both sides).
     pub fn listed_pairs(&self) -> usize {
         self.list.pj.len()
+    }
+    /// Ghosts (periodic images) at the last rebuild.
+    pub fn ghosts(&self) -> usize {
+        self.ghosts.len()
+    }
+    /// Particles shifted back into the box across a periodic face so far (at rebuilds).
+    pub fn wraps(&self) -> u64 {
+        self.wraps
     }
     /// Warnings recorded so far.
     pub fn warnings(&self) -> &[SolverWarning] {

@@ -106,6 +106,12 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
     let mut rolls = std::mem::take(&mut s.pair_roll);
     let mut force = std::mem::take(&mut s.force);
     let mut torque = std::mem::take(&mut s.torque);
+    // Ghost owners' sums (their pairs' partner shares are what counts) go to scratch entries
+    // after the owned particles', dropped below.
+    let owned = force.len();
+    let all = s.list.start.len().saturating_sub(1).max(owned);
+    force.resize(all, Vec3::zeros());
+    torque.resize(all, Vec3::zeros());
     {
         let sr: &Solver = s;
         let start = &sr.list.start;
@@ -151,6 +157,8 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
     s.pair_touch = touch;
     s.pair_xi = xis;
     s.pair_roll = rolls;
+    force.truncate(owned);
+    torque.truncate(owned);
     s.force = force;
     s.torque = torque;
 }

@@ -70,24 +70,59 @@ impl Solver {
         Some(new_of_old)
     }
 
-    /// Rebuild the lists; with `sort`, renumber the particles in cell order first.
+    /// Rebuild the lists; with `sort`, renumber the particles in cell order first. In a
+    /// periodic box, particles past a periodic face are first shifted back into it, and the
+    /// ghost layer (their images near the faces) is made anew and listed after them.
     pub(super) fn rebuild(&mut self, sort: bool) {
         // The ids the current list indexes, before a sort renumbers the particles.
         let old_id = std::mem::take(&mut self.list_id);
+        let old_owned = self.list_owned;
+        self.wrap_periodic();
         let renumbered = if sort { self.sort_particles() } else { None };
         self.half_skin = self.half_skins();
+        self.cap_half_skins();
         let n = self.pos.len();
-        let new = neighbor::build(&self.pos, &self.radius, &self.half_skin, &self.id, n);
+        self.ghosts = if self.domain.is_some() {
+            let pos = self.pos.clone();
+            self.ghost_layer_at(&pos)
+        } else {
+            Vec::new()
+        };
+        let mut list_id = self.id.clone();
+        let new = if self.ghosts.is_empty() {
+            neighbor::build(&self.pos, &self.radius, &self.half_skin, &self.id, n)
+        } else {
+            // Owned particles, then their images, as the pair pass will see them.
+            let (mut p, mut r, mut h) = (
+                self.pos.clone(),
+                self.radius.clone(),
+                self.half_skin.clone(),
+            );
+            for g in &self.ghosts {
+                let (k, s) = (g.source as usize, g.shift);
+                let q = self.pos[k];
+                use crate::domain::shifted;
+                p.push(Vec3::new(
+                    shifted(q.x, s.x),
+                    shifted(q.y, s.y),
+                    shifted(q.z, s.z),
+                ));
+                r.push(self.radius[k]);
+                h.push(self.half_skin[k]);
+                list_id.push(self.id[k]);
+            }
+            neighbor::build(&p, &r, &h, &list_id, n)
+        };
         let new_of_old = renumbered.unwrap_or_else(|| (0..n as u32).collect::<Vec<u32>>());
         let (old_l, new_l) = (
             neighbor::Listed {
                 list: &self.list,
                 id: &old_id,
-                owned: old_id.len(),
+                owned: old_owned,
             },
             neighbor::Listed {
                 list: &new,
-                id: &self.id,
+                id: &list_id,
                 owned: n,
             },
         );
@@ -101,7 +136,8 @@ impl Solver {
             self.pair_roll.resize(new.pj.len(), Vec3::zeros());
         }
         self.list = new;
-        self.list_id.clone_from(&self.id);
+        self.list_id = list_id;
+        self.list_owned = n;
         self.partner_out.clear();
         self.partner_out
             .resize_with(self.list.pj.len(), PartnerOut::default);
@@ -143,7 +179,7 @@ impl Solver {
 
     pub(super) fn update_kin(&mut self) {
         let n = self.len();
-        self.kin.resize(n, Kin::default());
+        self.forward_ghosts_sized();
         let c = self.v_pred;
         let (pos, vel, om, f, t) = (&self.pos, &self.vel, &self.omega, &self.force, &self.torque);
         let (r, m, im, ii, ph) = (
@@ -153,11 +189,9 @@ impl Solver {
             &self.inv_inertia,
             &self.phase1,
         );
-        self.kp.resize(n, [0.0; 4]);
-        self.v_max = self
-            .kin
+        self.v_max = self.kin[..n]
             .par_iter_mut()
-            .zip(self.kp.par_iter_mut())
+            .zip(self.kp[..n].par_iter_mut())
             .enumerate()
             .map(|(i, (k, q))| {
                 *k = Kin {
@@ -171,5 +205,13 @@ impl Solver {
             })
             .reduce(|| 0.0, f64::max)
             .sqrt();
+        self.forward_ghosts();
+    }
+
+    /// Size `kp` and `kin` for the owned particles and the ghosts.
+    pub(super) fn forward_ghosts_sized(&mut self) {
+        let m = self.len() + self.ghosts.len();
+        self.kp.resize(m, [0.0; 4]);
+        self.kin.resize(m, Kin::default());
     }
 }

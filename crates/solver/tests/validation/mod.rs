@@ -3,6 +3,7 @@ mod hertz;
 mod inject;
 mod integrate;
 mod lsd;
+mod periodic;
 mod rolling;
 mod stability;
 mod walls;

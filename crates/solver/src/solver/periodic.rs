@@ -1,0 +1,203 @@
+//! The solver's side of its sub-domain ([`crate::domain`]): the checks of a periodic box, the
+//! wrap and the ghost layer at rebuilds, the forward refresh of the ghosts every step.
+
+use super::*;
+use crate::domain::{PeriodicBox, shifted};
+
+/// Check a periodic box against the rest of the configuration; its ghost width is checked
+/// once the skin is known ([`Solver::check_ghost_width`]).
+pub(super) fn check_periodic(
+    cfg: &SolverConfig,
+    b: &PeriodicBox,
+) -> Result<PeriodicDomain, SolverError> {
+    let (lo, hi) = (b.lo, b.hi);
+    if !(lo.iter().chain(hi.iter()).all(|x| x.is_finite()) && (0..3).all(|k| lo[k] < hi[k])) {
+        return Err(config_err(
+            "periodic",
+            format!("needs a finite box with lo < hi on every axis (got lo {lo:?}, hi {hi:?})"),
+        ));
+    }
+    if !b.periodic.iter().any(|&p| p) {
+        return Err(config_err(
+            "periodic",
+            "has no periodic axis (leave it out for an open box)",
+        ));
+    }
+    if let Some(d) = b.max_diameter
+        && !(d.is_finite() && d > 0.0)
+    {
+        return Err(config_err(
+            "periodic.max_diameter",
+            format!("must be > 0 m (got {d})"),
+        ));
+    }
+    let axes = || (0..3).filter(|&k| b.periodic[k]);
+    for (k, p) in cfg.planes.iter().enumerate() {
+        if let Some(a) = axes().find(|&a| p.normal[a] != 0.0) {
+            return Err(config_err(
+                format!("planes[{k}]"),
+                format!(
+                    "cuts the periodic {} faces (its normal {:?} has a {} component): a plane \
+                     beside a periodic axis must be parallel to it",
+                    AXES[a], p.normal, AXES[a]
+                ),
+            ));
+        }
+    }
+    for (k, m) in cfg.meshes.iter().enumerate() {
+        for v in &m.mesh.vertices {
+            if let Some(a) = axes().find(|&a| !(lo[a] <= v[a] && v[a] <= hi[a])) {
+                return Err(config_err(
+                    format!("meshes[{k}]"),
+                    format!(
+                        "reaches past the periodic {} faces (a vertex at {} = {} m, outside \
+                         [{}, {}] m): a mesh must stay inside the periodic box",
+                        AXES[a], AXES[a], v[a], lo[a], hi[a]
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(PeriodicDomain::new(*b))
+}
+
+impl Solver {
+    /// The ghost width: the largest diameter the run can hold (declared, present, or
+    /// `extra_d`) plus the skin. No listed pair reaches further (half-skins are capped to
+    /// fit, [`Solver::rebuild`]).
+    pub(super) fn ghost_width(&self, extra_d: f64) -> f64 {
+        self.largest_diameter(extra_d) + self.skin
+    }
+
+    fn largest_diameter(&self, extra_d: f64) -> f64 {
+        self.diameter
+            .iter()
+            .copied()
+            .fold(self.max_diameter.max(extra_d), f64::max)
+    }
+
+    /// Refuse, by name, a periodic axis not longer than two ghost widths (a particle could
+    /// then reach a particle and its image, or its own image). `extra_d`: the largest
+    /// diameter about to be added.
+    pub(super) fn check_ghost_width(&self, extra_d: f64) -> Result<(), SolverError> {
+        let Some(d) = &self.domain else {
+            return Ok(());
+        };
+        let w = self.ghost_width(extra_d);
+        let (lo, hi) = d.owned_box();
+        for k in (0..3).filter(|&k| d.periodic()[k]) {
+            let l = hi[k] - lo[k];
+            if !(l > 2.0 * w) {
+                return Err(config_err(
+                    "periodic",
+                    format!(
+                        "the periodic {} axis is {l} m long, not longer than two ghost widths \
+                         2 × {w} m (largest diameter {} m + skin {} m)",
+                        AXES[k],
+                        self.largest_diameter(extra_d),
+                        self.skin
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Where a particle centred at `p` lies outside the periodic box along a periodic axis:
+    /// the message, or None.
+    pub(super) fn outside_periodic_box(&self, p: &Vec3) -> Option<String> {
+        let d = self.domain.as_ref()?;
+        let (lo, hi) = d.owned_box();
+        (0..3)
+            .find(|&k| d.periodic()[k] && !(lo[k] <= p[k] && p[k] < hi[k]))
+            .map(|k| {
+                format!(
+                    "centre {} = {} m is outside the periodic box [{}, {}) m",
+                    AXES[k], p[k], lo[k], hi[k]
+                )
+            })
+    }
+
+    /// At a rebuild: particles past a periodic face are shifted back by the period, with
+    /// their wall springs' contact points; the energy budget follows the potential energy
+    /// the shift changes (gravity along a periodic axis).
+    pub(super) fn wrap_periodic(&mut self) {
+        let Some(d) = self.domain.as_mut() else {
+            return;
+        };
+        let mut moved = Vec::new();
+        d.exchange(&self.pos, &mut moved);
+        for (i, s) in moved {
+            let i = i as usize;
+            let p = &mut self.pos[i];
+            *p = Vec3::new(shifted(p.x, s.x), shifted(p.y, s.y), shifted(p.z, s.z));
+            for h in &mut self.wall_hist[i] {
+                let q = &mut h.point;
+                *q = Vec3::new(shifted(q.x, s.x), shifted(q.y, s.y), shifted(q.z, s.z));
+            }
+            self.energy_budget -= self.mass[i] * self.gravity.dot(&s);
+            self.wraps += 1;
+        }
+    }
+
+    /// The ghost layer of particles at `pos` (the owned positions at a build).
+    pub(super) fn ghost_layer_at(&mut self, pos: &[Vec3]) -> Vec<Ghost> {
+        let w = self.ghost_width(0.0);
+        let mut g = Vec::new();
+        if let Some(d) = self.domain.as_mut() {
+            d.ghost_layer(pos, w, &mut g);
+        }
+        g
+    }
+
+    /// Cap the half-skins so that no listed pair reaches beyond the ghost width:
+    /// r + h ≤ w/2 for every particle (the widening for fast particles is what is capped).
+    pub(super) fn cap_half_skins(&mut self) {
+        if self.domain.is_none() {
+            return;
+        }
+        let w = self.ghost_width(0.0);
+        for (h, r) in self.half_skin.iter_mut().zip(&self.radius) {
+            *h = h.min(0.5 * w - r);
+        }
+    }
+
+    /// Every step: the ghosts' packed state from their sources (`kp`, `kin` sized to owned +
+    /// ghosts).
+    pub(super) fn forward_ghosts(&mut self) {
+        let m = self.pos.len() + self.ghosts.len();
+        self.kp.resize(m, [0.0; 4]);
+        self.kin.resize(m, Kin::default());
+        if let Some(d) = self.domain.as_mut()
+            && !self.ghosts.is_empty()
+        {
+            d.forward(&self.ghosts, &mut self.kp, &mut self.kin);
+        }
+    }
+
+    /// The owned particle index `j` stands for: itself, or a ghost's source.
+    pub(super) fn source_of(&self, j: usize) -> usize {
+        let n = self.pos.len();
+        if j < n {
+            j
+        } else {
+            self.ghosts[j - n].source as usize
+        }
+    }
+
+    /// The separation `d` reduced to its nearest periodic image.
+    pub(super) fn nearest_image(&self, mut d: Vec3) -> Vec3 {
+        if let Some(dom) = &self.domain {
+            let (lo, hi) = dom.owned_box();
+            for k in (0..3).filter(|&k| dom.periodic()[k]) {
+                let l = hi[k] - lo[k];
+                if d[k] > 0.5 * l {
+                    d[k] -= l;
+                } else if d[k] < -0.5 * l {
+                    d[k] += l;
+                }
+            }
+        }
+        d
+    }
+}

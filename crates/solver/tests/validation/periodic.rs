@@ -1,0 +1,367 @@
+//! Periodic boundaries through ghosts (images with a shift): a particle crossing a face, a
+//! collision across a face against the same collision in open space, and a bed agitated on a
+//! floor in a box periodic in x and y.
+
+use super::common::*;
+use polydem_core::rng::stream;
+use polydem_core::{ParticleTable, Vec3};
+use polydem_solver::{PeriodicBox, PlaneWall, Solver, SolverConfig};
+use rand::RngExt as _;
+
+fn periodic(lo: [f64; 3], hi: [f64; 3], axes: [bool; 3]) -> PeriodicBox {
+    PeriodicBox {
+        lo: Vec3::from(lo),
+        hi: Vec3::from(hi),
+        periodic: axes,
+        max_diameter: None,
+    }
+}
+
+/// `x` brought into [lo, lo + l) (exact for the few periods used here).
+fn into_box(mut x: f64, lo: f64, l: f64) -> f64 {
+    while x >= lo + l {
+        x -= l;
+    }
+    while x < lo {
+        x += l;
+    }
+    x
+}
+
+#[test]
+fn a_particle_crossing_a_periodic_face_keeps_its_velocity_and_reappears_opposite() {
+    // One 2 mm sphere at 0.37 m/s along x in a 10 mm box periodic in x, no gravity, for
+    // 0.05 s: it crosses the faces twice and must be where free flight puts it, brought back
+    // into the box: x = lo + ((x0 + v t − lo) mod L), within 1e-12 m (the round-off of
+    // 10⁵ steps of x += v dt), with its velocity unchanged to the bit.
+    let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.0);
+    cfg.periodic = Some(periodic([0.0; 3], [0.01; 3], [true, false, false]));
+    let mut p = ParticleTable::default();
+    let (x0, v) = (0.009, 0.37);
+    p.push_moving(1, 1, 2e-3, [x0, 0.005, 0.005], [v, 0.0, 0.0]);
+    let mut s = Solver::new(&cfg, &p).unwrap();
+    assert!(s.ghosts() >= 1, "no image of a particle beside the face");
+    s.run_until(0.05, None, &mut ()).unwrap();
+    let t = s.time();
+    let want = into_box(x0 + v * t, 0.0, 0.01);
+    let got = s.positions()[0];
+    let err = into_box(got.x - want + 0.005, 0.0, 0.01) - 0.005;
+    assert!(
+        err.abs() < 1e-12,
+        "x {} vs free flight {want} ({err:e} m)",
+        got.x
+    );
+    assert_eq!((got.y, got.z), (0.005, 0.005));
+    assert_eq!(s.velocities()[0], Vec3::new(v, 0.0, 0.0));
+    assert_eq!(s.wraps(), 2, "two crossings, each shifted back once");
+    assert!(
+        (0.0..0.01 + 1e-3).contains(&got.x),
+        "x {} not brought back",
+        got.x
+    );
+}
+
+#[test]
+fn a_head_on_collision_across_a_periodic_face_rebounds_as_in_open_space() {
+    // Two 2 mm spheres meeting at ±0.5 m/s across the x face of a 20 mm periodic box, and
+    // the same two meeting in open space (B at A + 3 mm): the rebound must be the same to
+    // 1e-9 relative (the pair is computed once from each side, with positions that differ
+    // by the period, so only round-off may differ), and both must give the LSD closed form
+    // e_out = e = 0.5 within 0.35 % (the tolerance of the open-space tests at dt = t_c/50).
+    let e = 0.5;
+    let cfg_open = lsd_config(&[2500.0], 1000.0, e, 0.0);
+    let mut cfg = cfg_open.clone();
+    cfg.periodic = Some(periodic([0.0; 3], [0.02; 3], [true, false, false]));
+    let pair = |xb: f64| {
+        let mut p = ParticleTable::default();
+        p.push_moving(1, 1, 2e-3, [0.0185, 0.01, 0.01], [0.5, 0.0, 0.0]);
+        p.push_moving(2, 1, 2e-3, [xb, 0.01, 0.01], [-0.5, 0.0, 0.0]);
+        p
+    };
+    let mut open = Solver::new(&cfg_open, &pair(0.0215)).unwrap();
+    let mut per = Solver::new(&cfg, &pair(0.0015)).unwrap();
+    assert_eq!(open.dt(), per.dt());
+    for _ in 0..4000 {
+        open.step().unwrap();
+        per.step().unwrap();
+    }
+    let vel = |s: &Solver, id: u64| {
+        let k = s.ids().iter().position(|&i| i == id).unwrap();
+        s.velocities()[k]
+    };
+    for id in [1, 2] {
+        let (a, b) = (vel(&open, id), vel(&per, id));
+        assert!(
+            (a - b).norm() <= 1e-9 * a.norm(),
+            "particle {id}: open {a:?}, periodic {b:?}"
+        );
+        let e_out = a.x.abs() / 0.5;
+        assert!((e_out - e).abs() / e < 0.0035, "e_out {e_out}");
+        assert!(
+            a.x * if id == 1 { 1.0 } else { -1.0 } < 0.0,
+            "no rebound: {a:?}"
+        );
+    }
+    // They really met across the face: in the periodic run they stay on both sides of it.
+    let x = |s: &Solver, id: u64| s.positions()[s.ids().iter().position(|&i| i == id).unwrap()].x;
+    assert!(x(&per, 1) > 0.01 && x(&per, 2) < 0.01);
+    assert!((into_box(x(&open, 2), 0.0, 0.02) - x(&per, 2)).abs() < 1e-12);
+}
+
+/// A bed on a floor: `n` spheres (1–2 mm, two phases) on a jittered cubic lattice of pitch
+/// 2.1 mm filling a 21 mm × 21 mm column from the floor, random velocities up to ±0.5 m/s
+/// per component with the horizontal mean removed (zero horizontal momentum to round-off),
+/// random spins.
+fn bed(n: usize, seed: u64) -> (ParticleTable, f64) {
+    let mut rng = stream(seed, "periodic-bed");
+    let (a, side) = (2.1e-3, 10usize);
+    let mut t = ParticleTable::default();
+    let mut spin: [Vec<f64>; 3] = Default::default();
+    for k in 0..n {
+        let (ix, iy, iz) = (k % side, (k / side) % side, k / (side * side));
+        let d = 1e-3 + 1e-3 * rng.random::<f64>();
+        let c = [ix, iy, iz].map(|c| a * (c as f64 + 0.5));
+        let j: [f64; 3] = std::array::from_fn(|_| (rng.random::<f64>() - 0.5) * (a - d));
+        let v: [f64; 3] = std::array::from_fn(|_| rng.random::<f64>() - 0.5);
+        t.push_moving(
+            k as u64 + 1,
+            1 + (k % 2) as u32,
+            d,
+            [c[0] + j[0], c[1] + j[1], c[2] + j[2]],
+            v,
+        );
+        for s in &mut spin {
+            s.push((rng.random::<f64>() - 0.5) * 200.0);
+        }
+    }
+    // Remove the mean horizontal momentum (masses ∝ ρ d³).
+    let m: Vec<f64> = (0..n)
+        .map(|k| if t.phase[k] == 1 { 2500.0 } else { 1500.0 } * t.d[k].powi(3))
+        .collect();
+    let mt: f64 = m.iter().sum();
+    let px: f64 = (0..n).map(|k| m[k] * t.vx[k]).sum::<f64>() / mt;
+    let py: f64 = (0..n).map(|k| m[k] * t.vy[k]).sum::<f64>() / mt;
+    for k in 0..n {
+        t.vx[k] -= px;
+        t.vy[k] -= py;
+    }
+    t.spin = Some(spin);
+    (t, side as f64 * a)
+}
+
+fn shuffled(t: &ParticleTable, seed: u64) -> ParticleTable {
+    let mut rng = stream(seed, "periodic-shuffle");
+    let mut order: Vec<usize> = (0..t.len()).collect();
+    for k in (1..order.len()).rev() {
+        order.swap(k, rng.random_range(0..=k));
+    }
+    let pick = |v: &[f64]| order.iter().map(|&k| v[k]).collect::<Vec<f64>>();
+    ParticleTable {
+        id: order.iter().map(|&k| t.id[k]).collect(),
+        phase: order.iter().map(|&k| t.phase[k]).collect(),
+        d: pick(&t.d),
+        x: pick(&t.x),
+        y: pick(&t.y),
+        z: pick(&t.z),
+        vx: pick(&t.vx),
+        vy: pick(&t.vy),
+        vz: pick(&t.vz),
+        spin: t
+            .spin
+            .as_ref()
+            .map(|s| [pick(&s[0]), pick(&s[1]), pick(&s[2])]),
+        extra: Default::default(),
+    }
+}
+
+/// Position, velocity and spin bits by id.
+fn by_id(s: &Solver) -> Vec<(u64, [u64; 9])> {
+    let mut v: Vec<(u64, [u64; 9])> = (0..s.len())
+        .map(|k| {
+            let (x, u, w) = (
+                s.positions()[k],
+                s.velocities()[k],
+                s.angular_velocities()[k],
+            );
+            (
+                s.ids()[k],
+                [x.x, x.y, x.z, u.x, u.y, u.z, w.x, w.y, w.z].map(f64::to_bits),
+            )
+        })
+        .collect();
+    v.sort_unstable_by_key(|r| r.0);
+    v
+}
+
+#[test]
+fn a_periodic_bed_conserves_count_and_horizontal_momentum_and_does_not_depend_on_order_or_threads()
+{
+    // 2000 spheres (1–2 mm) agitated (±0.5 m/s) on a frictionless floor in a 21 mm × 21 mm
+    // box periodic in x and y, friction 0.3 and constant rolling resistance between spheres,
+    // 3000 steps under gravity. Checked: the count; particles crossed the faces; the largest
+    // overlap is no worse than 1.5 × that of the same bed between four plane side walls;
+    // the horizontal momentum, which only pair forces change (equal and opposite, a pair
+    // across a face computed once from each side), stays below 1e-11 × Σ m|v| (the sum's own
+    // round-off bound is n ε = 2.2e-13 of it; measured in the log); and the
+    // bits by id do not change with 2 threads, nor with the input shuffled and sorted
+    // every 25 steps.
+    let (particles, l) = bed(2000, 4);
+    let mut base = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
+    base.contact.rolling = "constant".into();
+    base.contact.pair_default.rolling_friction = 0.05;
+    base.contact.wall_default.friction = 0.0;
+    base.contact.wall_default.rolling_friction = 0.0;
+    base.gravity = Vec3::new(0.0, 0.0, -9.81);
+    base.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+    let mut cfg = base.clone();
+    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    let steps = 3000;
+    let run = |cfg: &SolverConfig, p: &ParticleTable| {
+        let mut s = Solver::new(cfg, p).unwrap();
+        let mut worst: f64 = 0.0;
+        for _ in 0..steps / 100 {
+            s.run_steps(100).unwrap();
+            worst = worst.max(s.stats().max_overlap_ratio);
+        }
+        (s, worst)
+    };
+    let (s1, worst) = run(&cfg, &particles);
+    assert_eq!(s1.len(), 2000);
+    assert!(s1.ghosts() > 100, "{} ghosts", s1.ghosts());
+    assert!(s1.wraps() > 50, "only {} crossings", s1.wraps());
+    for p in s1.positions() {
+        assert!((-1e-3..l + 1e-3).contains(&p.x) && (-1e-3..l + 1e-3).contains(&p.y));
+    }
+    // The same bed between side walls.
+    let mut walled = base.clone();
+    for k in 0..2 {
+        let mut n = Vec3::zeros();
+        n[k] = 1.0;
+        walled.planes.push(PlaneWall {
+            point: Vec3::zeros(),
+            normal: n,
+        });
+        let mut q = Vec3::zeros();
+        q[k] = l;
+        walled.planes.push(PlaneWall {
+            point: q,
+            normal: -n,
+        });
+    }
+    let (_, worst_walled) = run(&walled, &particles);
+    eprintln!("largest overlap / d: periodic {worst:.3e}, walled {worst_walled:.3e}");
+    assert!(worst > 0.0 && worst <= 1.5 * worst_walled);
+    // Horizontal momentum.
+    let (mut p, mut scale) = (Vec3::zeros(), 0.0);
+    let masses: Vec<f64> = (0..s1.len())
+        .map(|k| {
+            let rho = if s1.ids()[k] % 2 == 1 { 2500.0 } else { 1500.0 };
+            rho * std::f64::consts::PI / 6.0 * s1.diameters()[k].powi(3)
+        })
+        .collect();
+    for (m, v) in masses.iter().zip(s1.velocities()) {
+        p += v * *m;
+        scale += m * v.norm();
+    }
+    eprintln!(
+        "horizontal momentum {:.3e} {:.3e} of Σ m|v| {scale:.3e} kg m/s",
+        p.x, p.y
+    );
+    assert!(p.x.abs() < 1e-11 * scale && p.y.abs() < 1e-11 * scale);
+    // Threads and order.
+    let reference = by_id(&s1);
+    let mut two = cfg.clone();
+    two.threads = 2;
+    assert!(
+        by_id(&run(&two, &particles).0) == reference,
+        "2 threads differ"
+    );
+    let mut sorted = cfg.clone();
+    sorted.sort_every = 25;
+    assert!(
+        by_id(&run(&sorted, &shuffled(&particles, 9)).0) == reference,
+        "shuffled and sorted input differs"
+    );
+}
+
+#[test]
+fn bad_periodic_boxes_are_refused_by_name() {
+    let mut p = ParticleTable::default();
+    p.push(1, 1, 2e-3, [0.003, 0.003, 0.003]);
+    let cfg = |b: PeriodicBox, plane: Option<Vec3>| {
+        let mut c = lsd_config(&[2500.0], 1000.0, 0.5, 0.0);
+        c.periodic = Some(b);
+        if let Some(n) = plane {
+            c.planes.push(PlaneWall {
+                point: Vec3::zeros(),
+                normal: n,
+            });
+        }
+        c
+    };
+    let err = |c: SolverConfig| Solver::new(&c, &p).unwrap_err().to_string();
+    // 5 mm along y: two ghost widths are 2 × (2 mm + 0.4 mm skin) = 4.8 mm < 5 mm passes,
+    // 4.5 mm does not.
+    assert!(
+        Solver::new(
+            &cfg(
+                periodic([0.0; 3], [0.01, 0.005, 0.01], [true, true, false]),
+                None
+            ),
+            &p
+        )
+        .is_ok()
+    );
+    let e = err(cfg(
+        periodic([0.0; 3], [0.01, 0.0045, 0.01], [true, true, false]),
+        None,
+    ));
+    assert!(
+        e.contains("periodic y axis is 0.0045 m long") && e.contains("two ghost widths"),
+        "{e}"
+    );
+    // A declared larger diameter widens the ghost layer.
+    let mut b = periodic([0.0; 3], [0.01, 0.01, 0.01], [true, false, false]);
+    b.max_diameter = Some(5e-3);
+    let e = err(cfg(b, None));
+    assert!(
+        e.contains("periodic x axis") && e.contains("largest diameter 0.005"),
+        "{e}"
+    );
+    // A plane cutting a periodic face.
+    let e = err(cfg(
+        periodic([0.0; 3], [0.01; 3], [true, false, false]),
+        Some(Vec3::new(1.0, 0.0, 1.0)),
+    ));
+    assert!(
+        e.contains("planes[0]") && e.contains("cuts the periodic x faces"),
+        "{e}"
+    );
+    // A particle outside the periodic box.
+    let e = err(cfg(
+        periodic([0.0; 3], [0.002, 0.01, 0.01], [true, false, false]),
+        None,
+    ));
+    assert!(
+        e.contains("outside the periodic box") || e.contains("periodic x axis"),
+        "{e}"
+    );
+    let mut q = ParticleTable::default();
+    q.push(7, 1, 2e-3, [0.012, 0.003, 0.003]);
+    let e = Solver::new(
+        &cfg(periodic([0.0; 3], [0.01; 3], [true, false, false]), None),
+        &q,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("centre x = 0.012 m is outside the periodic box"),
+        "{e}"
+    );
+    // No periodic axis.
+    let e = err(cfg(periodic([0.0; 3], [0.01; 3], [false; 3]), None));
+    assert!(e.contains("no periodic axis"), "{e}");
+}
