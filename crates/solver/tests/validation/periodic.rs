@@ -365,3 +365,62 @@ fn bad_periodic_boxes_are_refused_by_name() {
     let e = err(cfg(periodic([0.0; 3], [0.01; 3], [false; 3]), None));
     assert!(e.contains("no periodic axis"), "{e}");
 }
+
+#[test]
+fn a_sticking_contact_keeps_its_spring_while_a_sphere_is_wrapped_across_the_face() {
+    // Two 2 mm spheres drifting along x at 2 m/s, meeting at ±0.1 m/s along their line of
+    // centres with 2 mm/s of sliding (a sticking friction contact: its spring stays far
+    // below the Coulomb cap, μ = 0.5, so it carries memory), just before the
+    // periodic x face: during the contact one sphere crosses the face and is shifted back at
+    // a rebuild (rebuilds come every 0.1 ms at these speeds), so the pair goes from owned–owned
+    // to two pairs with ghosts and its tangential spring must follow it. Velocities and spins
+    // after the contact must be those of the same contact in open space to 1e-9 relative
+    // (a spring reset at the wrap changes the friction impulse by its whole elastic part).
+    let mut cfg_open = lsd_config(&[2500.0], 1000.0, 0.5, 0.5);
+    cfg_open.contact.tangential = "linear_history".into();
+    let mut cfg = cfg_open.clone();
+    cfg.periodic = Some(periodic([0.0; 3], [0.02; 3], [true, false, false]));
+    // B ahead of A by 1.2 mm along x and 1.66 mm along y (2.05 mm apart), approaching along
+    // their line of centres at 0.2 m/s with 2 mm/s of sliding along x; B crosses the face at
+    // about 0.3 ms, during the contact, and A only after it.
+    let (a, b) = (Vec3::new(0.0182, 0.01, 0.01), Vec3::new(0.0194, 0.01, 0.01));
+    let b = b + Vec3::new(0.0, (2.05e-3f64.powi(2) - 1.2e-3f64.powi(2)).sqrt(), 0.0);
+    let n = (b - a).normalize();
+    let drift = Vec3::new(2.0, 0.0, 0.0);
+    let (va, vb) = (
+        drift + n * 0.1,
+        drift - n * 0.1 + Vec3::new(0.002, 0.0, 0.0),
+    );
+    let mut p = ParticleTable::default();
+    p.push_moving(1, 1, 2e-3, a.into(), va.into());
+    p.push_moving(2, 1, 2e-3, b.into(), vb.into());
+    let mut open = Solver::new(&cfg_open, &p).unwrap();
+    let mut per = Solver::new(&cfg, &p).unwrap();
+    let mut wrapped_in_contact = false;
+    let mut touched = false;
+    for _ in 0..3000 {
+        open.step().unwrap();
+        let (w0, c0) = (per.wraps(), per.stats().contacts);
+        per.step().unwrap();
+        let c1 = per.stats().contacts;
+        touched |= c1 > 0;
+        wrapped_in_contact |= per.wraps() > w0 && c0 > 0 && c1 > 0;
+    }
+    assert!(touched && wrapped_in_contact, "no wrap during the contact");
+    let at = |s: &Solver, id: u64| s.ids().iter().position(|&i| i == id).unwrap();
+    for id in [1, 2] {
+        let (a, b) = (at(&open, id), at(&per, id));
+        let (va, vb) = (open.velocities()[a], per.velocities()[b]);
+        let (wa, wb) = (open.angular_velocities()[a], per.angular_velocities()[b]);
+        assert!(
+            (va - vb).norm() <= 1e-9 * va.norm(),
+            "{id}: v {va:?} vs {vb:?}"
+        );
+        assert!(
+            (wa - wb).norm() <= 1e-9 * wa.norm(),
+            "{id}: ω {wa:?} vs {wb:?}"
+        );
+        // Friction acted: the spheres spin and the drift changed.
+        assert!(wa.norm() > 0.1, "{id}: ω {wa:?}");
+    }
+}
