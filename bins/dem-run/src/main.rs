@@ -558,6 +558,13 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
         s.listed_pairs(),
         s.stats().contacts
     );
+    if s.periodic_axes().iter().any(|&p| p) {
+        eprintln!(
+            "dem-run: periodic: {} crossings shifted back, {} ghosts (images) now",
+            s.wraps(),
+            s.ghosts()
+        );
+    }
     eprintln!("dem-run: {} particles", s.len());
     for m in 1..=scene.phases() as u32 {
         let ds: Vec<f64> = s

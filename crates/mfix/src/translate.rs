@@ -1534,7 +1534,11 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     let scene = SceneFile {
         title,
         gravity,
-        domain: Domain { lo, hi },
+        domain: Domain {
+            lo,
+            hi,
+            periodic: Vec::new(),
+        },
         geometry: Geometry {
             stl,
             hopper: None,

@@ -13,8 +13,8 @@ use polydem_seed::{
 };
 use polydem_solver::{
     ContactConfig, Inlet, InletConfig, InletRandom, InletRate, InletShape, IntegratorKind,
-    Interaction, MeshWallConfig, PhaseMaterial, PlaneWall, Solver, SolverConfig, SolverError,
-    TimeStepRule,
+    Interaction, MeshWallConfig, PeriodicBox, PhaseMaterial, PlaneWall, Solver, SolverConfig,
+    SolverError, TimeStepRule,
 };
 use rand_core::Rng as _;
 
@@ -161,6 +161,69 @@ fn patch_bounds(shape: &InletShape) -> ([f64; 3], [f64; 3]) {
         [0, 1, 2].map(|k| c[k] - ext[k]),
         [0, 1, 2].map(|k| c[k] + ext[k]),
     )
+}
+
+/// The largest diameter any phase can hold, m.
+fn largest_diameter(psds: &[Psd]) -> f64 {
+    psds.iter().map(Psd::max).fold(0.0, f64::max)
+}
+
+/// A periodic axis must be longer than two ghost widths, the ghost width being the largest
+/// diameter the scene can hold plus the skin (`run.skin`, default 0.2 × the smallest
+/// diameter); planes beside a periodic axis must be parallel to it, and a mesh cannot be
+/// periodic.
+fn check_periodic(f: &SceneFile, psds: &[Psd]) -> Result<(), SceneError> {
+    let axes = &f.domain.periodic;
+    if axes.is_empty() {
+        return Ok(());
+    }
+    for (k, a) in axes.iter().enumerate() {
+        if axes[..k].contains(a) {
+            return Err(invalid(
+                "domain.periodic",
+                format!("names the {a:?} axis twice").to_lowercase(),
+            ));
+        }
+    }
+    let d_max = largest_diameter(psds);
+    let d_min = psds.iter().map(Psd::min).fold(f64::INFINITY, f64::min);
+    let skin = f.run.skin.unwrap_or(0.2 * d_min);
+    let w = d_max + skin;
+    let name = |a: usize| ["x", "y", "z"][a];
+    for a in axes.iter().map(|a| a.index()) {
+        let l = f.domain.hi[a] - f.domain.lo[a];
+        if !(l > 2.0 * w) {
+            return Err(invalid(
+                "domain.periodic",
+                format!(
+                    "the periodic {} axis is {l} m long, not longer than two ghost widths 2 × {w} m \
+                     (largest diameter {d_max} m + skin {skin} m)",
+                    name(a)
+                ),
+            ));
+        }
+        for (k, p) in f.geometry.planes.iter().enumerate() {
+            if p.normal[a] != 0.0 {
+                return Err(invalid(
+                    format!("geometry.plane[{}]", k + 1),
+                    format!(
+                        "cuts the periodic {} faces (normal {:?}): a plane beside a periodic axis \
+                         must be parallel to it",
+                        name(a),
+                        p.normal
+                    ),
+                ));
+            }
+        }
+    }
+    if f.geometry.stl.is_some() || f.geometry.hopper.is_some() {
+        return Err(invalid(
+            "domain.periodic",
+            "a periodic domain takes plane walls only (a mesh beside a periodic face is not \
+             supported yet)",
+        ));
+    }
+    Ok(())
 }
 
 impl Scene {
@@ -501,6 +564,7 @@ impl Scene {
         {
             return Err(invalid("run.skin", format!("must be > 0 m (got {s})")));
         }
+        check_periodic(f, &psds)?;
         Ok(Scene {
             file,
             name,
@@ -766,6 +830,18 @@ impl Scene {
         // Renumber the particles in cell order every 1000 steps (as LIGGGHTS' `atom_modify
         // sort` does by default): outputs go by id, so only the speed shows it.
         cfg.sort_every = 1000;
+        let mut axes = [false; 3];
+        for a in &f.domain.periodic {
+            axes[a.index()] = true;
+        }
+        if axes.iter().any(|&a| a) {
+            cfg.periodic = Some(PeriodicBox {
+                lo: v3(f.domain.lo),
+                hi: v3(f.domain.hi),
+                periodic: axes,
+                max_diameter: Some(largest_diameter(&self.psds)),
+            });
+        }
         cfg.planes = f
             .geometry
             .planes

@@ -140,14 +140,16 @@ impl Run {
         self.last_leaks
     }
 
-    /// Count particles whose centre is outside the domain box or the containing mesh.
+    /// Count particles whose centre is outside the domain box or the containing mesh. Along
+    /// a periodic axis none is: a particle past a face is shifted back at the next rebuild.
     pub fn count_outside(&self) -> usize {
         let (lo, hi) = self.domain;
+        let periodic = self.solver.periodic_axes();
         self.solver
             .positions()
             .iter()
             .filter(|p| {
-                !(0..3).all(|a| p[a] >= lo[a] && p[a] <= hi[a])
+                !(0..3).all(|a| periodic[a] || (p[a] >= lo[a] && p[a] <= hi[a]))
                     || self
                         .wall
                         .as_ref()

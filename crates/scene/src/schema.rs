@@ -4,7 +4,8 @@
 //! ```toml
 //! title = "…"
 //! gravity = [0.0, -9.80665, 0.0]
-//! [domain]            lo = [x, y, z], hi = [x, y, z]                        (m)
+//! [domain]            lo = [x, y, z], hi = [x, y, z]                        (m),
+//!                     periodic = ["x", "y"] (axes whose faces are periodic; default none)
 //! [geometry]          stl = "path" (relative to the scene file) | hopper = "mfix_tutorial";
 //!                     one_sided = true; contain = true (count particles outside as leaks)
 //! [[geometry.plane]]  name, point, normal (into the particles' side)
@@ -70,6 +71,33 @@ pub struct Domain {
     pub lo: [f64; 3],
     /// High corner, m.
     pub hi: [f64; 3],
+    /// Periodic axes: a particle leaving through one of their faces comes back through the
+    /// other, and contacts act across them.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub periodic: Vec<Axis>,
+}
+
+/// An axis of the domain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axis {
+    /// x.
+    X,
+    /// y.
+    Y,
+    /// z.
+    Z,
+}
+
+impl Axis {
+    /// 0, 1 or 2.
+    pub fn index(self) -> usize {
+        match self {
+            Axis::X => 0,
+            Axis::Y => 1,
+            Axis::Z => 2,
+        }
+    }
 }
 
 /// `[geometry]`.

@@ -314,3 +314,48 @@ fn the_scene_seeds_its_init_regions_without_overlap_and_exactly() {
     assert!(out.particle_steps >= 200 * u128::from(out.steps) - 1);
     assert_eq!(out.max_leaks, 0);
 }
+
+#[test]
+fn periodic_axes_reach_the_solver_and_bad_ones_are_refused_by_name() {
+    let periodic = |hi: &str, axes: &str| {
+        box_scene("", "").replace(
+            "hi = [0.02, 0.05, 0.02]",
+            &format!("hi = {hi}\nperiodic = {axes}"),
+        )
+    };
+    let s = parse(&periodic("[0.02, 0.05, 0.02]", r#"["x", "z"]"#)).unwrap();
+    let b = s.solver_config(None).periodic.expect("a periodic box");
+    assert_eq!(b.periodic, [true, false, true]);
+    assert_eq!(b.max_diameter, Some(0.002));
+    assert!(s.build(None).is_ok());
+    // Ghost width: the PSD's 2 mm + the default skin 0.2 × 1 mm; 4.4 mm is not longer than
+    // two of them.
+    let m = parse(&periodic("[0.0044, 0.05, 0.02]", r#"["x"]"#))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("domain.periodic") && m.contains("periodic x axis is 0.0044 m long"),
+        "{m}"
+    );
+    // The floor (normal y) cuts the periodic y faces.
+    let m = parse(&periodic("[0.02, 0.05, 0.02]", r#"["y"]"#))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        m.contains("geometry.plane[1]") && m.contains("cuts the periodic y faces"),
+        "{m}"
+    );
+    let m = parse(&periodic("[0.02, 0.05, 0.02]", r#"["x", "x"]"#))
+        .unwrap_err()
+        .to_string();
+    assert!(m.contains("names the x axis twice"), "{m}");
+    assert!(parse(&periodic("[0.02, 0.05, 0.02]", r#"["w"]"#)).is_err());
+}
+
+#[test]
+fn the_periodic_box_scene_is_valid() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/scenes/periodic_box.toml");
+    let s = Scene::load(&path).unwrap();
+    let b = s.solver_config(None).periodic.expect("a periodic box");
+    assert_eq!(b.periodic, [true, true, false]);
+}

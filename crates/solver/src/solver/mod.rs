@@ -417,6 +417,10 @@ impl Solver {
     pub fn ghosts(&self) -> usize {
         self.ghosts.len()
     }
+    /// Which axes are periodic (none without a periodic box).
+    pub fn periodic_axes(&self) -> [bool; 3] {
+        self.domain.as_ref().map_or([false; 3], |d| d.periodic())
+    }
     /// Particles shifted back into the box across a periodic face so far (at rebuilds).
     pub fn wraps(&self) -> u64 {
         self.wraps
