@@ -288,6 +288,35 @@ fn a_periodic_bed_conserves_count_and_horizontal_momentum_and_does_not_depend_on
 }
 
 #[test]
+fn a_periodic_run_restored_from_its_state_continues_bit_for_bit() {
+    // The state carries no ghosts: they are re-derived from the positions of the last
+    // build. Capture mid-run (between rebuilds, with particles past the faces and contacts
+    // across them), restore into a fresh solver on 2 threads, and both must agree to the bit
+    // 500 steps later.
+    let (particles, l) = bed(1000, 5);
+    let mut cfg = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
+    cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
+    cfg.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    cfg.sort_every = 50;
+    let mut a = Solver::new(&cfg, &particles).unwrap();
+    a.run_steps(2077).unwrap();
+    assert!(a.wraps() > 0 && a.ghosts() > 0);
+    let state = a.capture_state();
+    let mut two = cfg.clone();
+    two.threads = 2;
+    let mut b = Solver::new(&two, &particles).unwrap();
+    b.restore_state(state).unwrap();
+    a.run_steps(500).unwrap();
+    b.run_steps(500).unwrap();
+    assert!(by_id(&a) == by_id(&b), "the restored run differs");
+    assert_eq!(a.ghosts(), b.ghosts());
+}
+
+#[test]
 fn bad_periodic_boxes_are_refused_by_name() {
     let mut p = ParticleTable::default();
     p.push(1, 1, 2e-3, [0.003, 0.003, 0.003]);
