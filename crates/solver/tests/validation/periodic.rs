@@ -453,3 +453,18 @@ fn a_sticking_contact_keeps_its_spring_while_a_sphere_is_wrapped_across_the_face
         assert!(wa.norm() > 0.1, "{id}: ω {wa:?}");
     }
 }
+
+#[test]
+fn room_for_a_new_sphere_counts_the_images_across_periodic_faces() {
+    // A 2 mm sphere 1.5 mm from the high x face of a 10 mm periodic box: a 2 mm sphere 0.4 mm
+    // beyond the low face's inside overlaps its image (centres 1.9 mm apart across the face),
+    // one 0.6 mm in does not (2.1 mm); along the open y axis there is no image.
+    let mut cfg = lsd_config(&[2500.0], 1000.0, 0.5, 0.0);
+    cfg.periodic = Some(periodic([0.0; 3], [0.01; 3], [true, false, false]));
+    let mut p = ParticleTable::default();
+    p.push(1, 1, 2e-3, [0.0085, 0.0085, 0.005]);
+    let s = Solver::new(&cfg, &p).unwrap();
+    assert!(!s.has_room(&Vec3::new(0.0004, 0.0085, 0.005), 1e-3));
+    assert!(s.has_room(&Vec3::new(0.0006, 0.0085, 0.005), 1e-3));
+    assert!(s.has_room(&Vec3::new(0.0085, 0.0004, 0.005), 1e-3));
+}
