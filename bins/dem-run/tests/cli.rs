@@ -197,6 +197,38 @@ fn same_seed_gives_byte_identical_csv_outputs_on_any_thread_count() {
     assert_ne!(a, go("d", "2", "6"), "another seed, another run");
 }
 
+#[test]
+fn the_periodic_box_scene_crosses_its_faces_with_byte_identical_outputs_on_any_thread_count() {
+    // data/scenes/periodic_box.toml (10^4 spheres, periodic in x and y) to 0.01 s: particles
+    // cross the periodic faces, and --hist and -o are the same bytes on 1 and 2 threads.
+    let dir = scratch("periodic");
+    let go = |name: &str, threads: &str| {
+        let (h, o) = (
+            dir.join(format!("{name}-hist.csv")),
+            dir.join(format!("{name}.csv")),
+        );
+        let log = ok(&dem_run()
+            .arg("data/scenes/periodic_box.toml")
+            .args(["--end-time", "0.01", "--threads", threads, "--hist"])
+            .arg(&h)
+            .arg("-o")
+            .arg(&o)
+            .output()
+            .unwrap());
+        let crossings: u64 = log
+            .lines()
+            .find_map(|l| l.strip_prefix("dem-run: periodic: "))
+            .and_then(|l| l.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no periodic line in the log:\n{log}"));
+        assert!(crossings > 10, "only {crossings} crossings");
+        let mut bytes = std::fs::read(&h).unwrap();
+        bytes.extend(std::fs::read(&o).unwrap());
+        bytes
+    };
+    assert!(go("one", "1") == go("two", "2"), "1 and 2 threads differ");
+}
+
 /// The tutorial scene's own run to 0.01 s, seed 4, snapshots in `dir/own`.
 fn own_run(dir: &Path) -> PathBuf {
     let own = dir.join("own");
