@@ -311,12 +311,17 @@ pub struct SolverConfig {
     /// last sort, the particles are renumbered in cell order, so neighbours in space are
     /// neighbours in memory. The solver's index order then differs from the input's and
     /// changes at those rebuilds (ids do not); without it indices stay as given. Particles
-    /// added by [`crate::Solver::add_particles`] always come last until the next step.
+    /// added by [`crate::Solver::add_particles`] always come last until the next step. The
+    /// results per id are the same bits whatever the index order (pairs, sums and springs
+    /// follow the ids).
     pub sort_every: u64,
     /// Which contact kernel runs the pair pass (all give the same bits).
     pub kernel: KernelChoice,
     /// Stability guard.
     pub guard: GuardConfig,
+    /// A periodic box (None: open space): particles live in it, periodic along the axes it
+    /// names; planes must be parallel to those axes and meshes inside the box.
+    pub periodic: Option<crate::domain::PeriodicBox>,
     /// Plane walls.
     pub planes: Vec<PlaneWall>,
     /// Triangle-mesh walls.
@@ -341,6 +346,7 @@ impl SolverConfig {
             sort_every: 0,
             kernel: KernelChoice::Auto,
             guard: GuardConfig::default(),
+            periodic: None,
             planes: Vec::new(),
             meshes: Vec::new(),
             outlets: Vec::new(),

@@ -33,6 +33,7 @@ impl Solver {
         let kick = if vv { 0.5 * dt } else { dt };
         // Kick (full for Euler, half for Verlet) and drift; find whether any particle has
         // outrun its half-skin, and the first non-finite particle.
+        self.forward_ghosts_sized();
         let c = self.v_pred;
         let look = self.look_ahead;
         let (force, torque, inv_mass, inv_inertia, x_build, half_skin) = (
@@ -44,8 +45,8 @@ impl Solver {
             &self.half_skin,
         );
         let (mass, phase1, radius) = (&self.mass, &self.phase1, &self.radius);
-        self.kin.resize(self.pos.len(), Kin::default());
-        self.kp.resize(self.pos.len(), [0.0; 4]);
+        // `kp`/`kin` hold the owned particles, then the ghosts (refreshed after the drift).
+        let n = self.pos.len();
         // One pass: kick, drift, and the packed copy the force kernel reads (`Kin`). Runs of
         // GRAIN particles, each a plain loop over slices of one length (no per-element bounds
         // checks or iterator plumbing); the maxima and the first bad index are exact, so the
@@ -63,8 +64,8 @@ impl Solver {
             .par_chunks_mut(GRAIN)
             .zip(self.vel.par_chunks_mut(GRAIN))
             .zip(self.omega.par_chunks_mut(GRAIN))
-            .zip(self.kin.par_chunks_mut(GRAIN))
-            .zip(self.kp.par_chunks_mut(GRAIN))
+            .zip(self.kin[..n].par_chunks_mut(GRAIN))
+            .zip(self.kp[..n].par_chunks_mut(GRAIN))
             .enumerate()
             .with_max_len(1)
             .map(|(b, ((((xs, vs), ws), ks), qs))| {
@@ -108,6 +109,7 @@ impl Solver {
             })
             .reduce(|| (0.0, usize::MAX, 0.0, 0.0), combine);
         self.v_max = v2max.sqrt();
+        self.forward_ghosts();
         if self.pending_gap.is_finite() {
             // Particles added since the rebuild have no pairs: rebuild before any pair with
             // one of them could come within the kernel's reach (the dashpot looks dt·v_max

@@ -1,8 +1,9 @@
 //! Particles leaving the run through outlets: the mirror of `inject.rs`. Every per-particle
 //! array is compacted in order (so the survivors keep their relative order and the spatial
 //! sort stays as good as it was), the id set forgets the removed ids, wall springs go with
-//! their particle, and the pair springs of surviving pairs are carried into the rebuild that
-//! follows at once (pairs with a removed particle are dropped).
+//! their particle, and the pair springs of surviving pairs are carried by the rebuild that
+//! follows at once, through the map of old to new indices (pairs with a removed particle are
+//! dropped). `kp`/`kin` (owned particles, then ghosts) are rewritten by that rebuild.
 
 use super::*;
 
@@ -82,43 +83,29 @@ impl Solver {
         compact(&mut self.force, keep);
         compact(&mut self.torque, keep);
         compact(&mut self.wall_hist, keep);
-        // Pair springs: the surviving pairs, renumbered, stand in for the old list until the
-        // rebuild carries them (it reads only the pairs' two ends and their springs).
-        let m = self.list.pj.len();
-        let survives: Vec<bool> = (0..m)
-            .map(|p| {
-                new_of_old[self.list.pi[p] as usize] != u32::MAX
-                    && new_of_old[self.list.pj[p] as usize] != u32::MAX
-            })
-            .collect();
-        let pi: Vec<u32> = (0..m)
-            .filter(|&p| survives[p])
-            .map(|p| new_of_old[self.list.pi[p] as usize])
-            .collect();
-        let pj: Vec<u32> = (0..m)
-            .filter(|&p| survives[p])
-            .map(|p| new_of_old[self.list.pj[p] as usize])
-            .collect();
-        if !self.pair_xi.is_empty() {
-            compact(&mut self.pair_xi, &survives);
-        }
-        if !self.pair_roll.is_empty() {
-            compact(&mut self.pair_roll, &survives);
-        }
-        self.list = PairList {
-            start: Vec::new(),
-            pi,
-            pj,
-            rev_start: Vec::new(),
-            rev_pos: Vec::new(),
+        // Pair springs stay with the old list, which keeps indexing the particles as they were
+        // (its ids in `list_id`); the rebuild carries them through this map, composed with any
+        // earlier removal since that list was built (removed particles map to nothing, so their
+        // pairs are dropped; their ghosts vanish with the new ghost layer).
+        let map = match self.removed_map.take() {
+            None => new_of_old,
+            Some(prev) => prev
+                .iter()
+                .map(|&k| {
+                    if k == u32::MAX {
+                        u32::MAX
+                    } else {
+                        new_of_old[k as usize]
+                    }
+                })
+                .collect(),
         };
+        self.removed_map = Some(map);
         self.pair_touch.clear();
         self.partner_out.clear();
         // Rewritten by the rebuild.
         self.x_build.clear();
         self.half_skin.clear();
-        self.kin.truncate(self.id.len());
-        self.kp.truncate(self.id.len());
         self.need_rebuild = true;
         self.forces_valid = false;
     }

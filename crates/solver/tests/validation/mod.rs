@@ -4,6 +4,7 @@ mod inject;
 mod integrate;
 mod lsd;
 mod outlet;
+mod periodic;
 mod rolling;
 mod stability;
 mod walls;
