@@ -468,3 +468,57 @@ fn room_for_a_new_sphere_counts_the_images_across_periodic_faces() {
     assert!(s.has_room(&Vec3::new(0.0006, 0.0085, 0.005), 1e-3));
     assert!(s.has_room(&Vec3::new(0.0085, 0.0004, 0.005), 1e-3));
 }
+
+#[test]
+fn an_outlet_beside_a_periodic_face_removes_what_reaches_it_whatever_the_threads_or_order() {
+    // The agitated periodic bed above with an outlet box along the face x = 0, up to 4 mm
+    // high: particles (and the images of particles) beside the face, touching others, leave
+    // while the rest keep colliding across both faces. Checked: every particle is either
+    // left or counted by the outlet, ids stay unique, and the bits by id do not change with
+    // 2 threads nor with the input shuffled and sorted every 25 steps (the springs of the
+    // removed particles' pairs are dropped, the survivors' carried by id).
+    use polydem_solver::{OutletConfig, OutletShape};
+    let (particles, l) = bed(2000, 5);
+    let mut cfg = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
+    cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
+    cfg.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    cfg.outlets.push(OutletConfig {
+        name: "side".into(),
+        shape: OutletShape::Box {
+            min: Vec3::new(0.0, 0.0, 0.0),
+            max: Vec3::new(3e-3, l, 4e-3),
+        },
+    });
+    let run = |cfg: &SolverConfig, p: &ParticleTable| {
+        let mut s = Solver::new(cfg, p).unwrap();
+        s.run_steps(3000).unwrap();
+        s
+    };
+    let s1 = run(&cfg, &particles);
+    let removed: u64 = s1.outlet_stats()[0].1.count.iter().sum();
+    eprintln!("{removed} removed, {} crossings", s1.wraps());
+    assert!(removed > 20, "only {removed} removed");
+    assert!(s1.wraps() > 20, "only {} crossings", s1.wraps());
+    assert_eq!(s1.len() as u64 + removed, 2000);
+    let mut ids = s1.ids().to_vec();
+    ids.sort_unstable();
+    ids.dedup();
+    assert_eq!(ids.len(), s1.len());
+    let reference = by_id(&s1);
+    let mut two = cfg.clone();
+    two.threads = 2;
+    assert!(
+        by_id(&run(&two, &particles)) == reference,
+        "2 threads differ"
+    );
+    let mut sorted = cfg.clone();
+    sorted.sort_every = 25;
+    assert!(
+        by_id(&run(&sorted, &shuffled(&particles, 3))) == reference,
+        "shuffled and sorted input differs"
+    );
+}
