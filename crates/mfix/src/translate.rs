@@ -11,6 +11,7 @@
 //! | IC box with `ic_ep_s` / `ic_des_np` / `ic_des_sm`, lattice keywords, velocities, `ic_theta_m` | `[[init]]` box ∩ geometry, MFiX's 1.05·MAX_RADIUS wall clearance |
 //! | `MI` with `bc_ep_s` (or `bc_massflow_s`, `bc_volflow_s`), velocities, start/end | `[[inlet]]` on the opening of the STL in that plane (its true area), or the BC rectangle |
 //! | `NSW`/`FSW`/`PSW` on a domain face; `CG_NSW`/`CG_FSW`/`CG_PSW` | that face's plane; the STL |
+//! | `cyclic_x/y/z` | `[domain] periodic` (those faces are not walls; a BC on one is refused) |
 //! | `vtk_dt` | `[output] frame_interval` |
 
 use std::collections::BTreeMap;
@@ -20,7 +21,7 @@ use polydem_geometry::WallMesh;
 use polydem_psd::{PsdSpec, fmt_real};
 use polydem_scene::Scene;
 use polydem_scene::schema::{
-    Contact, DampingKw, Domain, FillKw, Geometry, Init, InletSpec, IntegratorKw, LatticeKw,
+    Axis, Contact, DampingKw, Domain, FillKw, Geometry, Init, InletSpec, IntegratorKw, LatticeKw,
     MonitorKind, MonitorSpec, NormalKw, OutletShapeKw, OutletSpec, Output, PairOverride, Params,
     Phase, PhaseWallOverride, Plane, RollingKw, SceneFile, ShapeKw, TangentialKw,
 };
@@ -578,9 +579,20 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     if cx.logical("no_k", &[])? == Some(true) {
         return Err(cx.refused("no_k", &[], "2-D runs are not supported (polydem is 3-D)"));
     }
-    for k in keywords::USED.iter().filter(|k| k.starts_with("cyclic_")) {
-        if cx.logical(k, &[])? == Some(true) {
-            return Err(cx.refused(k, &[], "periodic boundaries are not supported"));
+    // Cyclic axes are periodic for the particles (contacts and springs across the faces,
+    // through ghost images); the pressure-driven forms drive the gas, which is not solved.
+    let mut periodic = Vec::new();
+    for (a, axis) in [Axis::X, Axis::Y, Axis::Z].into_iter().enumerate() {
+        let pd = format!("cyclic_{}_pd", AXES[a]);
+        if cx.logical(&pd, &[])? == Some(true) {
+            return Err(cx.refused(
+                &pd,
+                &[],
+                "a pressure-driven cyclic axis drives the gas, which polydem does not solve (cyclic_x/y/z without _pd is periodic for the particles)",
+            ));
+        }
+        if cx.logical(&format!("cyclic_{}", AXES[a]), &[])? == Some(true) {
+            periodic.push((a, axis));
         }
     }
     if cx.logical("call_usr", &[])? == Some(true) {
@@ -1099,8 +1111,27 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             }
         }
     }
-    // Every domain face is a wall, as MFiX's default walls, except those an outlet opens.
+    // Every domain face is a wall, as MFiX's default walls, except those an outlet opens and
+    // those of cyclic axes (MFiX allows no BC on them).
     for (a, faces) in face_names.iter().enumerate() {
+        if periodic.iter().any(|&(p, _)| p == a) {
+            for (s, bcs) in faces.iter().enumerate() {
+                let claimed = bcs.first().or(open_faces[a][s].as_ref().map(|(_, n)| n));
+                if let Some(name) = claimed {
+                    return Err(cx.refused(
+                        &format!("cyclic_{}", AXES[a]),
+                        &[],
+                        format!(
+                            "{name} is on the domain face {}_{} of the cyclic {} axis (a cyclic face takes no BC)",
+                            AXES[a],
+                            if s == 0 { "min" } else { "max" },
+                            AXES[a]
+                        ),
+                    ));
+                }
+            }
+            continue;
+        }
         for (s, bcs) in faces.iter().enumerate() {
             if let Some((bc, name)) = &open_faces[a][s] {
                 if !bcs.is_empty() {
@@ -1136,6 +1167,13 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                 normal,
             });
         }
+    }
+    if !periodic.is_empty() {
+        let names: Vec<&str> = periodic.iter().map(|&(a, _)| AXES[a]).collect();
+        notes.push(format!(
+            "cyclic {}: periodic for the particles (contacts and springs act across the faces, through ghost images); those faces are not walls",
+            names.join(", ")
+        ));
     }
     // Walls of the whole domain are MFiX's default walls; note once.
     notes.push(
@@ -1681,7 +1719,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
         domain: Domain {
             lo,
             hi,
-            periodic: Vec::new(),
+            periodic: periodic.iter().map(|&(_, axis)| axis).collect(),
         },
         geometry: Geometry {
             stl,

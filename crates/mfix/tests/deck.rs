@@ -473,7 +473,7 @@ fn each_unsupported_feature_is_refused_by_name() {
         ("run_type = 'restart_1'\n", &["run_type", "restart"]),
         ("time = 0.1\n", &["`time = 0.1`"]),
         ("no_k = .T.\n", &["no_k", "2-D"]),
-        ("cyclic_x = .T.\n", &["cyclic_x", "periodic"]),
+        ("cyclic_x_pd = .T.\n", &["cyclic_x_pd", "drives the gas"]),
         (
             "des_intg_method = 'ADAMS_BASHFORTH'\n",
             &["des_intg_method", "EULER"],
