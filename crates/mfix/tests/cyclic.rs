@@ -2,9 +2,9 @@
 //! faces), a run of such a deck carries particles across the faces, and the forms polydem
 //! cannot run are refused by name. The deck is our own (not an MFiX tutorial).
 
-use std::path::Path;
+mod common;
+use common::*;
 
-use polydem_mfix::{DeckError, parse::parse_deck, translate};
 use polydem_scene::schema::Axis;
 
 /// A 12 mm × 12 mm × 20 mm box, cyclic in x and y, two phases seeded in its lower half with
@@ -39,21 +39,6 @@ ic_des_np(1,2) = 40
 ic_theta_m(1,1) = 4.0e-3
 ic_theta_m(1,2) = 4.0e-3
 ";
-
-fn deck(text: &str) -> Result<polydem_mfix::Translation, DeckError> {
-    translate(&parse_deck(text, "cyclic.mfx")?, Path::new("."))
-}
-
-#[track_caller]
-fn refused(r: Result<polydem_mfix::Translation, DeckError>, needles: &[&str]) {
-    let e = match r {
-        Ok(_) => panic!("accepted; expected an error with {needles:?}"),
-        Err(e) => e.to_string(),
-    };
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
-}
 
 #[test]
 fn cyclic_axes_become_periodic_and_their_faces_are_not_walls() {

@@ -3,6 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::*;
+
 use polydem_mfix::{DeckError, load, parse::parse_deck, translate};
 use polydem_scene::schema::{DampingKw, LatticeKw, NormalKw, SceneFile, ShapeKw, TangentialKw};
 
@@ -390,17 +393,6 @@ fn without(key: &str) -> Result<polydem_mfix::Translation, DeckError> {
         })
         .collect();
     translate(&parse_deck(&text, "t.mfx")?, Path::new("."))
-}
-
-#[track_caller]
-fn refused(r: Result<polydem_mfix::Translation, DeckError>, needles: &[&str]) {
-    let e = match r {
-        Ok(_) => panic!("accepted; expected an error with {needles:?}"),
-        Err(e) => e.to_string(),
-    };
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
 }
 
 #[test]

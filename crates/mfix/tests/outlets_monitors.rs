@@ -4,8 +4,11 @@
 
 use std::path::Path;
 
+mod common;
+use common::*;
+
 use polydem_core::observer::{FrameView, MonitorSample, Observer, ObserverError};
-use polydem_mfix::{DeckError, load, parse::parse_deck, translate};
+use polydem_mfix::load;
 use polydem_scene::schema::{MonitorKind, OutletShapeKw};
 
 fn fixture(name: &str) -> std::path::PathBuf {
@@ -14,23 +17,8 @@ fn fixture(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
-fn deck(text: &str) -> Result<polydem_mfix::Translation, DeckError> {
-    translate(&parse_deck(text, "t.mfx")?, Path::new("."))
-}
-
 fn fixture_text() -> String {
     std::fs::read_to_string(fixture("drain_box.mfx")).unwrap()
-}
-
-#[track_caller]
-fn refused(r: Result<polydem_mfix::Translation, DeckError>, needles: &[&str]) {
-    let e = match r {
-        Ok(_) => panic!("accepted; expected an error with {needles:?}"),
-        Err(e) => e.to_string(),
-    };
-    for n in needles {
-        assert!(e.contains(n), "`{n}` not in: {e}");
-    }
 }
 
 #[test]

@@ -117,16 +117,7 @@ impl Solver {
         // Particles removed since the last build: old index → index before the sort → now.
         let new_of_old = match self.removed_map.take() {
             None => sorted,
-            Some(m) => m
-                .iter()
-                .map(|&k| {
-                    if k == u32::MAX {
-                        u32::MAX
-                    } else {
-                        sorted[k as usize]
-                    }
-                })
-                .collect(),
+            Some(m) => super::remove::then(&m, &sorted),
         };
         let (old_l, new_l) = (
             neighbor::Listed {

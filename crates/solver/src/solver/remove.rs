@@ -89,16 +89,7 @@ impl Solver {
         // pairs are dropped; their ghosts vanish with the new ghost layer).
         let map = match self.removed_map.take() {
             None => new_of_old,
-            Some(prev) => prev
-                .iter()
-                .map(|&k| {
-                    if k == u32::MAX {
-                        u32::MAX
-                    } else {
-                        new_of_old[k as usize]
-                    }
-                })
-                .collect(),
+            Some(prev) => then(&prev, &new_of_old),
         };
         self.removed_map = Some(map);
         self.pair_touch.clear();
@@ -118,4 +109,18 @@ impl Solver {
             .map(|(o, n)| (n.as_str(), &o.1))
             .collect()
     }
+}
+
+/// The index map `first` followed by `second` (`u32::MAX`, removed, stays removed).
+pub(super) fn then(first: &[u32], second: &[u32]) -> Vec<u32> {
+    first
+        .iter()
+        .map(|&k| {
+            if k == u32::MAX {
+                u32::MAX
+            } else {
+                second[k as usize]
+            }
+        })
+        .collect()
 }
