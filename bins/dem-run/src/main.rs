@@ -397,6 +397,12 @@ fn run(cli: Cli) -> Result<()> {
                 scene.file().title.as_deref().unwrap_or(scene.name()),
                 &Layout::DemRun {
                     phases: (1..=scene.phases() as u32).collect(),
+                    monitors: scene
+                        .file()
+                        .monitors
+                        .iter()
+                        .map(|m| m.name.clone())
+                        .collect(),
                 },
             )?;
             rec.log_text(

@@ -389,6 +389,31 @@ fn each_recording_opens_on_its_layout_under_its_name() {
         );
     }
     assert_eq!(views.len(), 8);
+    // A scene with monitors gets one time series per monitor below the stats.
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../crates/mfix/tests/fixtures/drain_box.mfx");
+    let drained = dir.join("drain.rrd");
+    ok(&dem_run()
+        .arg(&deck)
+        .args(["--end-time", "0.002", "-q", "--rrd"])
+        .arg(&drained)
+        .arg("--monitors")
+        .arg(&dir)
+        .output()
+        .unwrap());
+    let (views, _, _) = layout_of(&drained);
+    for origin in [
+        "/monitors/InBox",
+        "/monitors/floor_flow",
+        "/monitors/monitor_003",
+    ] {
+        assert!(
+            views.iter().any(|v| v.0 == "TimeSeries" && v.1 == origin),
+            "TimeSeries view of {origin} missing: {views:?}"
+        );
+    }
+    // 3-D, scene, two phases' histograms, four stats, three monitors.
+    assert_eq!(views.len(), 11);
 
     let psd = sibling("psd-sample").expect("psd-sample is built by cargo test --workspace");
     let p = dir.join("psd.rrd");

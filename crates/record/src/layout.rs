@@ -4,7 +4,9 @@
 //! - [`dem_run`]: the 3-D view of `world/` (walls and particles) on the left, two thirds of
 //!   the width, with the effective scene in a second tab; on the right the diameter
 //!   histogram of each phase (`histograms/phase_<m>`) above the `stats/*` time series
-//!   (particles, kinetic energy, contacts, largest overlap ratio); the `sim_time` timeline.
+//!   (particles, kinetic energy, contacts, largest overlap ratio), and below them one time
+//!   series per particle monitor (`monitors/<name>/*`) when the scene has any; the
+//!   `sim_time` timeline.
 //! - [`psd_sample`]: one row per phase (`psd/<name>/`): the sampled histogram, the exact
 //!   expected counts, the exact pdf (counts per bin), and the summary table.
 //! - [`seed_lattice`]: the 3-D view of the geometry and the seeded particles, with the
@@ -22,10 +24,12 @@ use rerun::blueprint::{
 /// Which stage's layout a recording gets.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Layout {
-    /// `dem-run`: the phases (1-based) whose histograms are logged.
+    /// `dem-run`: the phases (1-based) whose histograms are logged, and the scene's monitors.
     DemRun {
         /// Phase ids.
         phases: Vec<u32>,
+        /// Monitor names (`monitors/<name>/`), in the scene's order.
+        monitors: Vec<String>,
     },
     /// `psd-sample`: the names of the `psd/<name>/` groups (e.g. `phase_1`).
     PsdSample {
@@ -40,7 +44,7 @@ impl Layout {
     /// The blueprint of this layout.
     pub fn blueprint(&self) -> Blueprint {
         match self {
-            Layout::DemRun { phases } => dem_run(phases),
+            Layout::DemRun { phases, monitors } => dem_run(phases, monitors),
             Layout::PsdSample { groups } => psd_sample(groups),
             Layout::SeedLattice => seed_lattice(),
         }
@@ -61,9 +65,9 @@ fn panels(root: impl Into<ContainerLike>, timeline: &str) -> Blueprint {
 }
 
 /// The `dem-run` layout (see the module docs).
-pub fn dem_run(phases: &[u32]) -> Blueprint {
+pub fn dem_run(phases: &[u32], monitors: &[String]) -> Blueprint {
     let world = Tabs::new([
-        Spatial3DView::new("hopper: walls and particles")
+        Spatial3DView::new("walls and particles")
             .with_origin("/world")
             .into(),
         TextDocumentView::new("scene")
@@ -95,7 +99,18 @@ pub fn dem_run(phases: &[u32]) -> Blueprint {
         ])
         .into(),
     ]);
-    let right = Vertical::new([hists.into(), stats.into()]).with_row_shares([1.0, 2.0]);
+    let right = if monitors.is_empty() {
+        Vertical::new([hists.into(), stats.into()]).with_row_shares([1.0, 2.0])
+    } else {
+        // One time series per monitor, all its variables, in a row below the stats.
+        let mons = Horizontal::new(monitors.iter().map(|m| {
+            TimeSeriesView::new(format!("monitor {m}"))
+                .with_origin(format!("/monitors/{m}"))
+                .with_contents(["$origin/**"])
+                .into()
+        }));
+        Vertical::new([hists.into(), stats.into(), mons.into()]).with_row_shares([1.0, 2.0, 1.0])
+    };
     panels(
         Horizontal::new([world.into(), right.into()]).with_column_shares([2.0, 1.0]),
         "sim_time",
