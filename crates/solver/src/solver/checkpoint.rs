@@ -381,6 +381,7 @@ impl Solver {
         self.list_id
             .extend(ghosts.iter().map(|g| self.id[g.source as usize]));
         self.list_owned = n;
+        self.removed_map = None;
         self.ghosts = ghosts;
         if self.kin.len() >= n && self.kp.len() >= n {
             self.forward_ghosts();

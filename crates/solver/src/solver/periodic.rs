@@ -44,6 +44,40 @@ pub(super) fn check_periodic(
             ));
         }
     }
+    // Outlets: a plane with a normal along a periodic axis would drain a half-space that the
+    // period wraps; a box must lie inside the periodic box along those axes (positions are
+    // folded into it before the test, so a particle past a face until the next rebuild is
+    // tested where it is in the period).
+    for (k, o) in cfg.outlets.iter().enumerate() {
+        let bad = match &o.shape {
+            crate::outlet::OutletShape::Plane { normal, .. } => {
+                axes().find(|&a| normal[a] != 0.0).map(|a| {
+                    let why = format!(
+                        "its normal {normal:?} has a {} component: an outlet plane beside a \
+                         periodic axis must be parallel to it",
+                        AXES[a]
+                    );
+                    (a, why)
+                })
+            }
+            crate::outlet::OutletShape::Box { min, max } => axes()
+                .find(|&a| !(lo[a] <= min[a] && max[a] <= hi[a]))
+                .map(|a| {
+                    let why = format!(
+                        "its box spans {} = [{}, {}] m, beyond the periodic box [{}, {}] m: an \
+                         outlet box must lie inside it",
+                        AXES[a], min[a], max[a], lo[a], hi[a]
+                    );
+                    (a, why)
+                }),
+        };
+        if let Some((a, why)) = bad {
+            return Err(config_err(
+                format!("outlets[{k}]"),
+                format!("crosses the periodic {} faces ({why})", AXES[a]),
+            ));
+        }
+    }
     for (k, m) in cfg.meshes.iter().enumerate() {
         for v in &m.mesh.vertices {
             if let Some(a) = axes().find(|&a| !(lo[a] <= v[a] && v[a] <= hi[a])) {

@@ -15,15 +15,34 @@ impl Solver {
             return false;
         }
         let outlets = &self.outlets;
+        // In a periodic box, a centre past a face (it is wrapped at the next rebuild only) is
+        // tested where it is in the period: one shift back, exact as the wrap's.
+        let fold = self.domain.as_ref().map(|d| (d.owned_box(), d.periodic()));
+        let folded = |p: &Vec3| -> Vec3 {
+            let Some(((lo, hi), per)) = fold else {
+                return *p;
+            };
+            let mut q = *p;
+            for k in (0..3).filter(|&k| per[k]) {
+                let l = hi[k] - lo[k];
+                if q[k] < lo[k] {
+                    q[k] += l;
+                } else if q[k] >= hi[k] {
+                    q[k] -= l;
+                }
+            }
+            q
+        };
         // The first outlet (in the configuration's order) that holds each centre.
         let hit: Vec<u32> = self
             .pos
             .par_iter()
             .with_max_len(GRAIN)
             .map(|p| {
+                let p = folded(p);
                 outlets
                     .iter()
-                    .position(|o| o.0.contains(p))
+                    .position(|o| o.0.contains(&p))
                     .map_or(u32::MAX, |k| k as u32)
             })
             .collect();

@@ -522,3 +522,52 @@ fn an_outlet_beside_a_periodic_face_removes_what_reaches_it_whatever_the_threads
         "shuffled and sorted input differs"
     );
 }
+
+#[test]
+fn outlets_that_cross_a_periodic_face_are_refused_by_name() {
+    use polydem_solver::{OutletConfig, OutletShape};
+    let (particles, l) = bed(100, 6);
+    let mut cfg = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
+    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    let with = |shape: OutletShape| {
+        let mut c = cfg.clone();
+        c.outlets.push(OutletConfig {
+            name: "o".into(),
+            shape,
+        });
+        Solver::new(&c, &particles)
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    // A plane whose normal has a periodic component.
+    let e = with(OutletShape::Plane {
+        point: Vec3::new(0.01, 0.0, 0.0),
+        normal: Vec3::new(1.0, 0.0, 0.0),
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("outlets[0]") && e.contains("periodic x faces"),
+        "{e}"
+    );
+    // A box beyond the periodic box along y.
+    let e = with(OutletShape::Box {
+        min: Vec3::new(0.0, -1e-3, 0.0),
+        max: Vec3::new(3e-3, l, 4e-3),
+    })
+    .unwrap_err();
+    assert!(
+        e.contains("outlets[0]") && e.contains("periodic y faces"),
+        "{e}"
+    );
+    // A floor outlet (normal along the open z axis) and a box inside are fine.
+    with(OutletShape::Plane {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    })
+    .unwrap();
+    with(OutletShape::Box {
+        min: Vec3::zeros(),
+        max: Vec3::new(3e-3, l, 4e-3),
+    })
+    .unwrap();
+}
