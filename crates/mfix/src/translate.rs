@@ -1040,6 +1040,22 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             }
             "PO" | "MO" | "P_OUTFLOW" | "MASS_OUTFLOW" => {
                 if cx.logical("bc_po_apply_to_des", &[bc])? == Some(false) {
+                    // Not an outlet for the particles, but still a BC: none may sit on a
+                    // cyclic face.
+                    if let Some((axis, side)) = box_.and_then(face_of)
+                        && periodic.iter().any(|&(p, _)| p == axis)
+                    {
+                        return Err(cx.refused(
+                            &format!("cyclic_{}", AXES[axis]),
+                            &[],
+                            format!(
+                                "BC {bc} {ty} is on the domain face {}_{} of the cyclic {} axis (a cyclic face takes no BC)",
+                                AXES[axis],
+                                if side == 0 { "min" } else { "max" },
+                                AXES[axis]
+                            ),
+                        ));
+                    }
                     continue;
                 }
                 let b = box_.ok_or_else(|| {

@@ -83,4 +83,9 @@ fn cyclic_forms_polydem_cannot_run_are_refused_by_name() {
         "{DECK}\nbc_type(1) = 'PO'\nbc_x_w(1) = 0.0 bc_x_e(1) = 0.0\nbc_y_s(1) = 0.0 bc_y_n(1) = 0.012\nbc_z_b(1) = 0.0 bc_z_t(1) = 0.02\nbc_p_g(1) = 101325.0\n"
     );
     refused(deck(&po), &["cyclic_x", "x_min", "takes no BC"]);
+    // Also when the PO does not act on the particles.
+    refused(
+        deck(&format!("{po}bc_po_apply_to_des(1) = .F.\n")),
+        &["cyclic_x", "BC 1 PO", "x_min", "takes no BC"],
+    );
 }
