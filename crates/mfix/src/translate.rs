@@ -540,6 +540,23 @@ fn opening(
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
+/// A domain face's name: `x_min` (side 0) or `x_max` (side 1).
+fn face_name(axis: usize, side: usize) -> String {
+    format!("{}_{}", AXES[axis], if side == 0 { "min" } else { "max" })
+}
+
+/// A point on a domain face and its normal into the domain.
+fn face_plane(lo: [f64; 3], hi: [f64; 3], axis: usize, side: usize) -> ([f64; 3], [f64; 3]) {
+    let (mut point, mut normal) = (lo, [0.0; 3]);
+    if side == 0 {
+        normal[axis] = 1.0;
+    } else {
+        point[axis] = hi[axis];
+        normal[axis] = -1.0;
+    }
+    (point, normal)
+}
+
 /// Translate a parsed deck; `dir` is its folder (STL and PSD files are found there).
 ///
 /// # Errors
@@ -1049,9 +1066,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                             &format!("cyclic_{}", AXES[axis]),
                             &[],
                             format!(
-                                "BC {bc} {ty} is on the domain face {}_{} of the cyclic {} axis (a cyclic face takes no BC)",
-                                AXES[axis],
-                                if side == 0 { "min" } else { "max" },
+                                "BC {bc} {ty} is on the domain face {} of the cyclic {} axis (a cyclic face takes no BC)",
+                                face_name(axis, side),
                                 AXES[axis]
                             ),
                         ));
@@ -1079,20 +1095,12 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                         "bc_type",
                         &[bc],
                         format!(
-                            "an outlet on part of the domain face {}_{}: polydem's domain walls are whole planes, so the rest of the face cannot stay a wall; make the outlet the whole face (an STL can close the rest)",
-                            AXES[axis],
-                            if side == 0 { "min" } else { "max" }
+                            "an outlet on part of the domain face {}: polydem's domain walls are whole planes, so the rest of the face cannot stay a wall; make the outlet the whole face (an STL can close the rest)",
+                            face_name(axis, side)
                         ),
                     ));
                 }
-                let mut point = [lo[0], lo[1], lo[2]];
-                let mut normal = [0.0; 3];
-                if side == 0 {
-                    normal[axis] = 1.0;
-                } else {
-                    point[axis] = hi[axis];
-                    normal[axis] = -1.0;
-                }
+                let (point, normal) = face_plane(lo, hi, axis, side);
                 let name = format!("BC {bc} {ty}");
                 open_faces[axis][side] = Some((bc, name.clone()));
                 if ty == "MO" || ty == "MASS_OUTFLOW" {
@@ -1138,9 +1146,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                         &format!("cyclic_{}", AXES[a]),
                         &[],
                         format!(
-                            "{name} is on the domain face {}_{} of the cyclic {} axis (a cyclic face takes no BC)",
-                            AXES[a],
-                            if s == 0 { "min" } else { "max" },
+                            "{name} is on the domain face {} of the cyclic {} axis (a cyclic face takes no BC)",
+                            face_name(a, s),
                             AXES[a]
                         ),
                     ));
@@ -1155,25 +1162,16 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                         "bc_type",
                         &[*bc],
                         format!(
-                            "{name} opens the domain face {}_{} that {} also claims",
-                            AXES[a],
-                            if s == 0 { "min" } else { "max" },
+                            "{name} opens the domain face {} that {} also claims",
+                            face_name(a, s),
                             bcs.join(", ")
                         ),
                     ));
                 }
                 continue;
             }
-            let mut point = [lo[0], lo[1], lo[2]];
-            let mut normal = [0.0; 3];
-            if s == 0 {
-                normal[a] = 1.0;
-            } else {
-                point[a] = hi[a];
-                normal[a] = -1.0;
-            }
-            let side = if s == 0 { "min" } else { "max" };
-            let mut name = format!("domain {}_{side}", AXES[a]);
+            let (point, normal) = face_plane(lo, hi, a, s);
+            let mut name = format!("domain {}", face_name(a, s));
             if !bcs.is_empty() {
                 name = format!("{name} ({})", bcs.join(", "));
             }

@@ -2,6 +2,19 @@
 
 use super::*;
 
+/// Row `k`'s position, velocity and spin (zero without a spin column).
+fn row_motion(t: &ParticleTable, k: usize) -> (Vec3, Vec3, Vec3) {
+    let w = t
+        .spin
+        .as_ref()
+        .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+    (
+        Vec3::new(t.x[k], t.y[k], t.z[k]),
+        Vec3::new(t.vx[k], t.vy[k], t.vz[k]),
+        w,
+    )
+}
+
 impl Solver {
     /// Validate and append particles (no rebuild yet).
     pub(super) fn append(&mut self, t: &ParticleTable) -> Result<(f64, f64), SolverError> {
@@ -22,12 +35,7 @@ impl Solver {
             if !(d.is_finite() && d > 0.0) {
                 return Err(bad(format!("diameter {d} must be finite and > 0")));
             }
-            let p = Vec3::new(t.x[k], t.y[k], t.z[k]);
-            let v = Vec3::new(t.vx[k], t.vy[k], t.vz[k]);
-            let w = t
-                .spin
-                .as_ref()
-                .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+            let (p, v, w) = row_motion(t, k);
             if !(p
                 .iter()
                 .chain(v.iter())
@@ -43,7 +51,6 @@ impl Solver {
                 return Err(bad(problem));
             }
             // Only new ids are inserted: an error leaves the state unchanged below.
-            let _ = p;
         }
         for k in 0..t.len() {
             if !self.ids.insert(t.id[k]) {
@@ -63,12 +70,7 @@ impl Solver {
             let d = t.d[k];
             let m = sphere_mass(self.phases_density[ph], d);
             let r = 0.5 * d;
-            let p = Vec3::new(t.x[k], t.y[k], t.z[k]);
-            let v = Vec3::new(t.vx[k], t.vy[k], t.vz[k]);
-            let w = t
-                .spin
-                .as_ref()
-                .map_or(Vec3::zeros(), |s| Vec3::new(s[0][k], s[1][k], s[2][k]));
+            let (p, v, w) = row_motion(t, k);
             if w != Vec3::zeros() {
                 self.has_spin = true;
             }

@@ -33,6 +33,15 @@ impl Solver {
             }
             q
         };
+        // Most steps remove nothing: look before building the per-particle list.
+        if !self
+            .pos
+            .par_iter()
+            .with_max_len(GRAIN)
+            .any(|p| outlets.iter().any(|o| o.0.contains(&folded(p))))
+        {
+            return false;
+        }
         // The first outlet (in the configuration's order) that holds each centre.
         let hit: Vec<u32> = self
             .pos
@@ -46,9 +55,6 @@ impl Solver {
                     .map_or(u32::MAX, |k| k as u32)
             })
             .collect();
-        if hit.iter().all(|&h| h == u32::MAX) {
-            return false;
-        }
         let keep: Vec<bool> = hit.iter().map(|&h| h == u32::MAX).collect();
         for (i, &h) in hit.iter().enumerate() {
             if h != u32::MAX {

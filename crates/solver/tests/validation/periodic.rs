@@ -149,6 +149,19 @@ fn bed(n: usize, seed: u64) -> (ParticleTable, f64) {
     (t, side as f64 * a)
 }
 
+/// LSD with friction for the bed's two phases, gravity, a floor, periodic in x and y over
+/// the bed's `l` × `l` column.
+fn floor_bed_config(l: f64) -> SolverConfig {
+    let mut cfg = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
+    cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
+    cfg.planes.push(PlaneWall {
+        point: Vec3::zeros(),
+        normal: Vec3::new(0.0, 0.0, 1.0),
+    });
+    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    cfg
+}
+
 fn shuffled(t: &ParticleTable, seed: u64) -> ParticleTable {
     let mut rng = stream(seed, "periodic-shuffle");
     let mut order: Vec<usize> = (0..t.len()).collect();
@@ -294,13 +307,7 @@ fn a_periodic_run_restored_from_its_state_continues_bit_for_bit() {
     // across them), restore into a fresh solver on 2 threads, and both must agree to the bit
     // 500 steps later.
     let (particles, l) = bed(1000, 5);
-    let mut cfg = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
-    cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
-    cfg.planes.push(PlaneWall {
-        point: Vec3::zeros(),
-        normal: Vec3::new(0.0, 0.0, 1.0),
-    });
-    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    let mut cfg = floor_bed_config(l);
     cfg.sort_every = 50;
     let mut a = Solver::new(&cfg, &particles).unwrap();
     a.run_steps(2077).unwrap();
@@ -479,13 +486,7 @@ fn an_outlet_beside_a_periodic_face_removes_what_reaches_it_whatever_the_threads
     // removed particles' pairs are dropped, the survivors' carried by id).
     use polydem_solver::{OutletConfig, OutletShape};
     let (particles, l) = bed(2000, 5);
-    let mut cfg = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
-    cfg.gravity = Vec3::new(0.0, 0.0, -9.81);
-    cfg.planes.push(PlaneWall {
-        point: Vec3::zeros(),
-        normal: Vec3::new(0.0, 0.0, 1.0),
-    });
-    cfg.periodic = Some(periodic([0.0; 3], [l, l, 0.1], [true, true, false]));
+    let mut cfg = floor_bed_config(l);
     cfg.outlets.push(OutletConfig {
         name: "side".into(),
         shape: OutletShape::Box {
