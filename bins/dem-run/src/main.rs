@@ -23,6 +23,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
+#[cfg(feature = "mpi")]
+mod parallel;
+
 use anyhow::{Context as _, Result, bail};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -105,11 +108,67 @@ struct Cli {
     /// No progress bar and no summary on stderr.
     #[arg(long, short = 'q')]
     quiet: bool,
+    /// On MPI ranks: neighbour-list rebuilds between moves of the cut planes by measured
+    /// load (particles and their pairs); 0 never moves them. Results do not depend on it.
+    #[arg(long, default_value_t = 10)]
+    balance_every: u64,
+}
+
+/// Where this process stands among MPI ranks (rank 0 of 1 when serial).
+#[derive(Debug, Clone, Copy)]
+struct Ranks {
+    rank: usize,
+    size: usize,
+    /// Started by an MPI launcher (even on one rank).
+    mpi: bool,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    main_with("dem-run", || run(cli))
+    #[cfg(feature = "mpi")]
+    let par = parallel::start();
+    #[cfg(feature = "mpi")]
+    let ranks = par.as_ref().map_or(
+        Ranks {
+            rank: 0,
+            size: 1,
+            mpi: false,
+        },
+        |p| Ranks {
+            rank: p.rank,
+            size: p.size,
+            mpi: true,
+        },
+    );
+    #[cfg(not(feature = "mpi"))]
+    let ranks = Ranks {
+        rank: 0,
+        size: 1,
+        mpi: false,
+    };
+    main_with("dem-run", || {
+        #[cfg(feature = "mpi")]
+        let r = run(cli, ranks, par.as_ref());
+        #[cfg(not(feature = "mpi"))]
+        let r = run(cli, ranks);
+        #[cfg(feature = "mpi")]
+        if let (Err(e), Some(p)) = (&r, &par)
+            && p.size > 1
+        {
+            // Every rank ends, with this rank's error named.
+            eprintln!(
+                "dem-run (rank {} of {}): error: {}",
+                p.rank,
+                p.size,
+                polydem_cli::error_line(e)
+            );
+            let usage = e
+                .chain()
+                .any(|c| c.downcast_ref::<polydem_cli::UsageError>().is_some());
+            p.abort(if usage { 2 } else { 1 });
+        }
+        r
+    })
 }
 
 fn read_init(p: &Path) -> Result<ParticleTable> {
@@ -200,7 +259,31 @@ fn wall_meshes(scene: &Scene) -> Result<Vec<polydem_core::MeshData>> {
     Ok(walls)
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn run(
+    mut cli: Cli,
+    ranks: Ranks,
+    #[cfg(feature = "mpi")] par: Option<&parallel::Parallel>,
+) -> Result<()> {
+    let root = ranks.rank == 0;
+    if !root {
+        // The other ranks compute; rank 0 gathers and writes every output.
+        cli.quiet = true;
+        for o in [
+            &mut cli.rrd,
+            &mut cli.hist,
+            &mut cli.snapshots,
+            &mut cli.vtk,
+            &mut cli.monitors,
+            &mut cli.output,
+        ] {
+            *o = None;
+        }
+    }
+    if ranks.size > 1 && (cli.checkpoint.is_some() || cli.restart.is_some()) {
+        return Err(usage(
+            "--checkpoint and --restart are not available on several MPI ranks yet (run them on one)",
+        ));
+    }
     let Loaded {
         mut scene,
         lines: deck_lines,
@@ -252,6 +335,13 @@ fn run(cli: Cli) -> Result<()> {
     if cli.checkpoint.is_some() {
         run.set_checkpoint_interval(ck_every)?;
     }
+    #[cfg(feature = "mpi")]
+    let shared = match par {
+        Some(p) => Some(p.distribute(&mut run, cli.balance_every)?),
+        None => None,
+    };
+    #[cfg(not(feature = "mpi"))]
+    let shared: Option<String> = None;
     let end = scene.file().run.end_time;
     let say = |s: String| {
         if !cli.quiet {
@@ -266,6 +356,9 @@ fn run(cli: Cli) -> Result<()> {
     ));
     for l in deck_lines {
         say(l);
+    }
+    if let Some(s) = &shared {
+        say(s.clone());
     }
     say(format!("model: {}", solver.model_summary()));
     // What the model leaves out, and why (the solver's own list first).
@@ -356,7 +449,7 @@ fn run(cli: Cli) -> Result<()> {
     let monitor_dir = cli
         .monitors
         .clone()
-        .or_else(|| (!scene.file().monitors.is_empty()).then(|| PathBuf::from(".")));
+        .or_else(|| (root && !scene.file().monitors.is_empty()).then(|| PathBuf::from(".")));
     for m in &scene.file().monitors {
         let file = monitor_dir
             .as_ref()
@@ -476,7 +569,9 @@ fn run(cli: Cli) -> Result<()> {
     };
 
     let stop = Arc::new(AtomicBool::new(false));
-    {
+    // On MPI ranks Ctrl-C ends them all (mpirun's default): a rank that stopped alone at
+    // its own chunk would leave the others waiting.
+    if !ranks.mpi {
         let stop = Arc::clone(&stop);
         ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
             .context("installing the Ctrl-C handler")?;
@@ -580,11 +675,13 @@ fn run(cli: Cli) -> Result<()> {
         );
     }
     let wall = t0.elapsed().as_secs_f64();
+    // Every rank takes part in the totals; rank 0 reports them.
+    let totals = Totals::of(&run, &out);
     if !cli.quiet {
-        summary(&scene, &run, &out, wall, &cli);
+        summary(&scene, &run, &out, &totals, wall, &cli);
     }
     if let Some(p) = &cli.output {
-        let t = run.solver().particles();
+        let t = &totals.particles;
         if p.as_os_str() == "-" {
             let stdout = std::io::stdout();
             let mut w = BufWriter::new(stdout.lock());
@@ -606,7 +703,85 @@ fn run(cli: Cli) -> Result<()> {
     Ok(())
 }
 
-fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cli: &Cli) {
+/// What the summary and `-o` report, over every rank (gathered on rank 0).
+struct Totals {
+    /// The final particles, in id order (empty on ranks other than 0).
+    particles: ParticleTable,
+    stats: polydem_core::observer::StepStats,
+    listed_pairs: u64,
+    wraps: u64,
+    ghosts: u64,
+    particle_steps: u64,
+    /// Particles per rank: the largest and the mean.
+    per_rank: (u64, f64),
+    ranks: usize,
+    /// Per outlet, the particles that left per phase, and their mass, kg.
+    outlet_counts: Vec<Vec<u64>>,
+    outlet_masses: Vec<Vec<f64>>,
+}
+
+impl Totals {
+    /// Every rank must call this at the same point.
+    fn of(run: &polydem_scene::Run, out: &Outcome) -> Self {
+        let s = run.solver();
+        let stats = s.stats();
+        let frame = s.root_frame();
+        let sum = |x: u64| s.sum_over_ranks(x);
+        let n = s.global_len() as u64;
+        // Counts are exact as f64 below 2^53.
+        let most = s.max_over_ranks(s.len() as f64);
+        let outlet_counts = out
+            .outlets
+            .iter()
+            .map(|(_, st)| st.count.iter().map(|&c| sum(c)).collect())
+            .collect();
+        let outlet_masses = out
+            .outlets
+            .iter()
+            .map(|(_, st)| st.mass.iter().map(|&m| s.exact_sum_over_ranks(m)).collect())
+            .collect();
+        let particles = frame.map_or_else(ParticleTable::default, |f| {
+            let mut t = ParticleTable {
+                id: f.ids.clone(),
+                phase: f.phase.clone(),
+                d: f.diameter.clone(),
+                x: f.position.iter().map(|p| p.x).collect(),
+                y: f.position.iter().map(|p| p.y).collect(),
+                z: f.position.iter().map(|p| p.z).collect(),
+                vx: f.velocity.iter().map(|p| p.x).collect(),
+                vy: f.velocity.iter().map(|p| p.y).collect(),
+                vz: f.velocity.iter().map(|p| p.z).collect(),
+                spin: None,
+                extra: Default::default(),
+            };
+            if let Some(w) = &f.angular_velocity {
+                t.spin = Some([0, 1, 2].map(|k| w.iter().map(|v| v[k]).collect()));
+            }
+            t
+        });
+        Self {
+            particles,
+            stats,
+            listed_pairs: sum(s.listed_pairs() as u64),
+            wraps: sum(s.wraps()),
+            ghosts: sum(s.ghosts() as u64),
+            particle_steps: sum(out.particle_steps as u64),
+            per_rank: (most as u64, n as f64 / s.ranks() as f64),
+            ranks: s.ranks(),
+            outlet_counts,
+            outlet_masses,
+        }
+    }
+}
+
+fn summary(
+    scene: &Scene,
+    run: &polydem_scene::Run,
+    out: &Outcome,
+    tot: &Totals,
+    wall: f64,
+    cli: &Cli,
+) {
     let s = run.solver();
     eprintln!(
         "dem-run: t = {:.6} s after {} steps, {} frames; wall {:.2} s; {:.3e} particle-steps/s ({:.0} steps/s)",
@@ -614,7 +789,7 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
         out.steps,
         out.frames,
         out.wall_seconds,
-        out.particle_steps as f64 / out.wall_seconds.max(1e-12),
+        tot.particle_steps as f64 / out.wall_seconds.max(1e-12),
         out.steps as f64 / out.wall_seconds.max(1e-12)
     );
     let _ = wall;
@@ -622,22 +797,32 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
         "dem-run: {} neighbour-list rebuilds (one every {:.1} steps), {} pairs listed now, {} contacts",
         s.rebuilds(),
         out.steps as f64 / s.rebuilds().max(1) as f64,
-        s.listed_pairs(),
-        s.stats().contacts
+        tot.listed_pairs,
+        tot.stats.contacts
     );
     if s.periodic_axes().iter().any(|&p| p) {
         eprintln!(
-            "dem-run: periodic: {} crossings shifted back, {} ghosts (images) now",
-            s.wraps(),
-            s.ghosts()
+            "dem-run: periodic: {} crossings shifted back, {} ghosts now",
+            tot.wraps, tot.ghosts
         );
     }
-    eprintln!("dem-run: {} particles", s.len());
+    if tot.ranks > 1 {
+        eprintln!(
+            "dem-run: {} ranks: {} ghosts now; particles per rank: max {} / mean {:.1} = {:.3}",
+            tot.ranks,
+            tot.ghosts,
+            tot.per_rank.0,
+            tot.per_rank.1,
+            tot.per_rank.0 as f64 / tot.per_rank.1.max(1e-300)
+        );
+    }
+    eprintln!("dem-run: {} particles", tot.particles.len());
     for m in 1..=scene.phases() as u32 {
-        let ds: Vec<f64> = s
-            .diameters()
+        let ds: Vec<f64> = tot
+            .particles
+            .d
             .iter()
-            .zip(s.frame().phase)
+            .zip(&tot.particles.phase)
             .filter(|(_, p)| **p == m)
             .map(|(d, _)| *d)
             .collect();
@@ -677,18 +862,22 @@ fn summary(scene: &Scene, run: &polydem_scene::Run, out: &Outcome, wall: f64, cl
             st.max_wait
         );
     }
-    for (name, st) in &out.outlets {
-        let per: Vec<String> = st
-            .count
+    for (((name, st), counts), masses) in out
+        .outlets
+        .iter()
+        .zip(&tot.outlet_counts)
+        .zip(&tot.outlet_masses)
+    {
+        let per: Vec<String> = counts
             .iter()
-            .zip(&st.mass)
+            .zip(masses)
             .enumerate()
             .map(|(k, (n, m))| format!("phase {}: {n} ({m:e} kg)", k + 1))
             .collect();
         eprintln!(
             "dem-run: outlet '{name}': {} particles left ({:e} kg): {}{}",
-            st.total_count(),
-            st.total_mass(),
+            counts.iter().sum::<u64>(),
+            masses.iter().sum::<f64>(),
             per.join(", "),
             st.last
                 .map_or(String::new(), |t| format!("; last at t = {t:.6} s"))

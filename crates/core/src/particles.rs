@@ -89,6 +89,33 @@ impl ParticleTable {
         [self.x[i], self.y[i], self.z[i]]
     }
 
+    /// The rows `keep` marks, in order (extra columns and spins kept).
+    pub fn select(&self, keep: &[bool]) -> ParticleTable {
+        let pick = |v: &Vec<f64>| -> Vec<f64> {
+            v.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+        };
+        ParticleTable {
+            id: self.id.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect(),
+            phase: self.phase.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect(),
+            d: pick(&self.d),
+            x: pick(&self.x),
+            y: pick(&self.y),
+            z: pick(&self.z),
+            vx: pick(&self.vx),
+            vy: pick(&self.vy),
+            vz: pick(&self.vz),
+            spin: self.spin.as_ref().map(|s| [pick(&s[0]), pick(&s[1]), pick(&s[2])]),
+            extra: ExtraColumns {
+                names: self.extra.names.clone(),
+                rows: if self.extra.rows.len() == keep.len() {
+                    self.extra.rows.iter().zip(keep).filter(|(_, k)| **k).map(|(r, _)| r.clone()).collect()
+                } else {
+                    Vec::new()
+                },
+            },
+        }
+    }
+
     /// Append all particles of `other` (which must have the same extra columns, or none).
     pub fn extend(&mut self, other: &ParticleTable) {
         self.id.extend_from_slice(&other.id);

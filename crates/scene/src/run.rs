@@ -151,21 +151,27 @@ impl Run {
     fn sample_monitors<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<(), SceneError> {
         let t = self.solver.time();
         let half = 0.5 * self.solver.dt();
+        // The particles of every rank, in id order, gathered once for all monitors due (on
+        // rank 0; the other ranks only count the sample).
+        let mut frame: Option<Option<polydem_solver::OwnedFrame>> = None;
         for (k, m) in self.monitors.iter_mut().enumerate() {
             if t < m.next - half {
                 continue;
             }
-            let f = self.solver.frame();
-            let values = m.sample(&f, &self.densities);
-            obs.on_monitor(&MonitorSample {
-                index: k,
-                name: &m.name,
-                description: &m.description,
-                time: t,
-                step: f.step,
-                columns: &m.columns,
-                values: &values,
-            })?;
+            let f = frame.get_or_insert_with(|| self.solver.root_frame());
+            if let Some(f) = f {
+                let f = f.view();
+                let values = m.sample(&f, &self.densities);
+                obs.on_monitor(&MonitorSample {
+                    index: k,
+                    name: &m.name,
+                    description: &m.description,
+                    time: t,
+                    step: f.step,
+                    columns: &m.columns,
+                    values: &values,
+                })?;
+            }
             self.monitor_samples += 1;
             while m.next < t + half {
                 m.next += m.interval;
@@ -179,6 +185,23 @@ impl Run {
             .iter()
             .map(|m| m.next)
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The scene's domain box, m.
+    pub fn domain_box(&self) -> ([f64; 3], [f64; 3]) {
+        self.domain
+    }
+
+    /// Share the run among ranks (see [`Solver::distribute`]): before its first step.
+    ///
+    /// # Errors
+    /// [`SceneError::Solver`] when the solver refuses the decomposition.
+    pub fn distribute(
+        &mut self,
+        domain: Box<dyn polydem_solver::Domain>,
+    ) -> Result<(), SceneError> {
+        self.solver.distribute(domain)?;
+        Ok(())
     }
 
     /// The solver.
@@ -206,7 +229,8 @@ impl Run {
     pub fn count_outside(&self) -> usize {
         let (lo, hi) = self.domain;
         let periodic = self.solver.periodic_axes();
-        self.solver
+        let local = self
+            .solver
             .positions()
             .iter()
             .filter(|p| {
@@ -216,7 +240,8 @@ impl Run {
                         .as_ref()
                         .is_some_and(|w| !w.is_inside(&Point3::new(p.x, p.y, p.z)))
             })
-            .count()
+            .count();
+        self.solver.sum_over_ranks(local as u64) as usize
     }
 
     fn report<O: Observer + ?Sized>(&mut self, obs: &mut O) -> Result<(), SceneError> {
@@ -228,8 +253,15 @@ impl Run {
         } else {
             0.0
         };
-        obs.on_frame(&self.solver.frame())?;
-        obs.on_stats(&st)?;
+        if self.solver.ranks() > 1 {
+            if let Some(f) = self.solver.root_frame() {
+                obs.on_frame(&f.view())?;
+                obs.on_stats(&st)?;
+            }
+        } else {
+            obs.on_frame(&self.solver.frame())?;
+            obs.on_stats(&st)?;
+        }
         let leaks = self.count_outside();
         self.last_leaks = leaks;
         if leaks > 0 {

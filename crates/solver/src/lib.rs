@@ -37,6 +37,7 @@ pub mod config;
 pub mod contact;
 pub mod domain;
 pub mod error;
+pub mod exact;
 pub mod inlet;
 pub mod lanes;
 mod neighbor;
@@ -50,7 +51,7 @@ pub use config::{
     ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
     PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
 };
-pub use domain::{Domain, Ghost, PeriodicBox, PeriodicDomain};
+pub use domain::{Domain, Ghost, GhostSource, GhostTable, OwnedFrame, PeriodicBox, PeriodicDomain};
 pub use error::SolverError;
 pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
 pub use outlet::{OutletConfig, OutletShape, OutletStats};

@@ -225,16 +225,25 @@ impl Solver {
         // In a periodic box the list also indexes the ghosts of the last build: they are a
         // function of the positions then (`x_build`), the diameters and the skin.
         let ghosts = if self.domain.is_some() && s.x_build.len() == n {
-            let (d, skin) = (
+            let (d, r, id, h, skin) = (
                 std::mem::replace(&mut self.diameter, s.diameter.clone()),
+                std::mem::replace(
+                    &mut self.radius,
+                    s.diameter.iter().map(|d| 0.5 * d).collect(),
+                ),
+                std::mem::replace(&mut self.id, s.id.clone()),
+                std::mem::replace(&mut self.half_skin, s.half_skin.clone()),
                 std::mem::replace(&mut self.skin, s.skin),
             );
             let g = self.ghost_layer_at(&v3s(&s.x_build));
             self.diameter = d;
+            self.radius = r;
+            self.id = id;
+            self.half_skin = h;
             self.skin = skin;
             g
         } else {
-            Vec::new()
+            GhostTable::default()
         };
         let n_all = n + ghosts.len();
         let offsets_ok = |v: &[u32], len: usize| {
@@ -378,8 +387,7 @@ impl Solver {
         // The list indexes the particles as they are now (captured in the list's order),
         // then the ghosts.
         self.list_id.clone_from(&self.id);
-        self.list_id
-            .extend(ghosts.iter().map(|g| self.id[g.source as usize]));
+        self.list_id.extend_from_slice(&ghosts.id);
         self.list_owned = n;
         self.removed_map = None;
         self.ghosts = ghosts;

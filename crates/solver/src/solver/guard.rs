@@ -14,25 +14,48 @@ pub(super) struct Measure {
     pub(super) elastic: f64,
     pub(super) contacts: usize,
     pub(super) max_ratio: f64,
-    pub(super) worst: (u32, u32), // particle indices; u32::MAX for a wall
+    /// Global ids of the worst pair (u64::MAX for a wall); None when this rank does not
+    /// hold it.
+    pub(super) worst: Option<(u64, u64)>,
 }
 
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub(super) struct Part {
-    el: f64,
+    el: ExactSum,
     contacts: usize,
     max_ratio: f64,
-    worst: (u32, u32),
+    worst: (u64, u64),
 }
 
 impl Part {
     pub(super) fn merge(mut self, o: Part) -> Part {
-        self.el += o.el;
+        self.el.merge(&o.el);
         self.contacts += o.contacts;
         if o.max_ratio > self.max_ratio {
             self.max_ratio = o.max_ratio;
             self.worst = o.worst;
         }
+        self
+    }
+}
+
+/// The exact per-particle sums of a measurement: kinetic, potential, momentum (3), mass.
+#[derive(Debug, Clone, Default)]
+struct Sums {
+    ke: ExactSum,
+    pe: ExactSum,
+    mom: [ExactSum; 3],
+    mass: ExactSum,
+}
+
+impl Sums {
+    fn merge(mut self, o: &Sums) -> Sums {
+        self.ke.merge(&o.ke);
+        self.pe.merge(&o.pe);
+        for k in 0..3 {
+            self.mom[k].merge(&o.mom[k]);
+        }
+        self.mass.merge(&o.mass);
         self
     }
 }
@@ -57,17 +80,15 @@ impl Solver {
     pub(super) fn check_guard(&mut self, extra: bool) -> Result<(), SolverError> {
         let m = self.measure();
         if m.max_ratio > self.guard.max_overlap_fraction {
-            let (a, b) = m.worst;
-            let mut ids = vec![self.id[a as usize]];
-            if b != u32::MAX {
-                ids.push(self.id[b as usize]);
-            }
+            // The rank that holds the worst contact names it; the others name none.
+            let (a, b) = m.worst.unwrap_or((u64::MAX, u64::MAX));
+            let ids: Vec<u64> = [a, b].into_iter().filter(|&i| i != u64::MAX).collect();
             return Err(self.unstable(
                 format!(
                     "overlap {:.3} of the smaller diameter exceeds the limit {}{}",
                     m.max_ratio,
                     self.guard.max_overlap_fraction,
-                    if b == u32::MAX { " (particle–wall)" } else { "" }
+                    if a != u64::MAX && b == u64::MAX { " (particle–wall)" } else { "" }
                 ),
                 ids,
                 "contacts too soft for the impact speeds (raise kn / E), time step too large, or particles \
@@ -88,7 +109,7 @@ impl Solver {
         let allow = self.guard.energy_tolerance * self.energy_scale
             + 2.0 * w_dt * (m.elastic.max(0.0) * self.energy_scale).sqrt();
         if !(growth <= allow) {
-            // The fastest particle is the likeliest culprit.
+            // The fastest particle is the likeliest culprit (the fastest of this rank's).
             let (k, _) = self.vel.iter().enumerate().fold((0, -1.0), |b, (k, v)| {
                 if v.norm_squared() > b.1 {
                     (k, v.norm_squared())
@@ -96,6 +117,7 @@ impl Solver {
                     b
                 }
             });
+            let culprit: Vec<u64> = self.id.get(k).copied().into_iter().collect();
             return Err(self.unstable(
                 format!(
                     "mechanical energy grew by {growth:e} J with no source ({:.1} % of the energy scale {:e} J); \
@@ -104,7 +126,7 @@ impl Solver {
                     self.energy_scale,
                     self.dt / self.t_c
                 ),
-                vec![self.id[k]],
+                culprit,
                 "time step too large for the stiffest contact",
             ));
         }
@@ -129,7 +151,7 @@ impl Solver {
         StepStats {
             step: self.step,
             time: self.time,
-            particles: self.len(),
+            particles: self.global_len(),
             kinetic_energy: m.kinetic,
             contacts: m.contacts,
             max_overlap_ratio: m.max_ratio,
@@ -193,14 +215,15 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                 if let Some((g, _, _)) = pair_geometry(s, (qi[3], qj[3]), ki, kj, sep, rot, false) {
                     let pp = pair_params(s, ki, kj);
                     part.contacts += 1;
-                    part.el += nm.energy(pp, g.overlap, g.r_eff);
+                    part.el.add(nm.energy(pp, g.overlap, g.r_eff));
                     if T::HISTORY && !s.pair_xi.is_empty() {
-                        part.el += tm.energy(pp, &g, &s.pair_xi[p]);
+                        part.el.add(tm.energy(pp, &g, &s.pair_xi[p]));
                     }
-                    let ratio = g.overlap / s.diameter[i].min(s.diameter[s.source_of(j)]);
+                    // Diameters as twice the packed radii (exact), ghosts' included.
+                    let ratio = g.overlap / (2.0 * qi[3]).min(2.0 * qj[3]);
                     if ratio > part.max_ratio {
                         part.max_ratio = ratio;
-                        part.worst = (i as u32, s.source_of(j) as u32);
+                        part.worst = (s.id[i], s.id_of(j));
                     }
                 }
             }
@@ -208,33 +231,35 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
         })
         .collect();
     let pchunks = n.div_ceil(CHUNK);
-    let particle_parts: Vec<(f64, f64, Vec3, f64, Part)> = (0..pchunks)
+    let particle_parts: Vec<(Sums, Part)> = (0..pchunks)
         .into_par_iter()
         .map_init(
             || (Vec::<RawBuf>::new(), Vec::<WallContact>::new()),
             |(raw, wcs), c| {
-                let (mut ke, mut pe, mut part) = (0.0, 0.0, Part::default());
-                let (mut mom, mut mass) = (Vec3::zeros(), 0.0);
+                let (mut sums, mut part) = (Sums::default(), Part::default());
                 for i in c * CHUNK..((c + 1) * CHUNK).min(n) {
                     let m = s.mass[i];
-                    ke += 0.5 * m * s.vel[i].norm_squared();
-                    mom += s.vel[i] * m;
-                    mass += m;
-                    if rot || s.has_spin {
-                        ke += 0.5 / s.inv_inertia[i] * s.omega[i].norm_squared();
+                    sums.ke.add(0.5 * m * s.vel[i].norm_squared());
+                    let mv = s.vel[i] * m;
+                    for k in 0..3 {
+                        sums.mom[k].add(mv[k]);
                     }
-                    pe -= m * s.gravity.dot(&s.pos[i]);
+                    sums.mass.add(m);
+                    if rot || s.has_spin {
+                        sums.ke.add(0.5 / s.inv_inertia[i] * s.omega[i].norm_squared());
+                    }
+                    sums.pe.add(-(m * s.gravity.dot(&s.pos[i])));
                     let (ws, we) = (s.wall_start[i] as usize, s.wall_start[i + 1] as usize);
                     if ws < we {
                         wall_contacts(s, i, ws, we, 0.0, raw, wcs);
                         let pw = &s.table.pw[s.phase1[i] as usize - 1];
                         for wc in wcs.iter() {
                             part.contacts += 1;
-                            part.el += nm.energy(pw, wc.overlap, s.radius[i]);
+                            part.el.add(nm.energy(pw, wc.overlap, s.radius[i]));
                             let ratio = wc.overlap / s.diameter[i];
                             if ratio > part.max_ratio {
                                 part.max_ratio = ratio;
-                                part.worst = (i as u32, u32::MAX);
+                                part.worst = (s.id[i], u64::MAX);
                             }
                         }
                         if T::HISTORY {
@@ -250,12 +275,12 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                                 };
                                 // Linear springs only; Mindlin's stiffness needs the overlap,
                                 // which a wall spring does not store (a lower bound then).
-                                part.el += tm.energy(pw, &g, &h.h.xi);
+                                part.el.add(tm.energy(pw, &g, &h.h.xi));
                             }
                         }
                     }
                 }
-                (ke, pe, mom, mass, part)
+                (sums, part)
             },
         )
         .collect();
@@ -264,14 +289,28 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
     for p in pair_parts {
         part = part.merge(p);
     }
-    let (mut mom, mut mass) = (Vec3::zeros(), 0.0);
-    for (ke, pe, pm, pmass, p) in particle_parts {
-        m.kinetic += ke;
-        m.potential += pe;
-        mom += pm;
-        mass += pmass;
+    let mut sums = Sums::default();
+    for (ps, p) in particle_parts {
+        sums = sums.merge(&ps);
         part = part.merge(p);
     }
+    // Over the ranks: the exact sums' limbs, the counts, the largest overlap.
+    let mut wire: Vec<i64> = Vec::new();
+    for e in [&sums.ke, &sums.pe, &sums.mom[0], &sums.mom[1], &sums.mom[2], &sums.mass, &part.el] {
+        wire.extend(e.to_wire());
+    }
+    wire.push(part.contacts as i64);
+    let mut top = [part.max_ratio];
+    if let Some(d) = &s.domain {
+        d.sum_i64(&mut wire);
+        d.max_f64(&mut top);
+    }
+    let w = crate::exact::LIMBS + 1;
+    let total = |k: usize| ExactSum::from_wire(&wire[k * w..(k + 1) * w]).value();
+    m.kinetic = total(0);
+    m.potential = total(1);
+    let mom = Vec3::new(total(2), total(3), total(4));
+    let mass = total(5);
     // Walls at rest set the frame; without walls, the centre of mass does.
     m.internal_kinetic = if !(s.planes.is_empty() && s.meshes.is_empty()) {
         m.kinetic
@@ -280,9 +319,9 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
     } else {
         0.0
     };
-    m.elastic = part.el;
-    m.contacts = part.contacts;
-    m.max_ratio = part.max_ratio;
-    m.worst = part.worst;
+    m.elastic = total(6);
+    m.contacts = wire[7 * w] as usize;
+    m.max_ratio = top[0];
+    m.worst = (part.max_ratio == top[0] && top[0] > 0.0).then_some(part.worst);
     m
 }

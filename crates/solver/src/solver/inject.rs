@@ -17,9 +17,8 @@ fn row_motion(t: &ParticleTable, k: usize) -> (Vec3, Vec3, Vec3) {
 
 impl Solver {
     /// Validate and append particles (no rebuild yet).
-    pub(super) fn append(&mut self, t: &ParticleTable) -> Result<(f64, f64), SolverError> {
+    pub(super) fn append(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
         let n_ph = self.phases_density.len();
-        let mut e_new = (0.0, 0.0);
         for k in 0..t.len() {
             let id = t.id[k];
             let bad = |problem: String| SolverError::Particle {
@@ -74,8 +73,6 @@ impl Solver {
             if w != Vec3::zeros() {
                 self.has_spin = true;
             }
-            e_new.0 += 0.5 * m * v.norm_squared() + 0.2 * m * r * r * w.norm_squared();
-            e_new.1 += -m * self.gravity.dot(&p);
             self.id.push(t.id[k]);
             self.phase1.push(t.phase[k]);
             self.diameter.push(d);
@@ -94,7 +91,42 @@ impl Solver {
             self.need_rebuild = true;
             self.forces_valid = false;
         }
-        Ok(e_new)
+        Ok(())
+    }
+
+    /// Kinetic and potential energy of the particles of `t` (valid rows), summed in row
+    /// order: on several ranks every rank sums the whole batch, so the budget it adds is
+    /// the same bits everywhere.
+    pub(super) fn batch_energy(&self, t: &ParticleTable) -> (f64, f64) {
+        let mut e = (0.0, 0.0);
+        for k in 0..t.len() {
+            let ph = t.phase[k] as usize - 1;
+            let d = t.d[k];
+            let m = sphere_mass(self.phases_density[ph], d);
+            let r = 0.5 * d;
+            let (p, v, w) = row_motion(t, k);
+            e.0 += 0.5 * m * v.norm_squared() + 0.2 * m * r * r * w.norm_squared();
+            e.1 += -m * self.gravity.dot(&p);
+        }
+        e
+    }
+
+    /// The rows of `t` this rank owns (all of them when serial), and whether any row spins.
+    pub(super) fn share_of(&self, t: &ParticleTable) -> (Option<ParticleTable>, bool) {
+        let spins = t
+            .spin
+            .as_ref()
+            .is_some_and(|s| s.iter().any(|c| c.iter().any(|&x| x != 0.0)));
+        match &self.domain {
+            Some(d) if d.ranks() > 1 => {
+                let me = d.rank();
+                let keep: Vec<bool> = (0..t.len())
+                    .map(|k| d.owner_of(&Vec3::new(t.x[k], t.y[k], t.z[k])) == me)
+                    .collect();
+                (Some(t.select(&keep)), spins)
+            }
+            _ => (None, spins),
+        }
     }
 
     /// Add particles mid-run (mass inlets). Ids must be new. Neighbour structures grow and
@@ -111,7 +143,17 @@ impl Solver {
         // the new time step changes the skin.
         let (listed, skin) = (!self.need_rebuild, self.skin);
         self.check_ghost_width(t.d.iter().copied().fold(0.0, f64::max))?;
-        let (ke, pe) = self.append(t)?;
+        // On several ranks every rank is handed the whole batch (the inlets draw the same
+        // stream everywhere) and keeps its share; what the run gains is the whole batch's.
+        let (share, spins) = self.share_of(t);
+        self.append(share.as_ref().unwrap_or(t))?;
+        self.has_spin |= spins;
+        if !t.is_empty() {
+            // On every rank, whether its share is empty or not.
+            self.need_rebuild = true;
+            self.forces_valid = false;
+        }
+        let (ke, pe) = self.batch_energy(t);
         self.energy_budget += ke + pe;
         self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
         let dmin = self.min_diameters();
@@ -194,8 +236,17 @@ impl Solver {
     }
 
     /// Whether a sphere of radius `r` centred at `p` overlaps no particle and no wall.
+    ///
+    /// On several ranks every rank must ask the same questions in the same order (the
+    /// clearance is the smallest over every rank's particles).
     pub fn has_room(&self, p: &Vec3, r: f64) -> bool {
-        if !(self.clearance(p, r, self.len()) >= 0.0) {
+        let mut c = [self.clearance(p, r, self.len())];
+        if let Some(d) = &self.domain
+            && d.ranks() > 1
+        {
+            d.min_f64(&mut c);
+        }
+        if !(c[0] >= 0.0) {
             return false;
         }
         if self.planes.iter().any(|pl| pl.signed_distance(p) < r) {

@@ -14,12 +14,10 @@ impl Solver {
         if !self.energy_ready {
             let m = self.measure();
             self.energy_budget += m.kinetic + m.potential + m.elastic;
-            let fall: f64 = self
-                .mass
-                .iter()
-                .zip(&self.diameter)
-                .map(|(m, d)| m * self.gravity.norm() * d)
-                .sum();
+            let mut fall = ExactSum::new();
+            let g = self.gravity.norm();
+            fall.extend(self.mass.iter().zip(&self.diameter).map(|(m, d)| m * g * d));
+            let fall = self.global_sum(&fall);
             self.energy_scale = self
                 .energy_scale
                 .max(m.internal_kinetic + m.elastic)
@@ -108,17 +106,7 @@ impl Solver {
                 acc
             })
             .reduce(|| (0.0, usize::MAX, 0.0, 0.0), combine);
-        self.v_max = v2max.sqrt();
         self.forward_ghosts();
-        if self.pending_gap.is_finite() {
-            // Particles added since the rebuild have no pairs: rebuild before any pair with
-            // one of them could come within the kernel's reach (the dashpot looks dt·v_max
-            // ahead).
-            self.pending_gap -= 2.0 * drift2.sqrt() * dt;
-            if !(self.pending_gap > 1.01 * dt * self.v_max) {
-                self.need_rebuild = true;
-            }
-        }
         self.time += dt;
         self.step += 1;
         if bad != usize::MAX {
@@ -133,6 +121,26 @@ impl Solver {
         }
         // Outlets remove what reached them; the lists are rebuilt below.
         self.apply_outlets();
+        // On several ranks: one reduction decides the rebuild and gives the largest speeds.
+        let (v2max, drift2) = match &self.domain {
+            Some(d) if d.ranks() > 1 => {
+                let mut g = [f64::from(u8::from(self.need_rebuild)), v2max, drift2];
+                d.max_f64(&mut g);
+                self.need_rebuild = g[0] > 0.0;
+                (g[1], g[2])
+            }
+            _ => (v2max, drift2),
+        };
+        self.v_max = v2max.sqrt();
+        if self.pending_gap.is_finite() {
+            // Particles added since the rebuild have no pairs: rebuild before any pair with
+            // one of them could come within the kernel's reach (the dashpot looks dt·v_max
+            // ahead).
+            self.pending_gap -= 2.0 * drift2.sqrt() * dt;
+            if !(self.pending_gap > 1.01 * dt * self.v_max) {
+                self.need_rebuild = true;
+            }
+        }
         self.compute_forces_with(true, if vv { 0.5 * dt } else { 0.0 });
         if self.step.is_multiple_of(self.guard.check_interval) {
             self.check_guard(false)?;

@@ -16,7 +16,8 @@ use crate::contact::{
     ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel, hertz_contact_time,
     lsd_contact_time,
 };
-use crate::domain::{AXES, Domain, Ghost, PeriodicDomain};
+use crate::domain::{AXES, Domain, GhostSource, GhostTable, PeriodicDomain};
+use crate::exact::ExactSum;
 use crate::error::{SolverError, config_err};
 use crate::neighbor::{self, PairList};
 use crate::params::{ParamTable, resolve};
@@ -29,6 +30,7 @@ mod guard;
 mod inject;
 mod integrate;
 mod kernel;
+mod migrate;
 #[cfg(test)]
 mod kernel_tests;
 #[cfg(test)]
@@ -137,7 +139,7 @@ pub struct Solver {
     /// Largest diameter the run declared it can hold (the ghost width's base), m.
     max_diameter: f64,
     /// The ghosts, after the owned particles in `kp` and `kin`, from the last rebuild.
-    ghosts: Vec<Ghost>,
+    ghosts: GhostTable,
     /// Particles shifted back into the box across a periodic face so far.
     wraps: u64,
     /// Tangential springs per listed pair (empty without tangential history).
@@ -193,6 +195,10 @@ pub struct Solver {
     pending_gap: f64,
     forces_valid: bool,
     energy_budget: f64,
+    /// Energy that entered or left with this rank's particles since the last rebuild (wraps
+    /// along gravity, outlets): exact, so the budget folds them (summed over the ranks) in an
+    /// order that does not depend on the decomposition.
+    energy_events: ExactSum,
     energy_scale: f64,
     energy_ready: bool,
     rebuilds: u64,
@@ -341,7 +347,7 @@ impl Solver {
             removed_map: None,
             domain: None,
             max_diameter: 0.0,
-            ghosts: Vec::new(),
+            ghosts: GhostTable::default(),
             wraps: 0,
             pair_xi: Vec::new(),
             pair_roll: Vec::new(),
@@ -378,6 +384,7 @@ impl Solver {
             pending_gap: f64::INFINITY,
             forces_valid: false,
             energy_budget: 0.0,
+            energy_events: ExactSum::new(),
             energy_scale: 0.0,
             energy_ready: false,
             rebuilds: 0,
@@ -541,7 +548,20 @@ impl Solver {
         t
     }
 
-    /// The borrowed frame of the current state.
+    /// The frame of the whole run, in id order, on rank 0 (None on the other ranks; every
+    /// rank must call it at the same point). Serial: this solver's particles, in id order.
+    pub fn root_frame(&self) -> Option<crate::domain::OwnedFrame> {
+        use crate::domain::OwnedFrame;
+        let spin = self.rotation || self.has_spin;
+        let local = OwnedFrame::encode(&self.frame());
+        let all = match &self.domain {
+            Some(d) if d.ranks() > 1 => d.gather_frame(&local)?,
+            _ => local,
+        };
+        Some(OwnedFrame::decode(self.time, self.step, spin, &all))
+    }
+
+    /// The borrowed frame of the current state (this rank's particles).
     pub fn frame(&self) -> FrameView<'_> {
         FrameView {
             time: self.time,

@@ -103,11 +103,19 @@ impl Solver {
         self.largest_diameter(extra_d) + self.skin
     }
 
+    /// The largest diameter present (over every rank), declared, or `extra_d`.
     fn largest_diameter(&self, extra_d: f64) -> f64 {
-        self.diameter
+        let mut d = [self
+            .diameter
             .iter()
             .copied()
-            .fold(self.max_diameter.max(extra_d), f64::max)
+            .fold(self.max_diameter.max(extra_d), f64::max)];
+        if let Some(dom) = &self.domain
+            && dom.ranks() > 1
+        {
+            dom.max_f64(&mut d);
+        }
+        d[0]
     }
 
     /// Refuse, by name, a periodic axis not longer than two ghost widths (a particle could
@@ -118,7 +126,8 @@ impl Solver {
             return Ok(());
         };
         let w = self.ghost_width(extra_d);
-        let (lo, hi) = d.owned_box();
+        d.check_width(w).map_err(|why| config_err("decomposition", why))?;
+        let (lo, hi) = d.global_box();
         for k in (0..3).filter(|&k| d.periodic()[k]) {
             let l = hi[k] - lo[k];
             if !(l > 2.0 * w) {
@@ -141,7 +150,7 @@ impl Solver {
     /// the message, or None.
     pub(super) fn outside_periodic_box(&self, p: &Vec3) -> Option<String> {
         let d = self.domain.as_ref()?;
-        let (lo, hi) = d.owned_box();
+        let (lo, hi) = d.global_box();
         (0..3)
             .find(|&k| d.periodic()[k] && !(lo[k] <= p[k] && p[k] < hi[k]))
             .map(|k| {
@@ -160,7 +169,7 @@ impl Solver {
             return;
         };
         let mut moved = Vec::new();
-        d.exchange(&self.pos, &mut moved);
+        d.wrap(&self.pos, &mut moved);
         for (i, s) in moved {
             let i = i as usize;
             let p = &mut self.pos[i];
@@ -169,17 +178,24 @@ impl Solver {
                 let q = &mut h.point;
                 *q = Vec3::new(shifted(q.x, s.x), shifted(q.y, s.y), shifted(q.z, s.z));
             }
-            self.energy_budget -= self.mass[i] * self.gravity.dot(&s);
+            self.energy_events.add(-(self.mass[i] * self.gravity.dot(&s)));
             self.wraps += 1;
         }
     }
 
-    /// The ghost layer of particles at `pos` (the owned positions at a build).
-    pub(super) fn ghost_layer_at(&mut self, pos: &[Vec3]) -> Vec<Ghost> {
+    /// The ghost layer of the owned particles at `pos` (the positions at a build) with the
+    /// current radii and half-skins.
+    pub(super) fn ghost_layer_at(&mut self, pos: &[Vec3]) -> GhostTable {
         let w = self.ghost_width(0.0);
-        let mut g = Vec::new();
+        let mut g = GhostTable::default();
         if let Some(d) = self.domain.as_mut() {
-            d.ghost_layer(pos, w, &mut g);
+            let src = GhostSource {
+                id: &self.id,
+                pos,
+                radius: &self.radius,
+                half_skin: &self.half_skin,
+            };
+            d.ghost_layer(&src, w, &mut g);
         }
         g
     }
@@ -199,30 +215,29 @@ impl Solver {
     /// Every step: the ghosts' packed state from their sources (`kp`, `kin` sized to owned +
     /// ghosts).
     pub(super) fn forward_ghosts(&mut self) {
-        let m = self.pos.len() + self.ghosts.len();
+        let n = self.pos.len();
+        let m = n + self.ghosts.len();
         self.kp.resize(m, [0.0; 4]);
         self.kin.resize(m, Kin::default());
-        if let Some(d) = self.domain.as_mut()
-            && !self.ghosts.is_empty()
-        {
-            d.forward(&self.ghosts, &mut self.kp, &mut self.kin);
+        if let Some(d) = self.domain.as_mut() {
+            d.forward(n, &mut self.kp, &mut self.kin);
         }
     }
 
-    /// The owned particle index `j` stands for: itself, or a ghost's source.
-    pub(super) fn source_of(&self, j: usize) -> usize {
+    /// The global id of packed index `j` (an owned particle or a ghost).
+    pub(super) fn id_of(&self, j: usize) -> u64 {
         let n = self.pos.len();
         if j < n {
-            j
+            self.id[j]
         } else {
-            self.ghosts[j - n].source as usize
+            self.ghosts.id[j - n]
         }
     }
 
     /// The separation `d` reduced to its nearest periodic image.
     pub(super) fn nearest_image(&self, mut d: Vec3) -> Vec3 {
         if let Some(dom) = &self.domain {
-            let (lo, hi) = dom.owned_box();
+            let (lo, hi) = dom.global_box();
             for k in (0..3).filter(|&k| dom.periodic()[k]) {
                 let l = hi[k] - lo[k];
                 if d[k] > 0.5 * l {

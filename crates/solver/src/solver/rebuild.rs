@@ -13,14 +13,22 @@ impl Solver {
     pub(super) fn half_skins(&self) -> Vec<f64> {
         let s0 = 0.5 * self.skin;
         let speed: Vec<f64> = self.vel.iter().map(|v| v.norm()).collect();
-        let n = speed.len();
+        let n = self.global_len();
         if n < 10 {
-            return vec![s0; n];
+            return vec![s0; speed.len()];
         }
-        let mut order = speed.clone();
-        let (_, &mut vq, _) = order.select_nth_unstable_by((9 * n) / 10, f64::total_cmp);
+        let vq = match &self.domain {
+            // Over the ranks: exact radix selection, the histograms summed.
+            Some(d) if d.ranks() > 1 => {
+                crate::exact::nth_smallest(&speed, ((9 * n) / 10) as u64, |h| d.sum_u64(h))
+            }
+            _ => {
+                let mut order = speed.clone();
+                *order.select_nth_unstable_by((9 * n) / 10, f64::total_cmp).1
+            }
+        };
         if !(vq > 0.0 && vq.is_finite()) {
-            return vec![s0; n];
+            return vec![s0; speed.len()];
         }
         // A NaN speed (caught by the guard) keeps skin/2.
         speed
@@ -78,6 +86,9 @@ impl Solver {
         let old_id = std::mem::take(&mut self.list_id);
         let old_owned = self.list_owned;
         self.wrap_periodic();
+        // On several ranks: particles whose centre is now another rank's move there, with
+        // their springs (kept here until the new list takes them).
+        let arrivals = self.migrate(&old_id, old_owned);
         let renumbered = if sort { self.sort_particles() } else { None };
         self.half_skin = self.half_skins();
         self.cap_half_skins();
@@ -86,34 +97,27 @@ impl Solver {
             let pos = self.pos.clone();
             self.ghost_layer_at(&pos)
         } else {
-            Vec::new()
+            GhostTable::default()
         };
         let mut list_id = self.id.clone();
         let new = if self.ghosts.is_empty() {
             neighbor::build(&self.pos, &self.radius, &self.half_skin, &self.id, n)
         } else {
-            // Owned particles, then their images, as the pair pass will see them.
+            // Owned particles, then the ghosts, as the pair pass will see them.
             let (mut p, mut r, mut h) = (
                 self.pos.clone(),
                 self.radius.clone(),
                 self.half_skin.clone(),
             );
-            for g in &self.ghosts {
-                let (k, s) = (g.source as usize, g.shift);
-                let q = self.pos[k];
-                use crate::domain::shifted;
-                p.push(Vec3::new(
-                    shifted(q.x, s.x),
-                    shifted(q.y, s.y),
-                    shifted(q.z, s.z),
-                ));
-                r.push(self.radius[k]);
-                h.push(self.half_skin[k]);
-                list_id.push(self.id[k]);
-            }
+            p.extend_from_slice(&self.ghosts.pos);
+            r.extend_from_slice(&self.ghosts.radius);
+            h.extend_from_slice(&self.ghosts.half_skin);
+            list_id.extend_from_slice(&self.ghosts.id);
             neighbor::build(&p, &r, &h, &list_id, n)
         };
-        let sorted = renumbered.unwrap_or_else(|| (0..n as u32).collect::<Vec<u32>>());
+        let sorted = renumbered
+            .clone()
+            .unwrap_or_else(|| (0..n as u32).collect::<Vec<u32>>());
         // Particles removed since the last build: old index → index before the sort → now.
         let new_of_old = match self.removed_map.take() {
             None => sorted,
@@ -143,6 +147,13 @@ impl Solver {
         self.list = new;
         self.list_id = list_id;
         self.list_owned = n;
+        if !arrivals.is_empty() {
+            let at: Vec<usize> = arrivals
+                .iter()
+                .map(|a| renumbered.as_ref().map_or(a.index, |r| r[a.index] as usize))
+                .collect();
+            self.take_arrival_springs(&arrivals, &at);
+        }
         self.partner_out.clear();
         self.partner_out
             .resize_with(self.list.pj.len(), PartnerOut::default);
@@ -179,6 +190,7 @@ impl Solver {
         self.need_rebuild = false;
         self.pending_gap = f64::INFINITY;
         self.rebuilds += 1;
+        self.fold_energy_events();
         self.update_kin();
     }
 
@@ -210,6 +222,13 @@ impl Solver {
             })
             .reduce(|| 0.0, f64::max)
             .sqrt();
+        if let Some(d) = &self.domain
+            && d.ranks() > 1
+        {
+            let mut v = [self.v_max];
+            d.max_f64(&mut v);
+            self.v_max = v[0];
+        }
         self.forward_ghosts();
     }
 

@@ -17,7 +17,7 @@ impl Solver {
         let outlets = &self.outlets;
         // In a periodic box, a centre past a face (it is wrapped at the next rebuild only) is
         // tested where it is in the period: one shift back, exact as the wrap's.
-        let fold = self.domain.as_ref().map(|d| (d.owned_box(), d.periodic()));
+        let fold = self.domain.as_ref().map(|d| (d.global_box(), d.periodic()));
         let folded = |p: &Vec3| -> Vec3 {
             let Some(((lo, hi), per)) = fold else {
                 return *p;
@@ -63,6 +63,13 @@ impl Solver {
                 st.count[ph] += 1;
                 st.mass[ph] += self.mass[i];
                 st.last = Some(self.time);
+                // The energy it carries leaves the guard's budget with it.
+                let (m, r) = (self.mass[i], self.radius[i]);
+                self.energy_events.add(
+                    -(0.5 * m * self.vel[i].norm_squared()
+                        + 0.2 * m * r * r * self.omega[i].norm_squared()
+                        - m * self.gravity.dot(&self.pos[i])),
+                );
             }
         }
         self.remove_where(&keep);
@@ -83,12 +90,7 @@ impl Solver {
                 next += 1;
             }
         }
-        // The energy the removed particles carry leaves the guard's budget with them.
         for i in (0..n).filter(|&i| !keep[i]) {
-            let (m, r) = (self.mass[i], self.radius[i]);
-            self.energy_budget -= 0.5 * m * self.vel[i].norm_squared()
-                + 0.2 * m * r * r * self.omega[i].norm_squared()
-                - m * self.gravity.dot(&self.pos[i]);
             self.ids.remove(&self.id[i]);
         }
         fn compact<T>(v: &mut Vec<T>, keep: &[bool]) {

@@ -112,8 +112,15 @@ impl Solver {
 
     pub(super) fn report<O: Observer>(&mut self, observer: &mut O) -> Result<(), SolverError> {
         let st = self.stats();
-        observer.on_frame(&self.frame())?;
-        observer.on_stats(&st)?;
+        if self.ranks() > 1 {
+            if let Some(f) = self.root_frame() {
+                observer.on_frame(&f.view())?;
+                observer.on_stats(&st)?;
+            }
+        } else {
+            observer.on_frame(&self.frame())?;
+            observer.on_stats(&st)?;
+        }
         self.stats_clock = (Instant::now(), self.step);
         Ok(())
     }

@@ -14,6 +14,11 @@ impl Solver {
             let s = &mut m[*ph as usize - 1];
             *s = s.min(*d);
         }
+        if let Some(dom) = &self.domain
+            && dom.ranks() > 1
+        {
+            dom.min_f64(&mut m);
+        }
         m
     }
 

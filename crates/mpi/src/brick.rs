@@ -1,0 +1,307 @@
+//! The brick of sub-domains: how a box is cut among ranks (no MPI here, so it is tested
+//! without ranks). Rank r has coordinates (cx, cy, cz), x-major: r = (cx·py + cy)·pz + cz.
+//! Along each axis, slab c owns [cut_c, cut_{c+1}); along an axis that is not periodic the
+//! first and last slabs reach to −∞ and +∞ (a particle beyond the box stays with its edge
+//! rank), along a periodic one the wrap keeps every centre in [lo, hi).
+
+use polydem_core::Vec3;
+use polydem_solver::domain::{AXES, shifted};
+
+/// The cut planes of a brick of ranks over a box.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Brick {
+    /// Low corner, m.
+    pub lo: Vec3,
+    /// High corner, m.
+    pub hi: Vec3,
+    /// Which axes are periodic.
+    pub periodic: [bool; 3],
+    /// Ranks along each axis.
+    pub dims: [usize; 3],
+    /// Cut positions along each axis: `dims[k] + 1` of them, from `lo[k]` to `hi[k]`.
+    pub cuts: [Vec<f64>; 3],
+}
+
+impl Brick {
+    /// `ranks` sub-domains over `lo`..`hi`: the factorisation whose sub-domains have the
+    /// least surface (the least ghost volume), cut evenly.
+    pub fn new(lo: Vec3, hi: Vec3, periodic: [bool; 3], ranks: usize) -> Self {
+        let dims = Self::dims_for(hi - lo, ranks);
+        let cuts = [0, 1, 2].map(|k| {
+            (0..=dims[k])
+                .map(|c| {
+                    if c == dims[k] {
+                        hi[k]
+                    } else {
+                        lo[k] + (hi[k] - lo[k]) * (c as f64 / dims[k] as f64)
+                    }
+                })
+                .collect()
+        });
+        Self {
+            lo,
+            hi,
+            periodic,
+            dims,
+            cuts,
+        }
+    }
+
+    /// The factorisation px·py·pz = `ranks` of least sub-domain surface for a box of
+    /// extents `e` (ties: the first in x-major order).
+    pub fn dims_for(e: Vec3, ranks: usize) -> [usize; 3] {
+        let mut best = ([ranks, 1, 1], f64::INFINITY);
+        for px in 1..=ranks {
+            if ranks % px != 0 {
+                continue;
+            }
+            for py in 1..=ranks / px {
+                if (ranks / px) % py != 0 {
+                    continue;
+                }
+                let pz = ranks / px / py;
+                let (a, b, c) = (e.x / px as f64, e.y / py as f64, e.z / pz as f64);
+                let surface = a * b + b * c + a * c;
+                if surface < best.1 {
+                    best = ([px, py, pz], surface);
+                }
+            }
+        }
+        best.0
+    }
+
+    /// Number of ranks.
+    pub fn ranks(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    /// The rank at coordinates `c`.
+    pub fn rank_of(&self, c: [usize; 3]) -> usize {
+        (c[0] * self.dims[1] + c[1]) * self.dims[2] + c[2]
+    }
+
+    /// The coordinates of rank `r`.
+    pub fn coords_of(&self, r: usize) -> [usize; 3] {
+        let z = r % self.dims[2];
+        let y = (r / self.dims[2]) % self.dims[1];
+        [r / (self.dims[1] * self.dims[2]), y, z]
+    }
+
+    /// The slab along axis `k` that owns coordinate `x`.
+    pub fn slab(&self, k: usize, x: f64) -> usize {
+        let c = &self.cuts[k];
+        // The last cut not above x, among the inner ones.
+        (1..self.dims[k]).take_while(|&s| c[s] <= x).count()
+    }
+
+    /// The rank that owns a centre at `p`.
+    pub fn owner_of(&self, p: &Vec3) -> usize {
+        self.rank_of([0, 1, 2].map(|k| self.slab(k, p[k])))
+    }
+
+    /// Whether slab `c` along axis `k`, widened by `w` on both sides, holds `x` (the edge
+    /// slabs of an axis that is not periodic reach to infinity).
+    fn near(&self, k: usize, c: usize, x: f64, w: f64) -> bool {
+        let open = !self.periodic[k];
+        let lo_ok = (open && c == 0) || x >= self.cuts[k][c] - w;
+        let hi_ok = (open && c + 1 == self.dims[k]) || x < self.cuts[k][c + 1] + w;
+        lo_ok && hi_ok
+    }
+
+    /// Where a particle at `p` owned by rank `me` has ghosts for a ghost width `w`: each
+    /// (rank, shift) whose widened sub-domain holds `p + shift`, but (me, 0) itself. The
+    /// periodic images are those of the serial box: +L when x < lo + w, −L when
+    /// x ≥ hi − w (the same comparisons, so one rank gives the serial run's ghosts).
+    pub fn ghost_targets(&self, p: &Vec3, me: usize, w: f64, out: &mut Vec<(usize, Vec3)>) {
+        out.clear();
+        // Per axis: (slab, shift along it).
+        let mut per_axis: [Vec<(usize, f64)>; 3] = Default::default();
+        for k in 0..3 {
+            let x = p[k];
+            let l = self.hi[k] - self.lo[k];
+            let mut shifts = vec![0.0];
+            if self.periodic[k] {
+                if x < self.lo[k] + w {
+                    shifts.push(l);
+                }
+                if x >= self.hi[k] - w {
+                    shifts.push(-l);
+                }
+            }
+            for s in shifts {
+                let xs = shifted(x, s);
+                for c in 0..self.dims[k] {
+                    // Along a periodic axis an image goes to every slab it is near, even
+                    // when the owner's slab is the only one (its own image).
+                    if self.near(k, c, xs, w) {
+                        per_axis[k].push((c, s));
+                    }
+                }
+            }
+        }
+        for &(cx, sx) in &per_axis[0] {
+            for &(cy, sy) in &per_axis[1] {
+                for &(cz, sz) in &per_axis[2] {
+                    let r = self.rank_of([cx, cy, cz]);
+                    let s = Vec3::new(sx, sy, sz);
+                    if r == me && s == Vec3::zeros() {
+                        continue;
+                    }
+                    out.push((r, s));
+                }
+            }
+        }
+    }
+
+    /// Refuse slabs narrower than the ghost width `w`, naming the largest rank count along
+    /// that axis that fits.
+    pub fn check_width(&self, w: f64) -> Result<(), String> {
+        for k in 0..3 {
+            if self.dims[k] < 2 {
+                continue;
+            }
+            let c = &self.cuts[k];
+            if let Some(s) = (0..self.dims[k]).find(|&s| !(c[s + 1] - c[s] >= w)) {
+                let l = self.hi[k] - self.lo[k];
+                let fit = ((l / w).floor() as usize).max(1);
+                return Err(format!(
+                    "{} ranks cut the {} axis ({} m from {} to {} m) into {} slabs; slab {s} \
+                     is {} m wide, narrower than the ghost width {w} m (largest diameter + \
+                     skin): at most {fit} ranks fit along {} (run fewer ranks, e.g. mpirun \
+                     -np {})",
+                    self.ranks(),
+                    AXES[k],
+                    l,
+                    self.lo[k],
+                    self.hi[k],
+                    self.dims[k],
+                    c[s + 1] - c[s],
+                    AXES[k],
+                    self.ranks() / self.dims[k] * fit.min(self.dims[k]),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Move the cuts along each axis with more than one slab so that each slab holds an
+    /// equal share of the load: `hist[k]` is the load in `bins` equal bins over
+    /// [lo, hi] along axis k (summed over every rank, so every rank moves the same cuts).
+    /// Slabs stay at least `w` wide. True when a cut moved.
+    pub fn balance(&mut self, hist: &[Vec<u64>; 3], w: f64) -> bool {
+        let mut moved = false;
+        for k in 0..3 {
+            let p = self.dims[k];
+            if p < 2 {
+                continue;
+            }
+            let h = &hist[k];
+            let total: u64 = h.iter().sum();
+            if total == 0 {
+                continue;
+            }
+            let (lo, hi) = (self.lo[k], self.hi[k]);
+            let bw = (hi - lo) / h.len() as f64;
+            let mut cuts = vec![lo];
+            let mut acc = 0u64;
+            let mut b = 0usize;
+            for s in 1..p {
+                // The first bin edge where the load so far reaches s/p of the total.
+                let target = (total as u128 * s as u128).div_ceil(p as u128) as u64;
+                while b < h.len() && acc + h[b] <= target {
+                    acc += h[b];
+                    b += 1;
+                }
+                let prev = *cuts.last().unwrap_or(&lo);
+                let room = hi - (p - s) as f64 * w;
+                let x = (lo + bw * b as f64).max(prev + w).min(room);
+                cuts.push(x);
+            }
+            cuts.push(hi);
+            if cuts != self.cuts[k] {
+                self.cuts[k] = cuts;
+                moved = true;
+            }
+        }
+        moved
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranks_and_coordinates_round_trip_and_owners_partition_space() {
+        let b = Brick::new(
+            Vec3::zeros(),
+            Vec3::new(4.0, 2.0, 1.0),
+            [true, false, false],
+            4,
+        );
+        // A flat box is cut along its long axes.
+        assert_eq!(b.dims, [2, 2, 1]);
+        for r in 0..4 {
+            assert_eq!(b.rank_of(b.coords_of(r)), r);
+        }
+        assert_eq!(b.owner_of(&Vec3::new(0.1, 0.1, 0.5)), 0);
+        assert_eq!(b.owner_of(&Vec3::new(3.9, 1.9, 0.5)), 3);
+        // Beyond the box along an open axis: the edge rank.
+        assert_eq!(b.owner_of(&Vec3::new(0.1, 7.0, -3.0)), 1);
+        // A cut belongs to the slab above it.
+        assert_eq!(b.owner_of(&Vec3::new(2.0, 0.5, 0.5)), 2);
+    }
+
+    #[test]
+    fn one_rank_has_the_serial_periodic_images() {
+        let b = Brick::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0), [true, true, false], 1);
+        let mut out = Vec::new();
+        b.ghost_targets(&Vec3::new(0.05, 0.05, 0.05), 0, 0.1, &mut out);
+        let mut s: Vec<[f64; 3]> = out.iter().map(|(_, s)| [s.x, s.y, s.z]).collect();
+        s.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(s, vec![[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0]]);
+        b.ghost_targets(&Vec3::new(0.5, 0.5, 0.05), 0, 0.1, &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn two_ranks_along_a_periodic_axis_see_each_other_across_both_faces() {
+        let b = Brick::new(Vec3::zeros(), Vec3::new(2.0, 1.0, 1.0), [true, false, false], 2);
+        assert_eq!(b.dims, [2, 1, 1]);
+        let mut out = Vec::new();
+        // Rank 0's particle near x = 0: rank 1 sees it shifted by +2 (across the periodic
+        // face) and not unshifted (it is 0.95 m from rank 1's box).
+        b.ghost_targets(&Vec3::new(0.05, 0.5, 0.5), 0, 0.1, &mut out);
+        assert_eq!(out, vec![(1, Vec3::new(2.0, 0.0, 0.0))]);
+        // Near the cut at x = 1: rank 1 sees it as it is.
+        b.ghost_targets(&Vec3::new(0.95, 0.5, 0.5), 0, 0.1, &mut out);
+        assert_eq!(out, vec![(1, Vec3::zeros())]);
+    }
+
+    #[test]
+    fn narrow_slabs_are_refused_with_the_count_that_fits() {
+        let b = Brick::new(Vec3::zeros(), Vec3::new(0.3, 0.1, 0.1), [false; 3], 4);
+        assert_eq!(b.dims, [4, 1, 1]);
+        let e = b.check_width(0.1).unwrap_err();
+        assert!(e.contains("at most 3 ranks fit along x"), "{e}");
+        assert!(b.check_width(0.05).is_ok());
+    }
+
+    #[test]
+    fn balancing_puts_equal_loads_in_each_slab() {
+        let mut b = Brick::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0), [false; 3], 2);
+        // x-cut: all the load in the first quarter.
+        let mut hx = vec![0u64; 100];
+        for v in hx.iter_mut().take(25) {
+            *v = 4;
+        }
+        let hist = [hx, vec![0; 100], vec![0; 100]];
+        let k = b.dims.iter().position(|&d| d == 2).unwrap();
+        let mut h: [Vec<u64>; 3] = [vec![0; 100], vec![0; 100], vec![0; 100]];
+        h[k] = hist[0].clone();
+        assert!(b.balance(&h, 0.01));
+        assert!((b.cuts[k][1] - 0.125).abs() < 0.011, "{:?}", b.cuts[k]);
+        // Again: nothing moves.
+        assert!(!b.balance(&h, 0.01));
+    }
+}

@@ -1,0 +1,286 @@
+//! [`MpiDomain`]: the solver's [`Domain`] over MPI ranks (rsmpi), on a [`Brick`].
+//!
+//! Every exchange is one `MPI_Alltoallv` of 8-byte words (counts first, unless both sides
+//! know them): the migration of particles at rebuilds, the ghost layer at rebuilds (id,
+//! position + shift, radius, half-skin), and every step the forward refresh of the ghosts
+//! (position + shift and radius, then the eight words of [`Kin`]). The sender adds the shift,
+//! with the serial box's one addition per shifted coordinate. Reductions are `MPI_Allreduce`
+//! of f64 maxima and minima (exact) and of integer sums (exact: the solver's sums travel as
+//! the limbs of [`polydem_solver::exact::ExactSum`]).
+
+use mpi::Count;
+use mpi::collective::SystemOperation;
+use mpi::datatype::{Partition, PartitionMut};
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use polydem_core::Vec3;
+use polydem_solver::domain::{Domain, GhostSource, GhostTable, shifted};
+use polydem_solver::Kin;
+
+use crate::brick::Brick;
+
+/// Words of a ghost at a rebuild (id, position, radius, half-skin) and every step (position
+/// and radius, then `Kin`).
+const GHOST_WORDS: usize = 6;
+const FORWARD_WORDS: usize = 12;
+/// Bins per axis of the load histogram of the balancer.
+const BALANCE_BINS: usize = 512;
+
+fn world() -> SimpleCommunicator {
+    SimpleCommunicator::world()
+}
+
+fn displs(counts: &[Count]) -> Vec<Count> {
+    counts
+        .iter()
+        .scan(0, |acc, &c| {
+            let d = *acc;
+            *acc += c;
+            Some(d)
+        })
+        .collect()
+}
+
+/// Send `send[r]` to rank r; what each rank sent here, concatenated in rank order, with
+/// the count from each. `known`: the counts to receive, when both sides know them.
+fn all_to_all(send: &[Vec<u64>], known: Option<&[Count]>) -> (Vec<u64>, Vec<Count>) {
+    let w = world();
+    let sc: Vec<Count> = send.iter().map(|v| v.len() as Count).collect();
+    let rc = match known {
+        Some(k) => k.to_vec(),
+        None => {
+            let mut rc = vec![0 as Count; send.len()];
+            w.all_to_all_into(&sc[..], &mut rc[..]);
+            rc
+        }
+    };
+    let (sd, rd) = (displs(&sc), displs(&rc));
+    let flat: Vec<u64> = send.concat();
+    let mut recv = vec![0u64; rc.iter().map(|&c| c as usize).sum()];
+    {
+        let s = Partition::new(&flat[..], &sc[..], &sd[..]);
+        let mut r = PartitionMut::new(&mut recv[..], &rc[..], &rd[..]);
+        w.all_to_all_varcount_into(&s, &mut r);
+    }
+    (recv, rc)
+}
+
+/// A sub-domain of a brick of MPI ranks.
+#[derive(Debug)]
+pub struct MpiDomain {
+    brick: Brick,
+    rank: usize,
+    /// Ghosts sent to each rank: (owned index, shift), in the order they are sent.
+    send: Vec<Vec<(u32, Vec3)>>,
+    /// Words received from each rank every step.
+    recv_counts: Vec<Count>,
+    /// Rebuilds between balancing passes (0: never).
+    balance_every: u64,
+    rebuilds: u64,
+    /// Cut moves so far.
+    balanced: u64,
+}
+
+impl MpiDomain {
+    /// The sub-domain of this rank (of MPI_COMM_WORLD) in `brick`; the load balancer moves
+    /// the cuts every `balance_every` rebuilds (0: never).
+    pub fn new(brick: Brick, balance_every: u64) -> Self {
+        let w = world();
+        let (rank, size) = (w.rank() as usize, w.size() as usize);
+        assert_eq!(brick.ranks(), size, "a brick for the world's ranks");
+        Self {
+            brick,
+            rank,
+            send: vec![Vec::new(); size],
+            recv_counts: vec![0; size],
+            balance_every,
+            rebuilds: 0,
+            balanced: 0,
+        }
+    }
+
+    /// The brick as it stands (the balancer moves its cuts).
+    pub fn brick(&self) -> &Brick {
+        &self.brick
+    }
+}
+
+impl Domain for MpiDomain {
+    fn global_box(&self) -> (Vec3, Vec3) {
+        (self.brick.lo, self.brick.hi)
+    }
+
+    fn periodic(&self) -> [bool; 3] {
+        self.brick.periodic
+    }
+
+    fn ranks(&self) -> usize {
+        self.brick.ranks()
+    }
+
+    fn rank(&self) -> usize {
+        self.rank
+    }
+
+    fn owner_of(&self, p: &Vec3) -> usize {
+        self.brick.owner_of(p)
+    }
+
+    fn max_f64(&self, x: &mut [f64]) {
+        let s = x.to_vec();
+        world().all_reduce_into(&s[..], x, SystemOperation::max());
+    }
+
+    fn min_f64(&self, x: &mut [f64]) {
+        let s = x.to_vec();
+        world().all_reduce_into(&s[..], x, SystemOperation::min());
+    }
+
+    fn sum_i64(&self, x: &mut [i64]) {
+        let s = x.to_vec();
+        world().all_reduce_into(&s[..], x, SystemOperation::sum());
+    }
+
+    fn sum_u64(&self, x: &mut [u64]) {
+        let s = x.to_vec();
+        world().all_reduce_into(&s[..], x, SystemOperation::sum());
+    }
+
+    fn migrate(&mut self, out: Vec<(usize, Vec<u64>)>) -> Vec<Vec<u64>> {
+        let mut send = vec![Vec::new(); self.ranks()];
+        for (to, rec) in out {
+            send[to].push(rec.len() as u64);
+            send[to].extend(rec);
+        }
+        let (recv, _) = all_to_all(&send, None);
+        let mut got = Vec::new();
+        let mut k = 0;
+        while k < recv.len() {
+            let len = recv[k] as usize;
+            got.push(recv[k + 1..k + 1 + len].to_vec());
+            k += 1 + len;
+        }
+        got
+    }
+
+    fn ghost_layer(&mut self, src: &GhostSource<'_>, width: f64, out: &mut GhostTable) {
+        out.clear();
+        let p = self.ranks();
+        let mut words = vec![Vec::new(); p];
+        for s in &mut self.send {
+            s.clear();
+        }
+        let mut targets = Vec::new();
+        for (k, x) in src.pos.iter().enumerate() {
+            self.brick.ghost_targets(x, self.rank, width, &mut targets);
+            for &(r, s) in &targets {
+                self.send[r].push((k as u32, s));
+                let q = Vec3::new(shifted(x.x, s.x), shifted(x.y, s.y), shifted(x.z, s.z));
+                words[r].extend([
+                    src.id[k],
+                    q.x.to_bits(),
+                    q.y.to_bits(),
+                    q.z.to_bits(),
+                    src.radius[k].to_bits(),
+                    src.half_skin[k].to_bits(),
+                ]);
+            }
+        }
+        let (recv, rc) = all_to_all(&words, None);
+        self.recv_counts = rc
+            .iter()
+            .map(|&c| (c as usize / GHOST_WORDS * FORWARD_WORDS) as Count)
+            .collect();
+        let f = f64::from_bits;
+        for g in recv.chunks_exact(GHOST_WORDS) {
+            out.id.push(g[0]);
+            out.pos.push(Vec3::new(f(g[1]), f(g[2]), f(g[3])));
+            out.radius.push(f(g[4]));
+            out.half_skin.push(f(g[5]));
+        }
+    }
+
+    fn forward(&mut self, owned: usize, kp: &mut [[f64; 4]], kin: &mut [Kin]) {
+        let words: Vec<Vec<u64>> = self
+            .send
+            .iter()
+            .map(|list| {
+                let mut w = Vec::with_capacity(list.len() * FORWARD_WORDS);
+                for &(k, s) in list {
+                    let (q, m) = (kp[k as usize], &kin[k as usize]);
+                    w.extend([
+                        shifted(q[0], s.x).to_bits(),
+                        shifted(q[1], s.y).to_bits(),
+                        shifted(q[2], s.z).to_bits(),
+                        q[3].to_bits(),
+                    ]);
+                    w.extend(
+                        [m.v.x, m.v.y, m.v.z, m.w.x, m.w.y, m.w.z, m.m].map(f64::to_bits),
+                    );
+                    w.push(m.phase);
+                }
+                w
+            })
+            .collect();
+        let (recv, _) = all_to_all(&words, Some(&self.recv_counts));
+        let f = f64::from_bits;
+        for (g, r) in recv.chunks_exact(FORWARD_WORDS).enumerate() {
+            kp[owned + g] = [f(r[0]), f(r[1]), f(r[2]), f(r[3])];
+            kin[owned + g] = Kin {
+                v: Vec3::new(f(r[4]), f(r[5]), f(r[6])),
+                w: Vec3::new(f(r[7]), f(r[8]), f(r[9])),
+                m: f(r[10]),
+                phase: r[11],
+            };
+        }
+    }
+
+    fn gather_frame(&self, encoded: &[u64]) -> Option<Vec<u64>> {
+        let w = world();
+        let root = w.process_at_rank(0);
+        let n = encoded.len() as Count;
+        if self.rank == 0 {
+            let mut counts = vec![0 as Count; self.ranks()];
+            root.gather_into_root(&n, &mut counts[..]);
+            let d = displs(&counts);
+            let mut all = vec![0u64; counts.iter().map(|&c| c as usize).sum()];
+            {
+                let mut part = PartitionMut::new(&mut all[..], &counts[..], &d[..]);
+                root.gather_varcount_into_root(encoded, &mut part);
+            }
+            Some(all)
+        } else {
+            root.gather_into(&n);
+            root.gather_varcount_into(encoded);
+            None
+        }
+    }
+
+    fn check_width(&self, width: f64) -> Result<(), String> {
+        self.brick.check_width(width)
+    }
+
+    fn rebalance(&mut self, pos: &[Vec3], weight: &[u64], width: f64) -> bool {
+        self.rebuilds += 1;
+        if self.balance_every == 0 || self.ranks() == 1 || self.rebuilds % self.balance_every != 1
+        {
+            return false;
+        }
+        let mut flat = vec![0u64; 3 * BALANCE_BINS];
+        let (lo, hi) = (self.brick.lo, self.brick.hi);
+        for (p, &wt) in pos.iter().zip(weight) {
+            for k in 0..3 {
+                let u = (p[k] - lo[k]) / (hi[k] - lo[k]) * BALANCE_BINS as f64;
+                let b = if u.is_nan() { 0.0 } else { u.clamp(0.0, (BALANCE_BINS - 1) as f64) };
+                flat[k * BALANCE_BINS + b as usize] += wt;
+            }
+        }
+        self.sum_u64(&mut flat);
+        let hist = [0, 1, 2].map(|k| flat[k * BALANCE_BINS..(k + 1) * BALANCE_BINS].to_vec());
+        let moved = self.brick.balance(&hist, width);
+        if moved {
+            self.balanced += 1;
+        }
+        moved
+    }
+}
