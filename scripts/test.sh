@@ -2,7 +2,8 @@
 # Runs every test of polydem: unit, integration, CLI, pipeline and analysis (polars) checks.
 # The only set-up besides the Rust toolchain is the independent .rrd reader, the `rerun`
 # CLI shipped by rerun-sdk 0.36.3 on PyPI, which the recording tests use, and VTK's own
-# XML reader (the `vtk` package on PyPI), which reads back the ParaView files.
+# XML reader (the `vtk` package on PyPI), which reads back the ParaView files, and for the
+# MPI tests Debian's OpenMPI and libclang.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if ! rerun --version 2>/dev/null | grep -q "0\.36\.3"; then
@@ -11,5 +12,14 @@ fi
 if ! python3 -c "import vtkmodules.vtkIOXML" 2>/dev/null; then
   python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore vtk==9.7.2
 fi
+# The MPI tests (bins/dem-run/tests/mpi.rs): rsmpi builds against the system's OpenMPI and
+# generates its bindings with libclang; mpirun starts the ranks. Installed when missing.
+if ! dpkg -s libopenmpi-dev openmpi-bin libclang-dev >/dev/null 2>&1; then
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get install -y -q libopenmpi-dev openmpi-bin libclang-dev >/dev/null \
+    || { apt-get update -q >/dev/null && apt-get install -y -q libopenmpi-dev openmpi-bin libclang-dev >/dev/null; }
+fi
 export RERUN_ANALYTICS=off
-cargo test --release --locked --workspace
+# `--features dem-run/mpi` changes only our crates (dem-run, polydem-mpi) and adds rsmpi's:
+# the rest of the tree is the one README's first command builds.
+cargo test --release --locked --workspace --features dem-run/mpi

@@ -307,7 +307,10 @@ fn run(
     {
         return Err(usage(format!("--end-time must be ≥ 0 s (got {t})")));
     }
-    scene.set_run(cli.end_time, cli.threads, cli.seed)?;
+    // On several ranks each rank runs one thread unless --threads asks for more (ranks ×
+    // threads: the scene's count is meant for one process).
+    let threads = cli.threads.or((ranks.size > 1).then_some(1));
+    scene.set_run(cli.end_time, threads, cli.seed)?;
     let init = match cli.init.as_deref() {
         Some(p) => Some(read_init(p)?),
         None => deck_initial,
@@ -337,8 +340,13 @@ fn run(
     }
     #[cfg(feature = "mpi")]
     let shared = match par {
-        Some(p) => Some(p.distribute(&mut run, cli.balance_every)?),
-        None => None,
+        // One rank runs as a serial run does.
+        Some(p) if p.size > 1 => {
+            // The ghost width holds the largest particle any phase can bring.
+            let d_max = (1..=scene.phases() as u32).fold(0.0_f64, |d, m| d.max(scene.psd(m).max()));
+            Some(p.distribute(&mut run, d_max, cli.balance_every)?)
+        }
+        _ => None,
     };
     #[cfg(not(feature = "mpi"))]
     let shared: Option<String> = None;
@@ -710,6 +718,7 @@ struct Totals {
     stats: polydem_core::observer::StepStats,
     listed_pairs: u64,
     wraps: u64,
+    migrations: u64,
     ghosts: u64,
     particle_steps: u64,
     /// Particles per rank: the largest and the mean.
@@ -764,6 +773,7 @@ impl Totals {
             stats,
             listed_pairs: sum(s.listed_pairs() as u64),
             wraps: sum(s.wraps()),
+            migrations: sum(s.migrations()),
             ghosts: sum(s.ghosts() as u64),
             particle_steps: sum(out.particle_steps as u64),
             per_rank: (most as u64, n as f64 / s.ranks() as f64),
@@ -808,9 +818,10 @@ fn summary(
     }
     if tot.ranks > 1 {
         eprintln!(
-            "dem-run: {} ranks: {} ghosts now; particles per rank: max {} / mean {:.1} = {:.3}",
+            "dem-run: {} ranks: {} ghosts now, {} moves between ranks; particles per rank: max {} / mean {:.1} = {:.3}",
             tot.ranks,
             tot.ghosts,
+            tot.migrations,
             tot.per_rank.0,
             tot.per_rank.1,
             tot.per_rank.0 as f64 / tot.per_rank.1.max(1e-300)

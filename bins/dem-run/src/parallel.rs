@@ -56,6 +56,7 @@ impl Parallel {
     pub fn distribute(
         &self,
         run: &mut polydem_scene::Run,
+        max_diameter: f64,
         balance_every: u64,
     ) -> anyhow::Result<String> {
         let s = run.solver();
@@ -65,10 +66,10 @@ impl Parallel {
         });
         let brick = Brick::new(lo, hi, s.periodic_axes(), self.size);
         let dims = brick.dims;
-        run.distribute(Box::new(MpiDomain::new(brick, balance_every)))?;
+        run.distribute(Box::new(MpiDomain::new(brick, balance_every)), max_diameter)?;
         Ok(format!(
-            "{} MPI ranks, a brick of {}×{}×{} sub-domains over [{:?}, {:?}] m",
-            self.size, dims[0], dims[1], dims[2], lo, hi
+            "{} MPI ranks, a brick of {}×{}×{} sub-domains over [{}, {}] × [{}, {}] × [{}, {}] m",
+            self.size, dims[0], dims[1], dims[2], lo.x, hi.x, lo.y, hi.y, lo.z, hi.z
         ))
     }
 }

@@ -92,11 +92,27 @@ impl ParticleTable {
     /// The rows `keep` marks, in order (extra columns and spins kept).
     pub fn select(&self, keep: &[bool]) -> ParticleTable {
         let pick = |v: &Vec<f64>| -> Vec<f64> {
-            v.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect()
+            v.iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect()
         };
         ParticleTable {
-            id: self.id.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect(),
-            phase: self.phase.iter().zip(keep).filter(|(_, k)| **k).map(|(x, _)| *x).collect(),
+            id: self
+                .id
+                .iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect(),
+            phase: self
+                .phase
+                .iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .map(|(x, _)| *x)
+                .collect(),
             d: pick(&self.d),
             x: pick(&self.x),
             y: pick(&self.y),
@@ -104,11 +120,20 @@ impl ParticleTable {
             vx: pick(&self.vx),
             vy: pick(&self.vy),
             vz: pick(&self.vz),
-            spin: self.spin.as_ref().map(|s| [pick(&s[0]), pick(&s[1]), pick(&s[2])]),
+            spin: self
+                .spin
+                .as_ref()
+                .map(|s| [pick(&s[0]), pick(&s[1]), pick(&s[2])]),
             extra: ExtraColumns {
                 names: self.extra.names.clone(),
                 rows: if self.extra.rows.len() == keep.len() {
-                    self.extra.rows.iter().zip(keep).filter(|(_, k)| **k).map(|(r, _)| r.clone()).collect()
+                    self.extra
+                        .rows
+                        .iter()
+                        .zip(keep)
+                        .filter(|(_, k)| **k)
+                        .map(|(r, _)| r.clone())
+                        .collect()
                 } else {
                     Vec::new()
                 },

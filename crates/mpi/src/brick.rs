@@ -52,11 +52,11 @@ impl Brick {
     pub fn dims_for(e: Vec3, ranks: usize) -> [usize; 3] {
         let mut best = ([ranks, 1, 1], f64::INFINITY);
         for px in 1..=ranks {
-            if ranks % px != 0 {
+            if !ranks.is_multiple_of(px) {
                 continue;
             }
             for py in 1..=ranks / px {
-                if (ranks / px) % py != 0 {
+                if !(ranks / px).is_multiple_of(py) {
                     continue;
                 }
                 let pz = ranks / px / py;
@@ -153,8 +153,45 @@ impl Brick {
         }
     }
 
+    /// The ranks that exchange ghosts with rank `me` for a ghost width `w` (itself
+    /// included, for its periodic images): those whose slabs are within 2w of its own along
+    /// every axis, across a periodic face too. The relation is symmetric by construction
+    /// (each pair of slabs is measured in one order), so every pair of ranks agrees on it,
+    /// and it holds every rank [`Brick::ghost_targets`] can name.
+    pub fn peers(&self, me: usize, w: f64) -> Vec<usize> {
+        let c = self.coords_of(me);
+        let near = |k: usize, a: usize| -> bool {
+            let (i, j) = (a.min(c[k]), a.max(c[k]));
+            let cut = &self.cuts[k];
+            let (lo_i, hi_i, lo_j, hi_j) = (cut[i], cut[i + 1], cut[j], cut[j + 1]);
+            // Slabs in order: j is above i, so the gap is lo_j − hi_i; across the periodic
+            // face, i sits one period above j.
+            let direct = lo_j - hi_i;
+            let l = self.hi[k] - self.lo[k];
+            let across = if self.periodic[k] {
+                (lo_i + l) - hi_j
+            } else {
+                f64::INFINITY
+            };
+            direct.min(across) < 2.0 * w
+        };
+        let along: [Vec<usize>; 3] =
+            [0, 1, 2].map(|k| (0..self.dims[k]).filter(|&a| near(k, a)).collect());
+        let mut out = Vec::new();
+        for &x in &along[0] {
+            for &y in &along[1] {
+                for &z in &along[2] {
+                    out.push(self.rank_of([x, y, z]));
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
     /// Refuse slabs narrower than the ghost width `w`, naming the largest rank count along
     /// that axis that fits.
+    #[allow(clippy::needless_range_loop)] // k indexes dims, cuts, lo, hi and AXES alike
     pub fn check_width(&self, w: f64) -> Result<(), String> {
         for k in 0..3 {
             if self.dims[k] < 2 {
@@ -163,7 +200,11 @@ impl Brick {
             let c = &self.cuts[k];
             if let Some(s) = (0..self.dims[k]).find(|&s| !(c[s + 1] - c[s] >= w)) {
                 let l = self.hi[k] - self.lo[k];
-                let fit = ((l / w).floor() as usize).max(1);
+                // The most even slabs at least w wide.
+                let fit = (2..=self.dims[k])
+                    .take_while(|&p| l / p as f64 >= w)
+                    .last()
+                    .unwrap_or(1);
                 return Err(format!(
                     "{} ranks cut the {} axis ({} m from {} to {} m) into {} slabs; slab {s} \
                      is {} m wide, narrower than the ghost width {w} m (largest diameter + \
@@ -188,6 +229,7 @@ impl Brick {
     /// equal share of the load: `hist[k]` is the load in `bins` equal bins over
     /// [lo, hi] along axis k (summed over every rank, so every rank moves the same cuts).
     /// Slabs stay at least `w` wide. True when a cut moved.
+    #[allow(clippy::needless_range_loop)] // k indexes dims, cuts, lo, hi and hist alike
     pub fn balance(&mut self, hist: &[Vec<u64>; 3], w: f64) -> bool {
         let mut moved = false;
         for k in 0..3 {
@@ -254,7 +296,12 @@ mod tests {
 
     #[test]
     fn one_rank_has_the_serial_periodic_images() {
-        let b = Brick::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0), [true, true, false], 1);
+        let b = Brick::new(
+            Vec3::zeros(),
+            Vec3::new(1.0, 1.0, 1.0),
+            [true, true, false],
+            1,
+        );
         let mut out = Vec::new();
         b.ghost_targets(&Vec3::new(0.05, 0.05, 0.05), 0, 0.1, &mut out);
         let mut s: Vec<[f64; 3]> = out.iter().map(|(_, s)| [s.x, s.y, s.z]).collect();
@@ -266,7 +313,12 @@ mod tests {
 
     #[test]
     fn two_ranks_along_a_periodic_axis_see_each_other_across_both_faces() {
-        let b = Brick::new(Vec3::zeros(), Vec3::new(2.0, 1.0, 1.0), [true, false, false], 2);
+        let b = Brick::new(
+            Vec3::zeros(),
+            Vec3::new(2.0, 1.0, 1.0),
+            [true, false, false],
+            2,
+        );
         assert_eq!(b.dims, [2, 1, 1]);
         let mut out = Vec::new();
         // Rank 0's particle near x = 0: rank 1 sees it shifted by +2 (across the periodic
@@ -279,10 +331,53 @@ mod tests {
     }
 
     #[test]
+    fn peers_are_symmetric_and_hold_every_ghost_target() {
+        for (per, ranks) in [
+            ([true, true, false], 8),
+            ([false, true, true], 12),
+            ([true; 3], 27),
+        ] {
+            let mut b = Brick::new(Vec3::zeros(), Vec3::new(1.0, 0.7, 0.4), per, ranks);
+            // Uneven cuts, as the balancer leaves them.
+            for k in 0..3 {
+                let p = b.dims[k];
+                for c in 1..p {
+                    let u = c as f64 / p as f64;
+                    b.cuts[k][c] = b.lo[k] + (b.hi[k] - b.lo[k]) * u * u;
+                }
+            }
+            let w = 0.02;
+            let peers: Vec<Vec<usize>> = (0..ranks).map(|r| b.peers(r, w)).collect();
+            for a in 0..ranks {
+                assert!(peers[a].contains(&a));
+                for &q in &peers[a] {
+                    assert!(peers[q].contains(&a), "{a} ↔ {q} in {:?}", b.dims);
+                }
+            }
+            let mut out = Vec::new();
+            let mut rng = 12345u64;
+            for _ in 0..2000 {
+                let mut u = || {
+                    rng = rng
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (rng >> 11) as f64 / (1u64 << 53) as f64
+                };
+                let p = Vec3::new(u(), 0.7 * u(), 0.4 * u());
+                let me = b.owner_of(&p);
+                b.ghost_targets(&p, me, w, &mut out);
+                for (r, _) in &out {
+                    assert!(peers[me].contains(r), "{p:?}: {me} → {r}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn narrow_slabs_are_refused_with_the_count_that_fits() {
         let b = Brick::new(Vec3::zeros(), Vec3::new(0.3, 0.1, 0.1), [false; 3], 4);
         assert_eq!(b.dims, [4, 1, 1]);
-        let e = b.check_width(0.1).unwrap_err();
+        let e = b.check_width(0.09).unwrap_err();
         assert!(e.contains("at most 3 ranks fit along x"), "{e}");
         assert!(b.check_width(0.05).is_ok());
     }

@@ -1,9 +1,12 @@
 //! [`MpiDomain`]: the solver's [`Domain`] over MPI ranks (rsmpi), on a [`Brick`].
 //!
-//! Every exchange is one `MPI_Alltoallv` of 8-byte words (counts first, unless both sides
-//! know them): the migration of particles at rebuilds, the ghost layer at rebuilds (id,
-//! position + shift, radius, half-skin), and every step the forward refresh of the ghosts
-//! (position + shift and radius, then the eight words of [`Kin`]). The sender adds the shift,
+//! Messages are 8-byte words. The ghost layer at rebuilds (id, position + shift, radius,
+//! half-skin) and every step the forward refresh of the ghosts (position + shift and radius,
+//! then the eight words of [`Kin`]) go point to point between peer ranks only (those whose
+//! slabs are within two ghost widths, [`Brick::peers`]), as LAMMPS' `comm_brick` swaps with
+//! its neighbours: what a rank sends and waits for does not grow with the rank count. The
+//! migration of particles at rebuilds is one `MPI_Alltoallv` (after the balancer moves the
+//! cuts a particle may belong to any rank). The sender adds the shift,
 //! with the serial box's one addition per shifted coordinate. Reductions are `MPI_Allreduce`
 //! of f64 maxima and minima (exact) and of integer sums (exact: the solver's sums travel as
 //! the limbs of [`polydem_solver::exact::ExactSum`]).
@@ -14,8 +17,8 @@ use mpi::datatype::{Partition, PartitionMut};
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use polydem_core::Vec3;
-use polydem_solver::domain::{Domain, GhostSource, GhostTable, shifted};
 use polydem_solver::Kin;
+use polydem_solver::domain::{Domain, GhostSource, GhostTable, shifted};
 
 use crate::brick::Brick;
 
@@ -30,6 +33,36 @@ fn world() -> SimpleCommunicator {
     SimpleCommunicator::world()
 }
 
+/// Message tags: ghost layers at rebuilds, forward refreshes every step.
+const TAG_GHOSTS: i32 = 11;
+const TAG_FORWARD: i32 = 12;
+
+/// Send `send[r]` to each peer r and receive one message from each, in `peers`' order.
+fn swap(peers: &[usize], send: &[Vec<u64>], tag: i32) -> Vec<Vec<u64>> {
+    let w = world();
+    mpi::request::scope(|scope| {
+        let reqs: Vec<_> = peers
+            .iter()
+            .map(|&r| {
+                w.process_at_rank(r as i32)
+                    .immediate_send_with_tag(scope, &send[r][..], tag)
+            })
+            .collect();
+        let got: Vec<Vec<u64>> = peers
+            .iter()
+            .map(|&r| {
+                w.process_at_rank(r as i32)
+                    .receive_vec_with_tag::<u64>(tag)
+                    .0
+            })
+            .collect();
+        for q in reqs {
+            q.wait();
+        }
+        got
+    })
+}
+
 fn displs(counts: &[Count]) -> Vec<Count> {
     counts
         .iter()
@@ -41,19 +74,12 @@ fn displs(counts: &[Count]) -> Vec<Count> {
         .collect()
 }
 
-/// Send `send[r]` to rank r; what each rank sent here, concatenated in rank order, with
-/// the count from each. `known`: the counts to receive, when both sides know them.
-fn all_to_all(send: &[Vec<u64>], known: Option<&[Count]>) -> (Vec<u64>, Vec<Count>) {
+/// Send `send[r]` to rank r; what each rank sent here, concatenated in rank order.
+fn all_to_all(send: &[Vec<u64>]) -> Vec<u64> {
     let w = world();
     let sc: Vec<Count> = send.iter().map(|v| v.len() as Count).collect();
-    let rc = match known {
-        Some(k) => k.to_vec(),
-        None => {
-            let mut rc = vec![0 as Count; send.len()];
-            w.all_to_all_into(&sc[..], &mut rc[..]);
-            rc
-        }
-    };
+    let mut rc = vec![0 as Count; send.len()];
+    w.all_to_all_into(&sc[..], &mut rc[..]);
     let (sd, rd) = (displs(&sc), displs(&rc));
     let flat: Vec<u64> = send.concat();
     let mut recv = vec![0u64; rc.iter().map(|&c| c as usize).sum()];
@@ -62,7 +88,7 @@ fn all_to_all(send: &[Vec<u64>], known: Option<&[Count]>) -> (Vec<u64>, Vec<Coun
         let mut r = PartitionMut::new(&mut recv[..], &rc[..], &rd[..]);
         w.all_to_all_varcount_into(&s, &mut r);
     }
-    (recv, rc)
+    recv
 }
 
 /// A sub-domain of a brick of MPI ranks.
@@ -72,8 +98,8 @@ pub struct MpiDomain {
     rank: usize,
     /// Ghosts sent to each rank: (owned index, shift), in the order they are sent.
     send: Vec<Vec<(u32, Vec3)>>,
-    /// Words received from each rank every step.
-    recv_counts: Vec<Count>,
+    /// The ranks this one swaps ghosts with (itself included), ascending.
+    peers: Vec<usize>,
     /// Rebuilds between balancing passes (0: never).
     balance_every: u64,
     rebuilds: u64,
@@ -92,7 +118,7 @@ impl MpiDomain {
             brick,
             rank,
             send: vec![Vec::new(); size],
-            recv_counts: vec![0; size],
+            peers: Vec::new(),
             balance_every,
             rebuilds: 0,
             balanced: 0,
@@ -152,7 +178,7 @@ impl Domain for MpiDomain {
             send[to].push(rec.len() as u64);
             send[to].extend(rec);
         }
-        let (recv, _) = all_to_all(&send, None);
+        let recv = all_to_all(&send);
         let mut got = Vec::new();
         let mut k = 0;
         while k < recv.len() {
@@ -186,11 +212,12 @@ impl Domain for MpiDomain {
                 ]);
             }
         }
-        let (recv, rc) = all_to_all(&words, None);
-        self.recv_counts = rc
-            .iter()
-            .map(|&c| (c as usize / GHOST_WORDS * FORWARD_WORDS) as Count)
-            .collect();
+        self.peers = self.brick.peers(self.rank, width);
+        debug_assert!(
+            (0..p).all(|r| words[r].is_empty() || self.peers.contains(&r)),
+            "a ghost for a rank that is not a peer"
+        );
+        let recv = swap(&self.peers, &words, TAG_GHOSTS).concat();
         let f = f64::from_bits;
         for g in recv.chunks_exact(GHOST_WORDS) {
             out.id.push(g[0]);
@@ -214,17 +241,19 @@ impl Domain for MpiDomain {
                         shifted(q[2], s.z).to_bits(),
                         q[3].to_bits(),
                     ]);
-                    w.extend(
-                        [m.v.x, m.v.y, m.v.z, m.w.x, m.w.y, m.w.z, m.m].map(f64::to_bits),
-                    );
+                    w.extend([m.v.x, m.v.y, m.v.z, m.w.x, m.w.y, m.w.z, m.m].map(f64::to_bits));
                     w.push(m.phase);
                 }
                 w
             })
             .collect();
-        let (recv, _) = all_to_all(&words, Some(&self.recv_counts));
+        let recv = swap(&self.peers, &words, TAG_FORWARD);
         let f = f64::from_bits;
-        for (g, r) in recv.chunks_exact(FORWARD_WORDS).enumerate() {
+        for (g, r) in recv
+            .iter()
+            .flat_map(|m| m.chunks_exact(FORWARD_WORDS))
+            .enumerate()
+        {
             kp[owned + g] = [f(r[0]), f(r[1]), f(r[2]), f(r[3])];
             kin[owned + g] = Kin {
                 v: Vec3::new(f(r[4]), f(r[5]), f(r[6])),
@@ -262,8 +291,7 @@ impl Domain for MpiDomain {
 
     fn rebalance(&mut self, pos: &[Vec3], weight: &[u64], width: f64) -> bool {
         self.rebuilds += 1;
-        if self.balance_every == 0 || self.ranks() == 1 || self.rebuilds % self.balance_every != 1
-        {
+        if self.balance_every == 0 || self.ranks() == 1 || self.rebuilds % self.balance_every != 1 {
             return false;
         }
         let mut flat = vec![0u64; 3 * BALANCE_BINS];
@@ -271,7 +299,11 @@ impl Domain for MpiDomain {
         for (p, &wt) in pos.iter().zip(weight) {
             for k in 0..3 {
                 let u = (p[k] - lo[k]) / (hi[k] - lo[k]) * BALANCE_BINS as f64;
-                let b = if u.is_nan() { 0.0 } else { u.clamp(0.0, (BALANCE_BINS - 1) as f64) };
+                let b = if u.is_nan() {
+                    0.0
+                } else {
+                    u.clamp(0.0, (BALANCE_BINS - 1) as f64)
+                };
                 flat[k * BALANCE_BINS + b as usize] += wt;
             }
         }

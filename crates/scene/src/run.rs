@@ -199,8 +199,9 @@ impl Run {
     pub fn distribute(
         &mut self,
         domain: Box<dyn polydem_solver::Domain>,
+        max_diameter: f64,
     ) -> Result<(), SceneError> {
-        self.solver.distribute(domain)?;
+        self.solver.distribute(domain, max_diameter)?;
         Ok(())
     }
 

@@ -1,30 +1,35 @@
 //! The sub-domain: what the solver knows of the space around its particles (design.md §7).
 //!
 //! A solver owns the particles of one box. Everything it needs from outside that box comes
-//! through the [`Domain`] trait, in three moments:
+//! through the [`Domain`] trait:
 //!
-//! - **exchange**, at a neighbour-list rebuild: owned particles that left the owned box are
-//!   handled. Here, in the serial [`PeriodicDomain`], a particle past a periodic face is
+//! - **collectives**: maxima, minima and exact integer sums over the ranks, which every
+//!   decision the ranks share goes through (the rebuild trigger, v_max, the time step's
+//!   smallest diameters, the skins' speed quantile by radix selection, the guard's energies
+//!   as [`crate::exact::ExactSum`] limbs), so each rank decides what a serial run decides.
+//! - **wrap and migration**, at a neighbour-list rebuild: a particle past a periodic face is
 //!   shifted back by the period (only at rebuilds, so the displacement since the last build
-//!   that decides the next rebuild stays valid). An MPI domain will instead pack the leavers
-//!   (global id, phase, diameter, position, velocity, spin, force and torque, its pair
-//!   springs keyed by the partner's global id — the owner's copy and, as LAMMPS'
-//!   `fix_neigh_history` packs them, the partner's — and its wall springs by wall object and
-//!   contact point) and send them to the neighbour rank.
+//!   that decides the next rebuild stays valid); then every owned particle whose centre
+//!   another rank owns is sent there with its whole state (`solver/migrate.rs`: id, phase,
+//!   sizes, masses, position, velocity, spin, force and torque, its wall springs and, as
+//!   LAMMPS' `fix_neigh_history` packs them, the springs of every pair it is listed in,
+//!   keyed by the two global ids).
 //! - **ghost layer**, at the same rebuild: copies of the particles within the ghost width of
-//!   the box's faces, each with a shift. Here they are periodic images (shift ± the period),
-//!   found in staged x, then y, then z passes over the owned particles and the ghosts of the
-//!   earlier passes, so images across edges and corners come free (as LAMMPS' `comm_brick`);
-//!   an MPI domain adds the neighbour ranks' particles (shift 0 inside the box, ± the period
-//!   across a periodic face) the same way.
+//!   the sub-domain, each with a shift. In the serial [`PeriodicDomain`] they are periodic
+//!   images (shift ± the period), found in staged x, then y, then z passes over the owned
+//!   particles and the ghosts of the earlier passes, so images across edges and corners come
+//!   free (as LAMMPS' `comm_brick`); the MPI domain (crates/mpi) sends each particle to every
+//!   rank whose widened sub-domain holds it or one of those images, with the same
+//!   comparisons, so one rank gets the serial images.
 //! - **forward**, every step: the ghosts' packed state (position and radius, the velocities
 //!   the pair kernel reads, mass and phase) from their sources, positions as source + shift
 //!   (one addition per shifted coordinate, the same on every rank).
+//! - **gathered frames**: rank 0 gets every rank's particles for the outputs, in id order.
 //!
 //! Ghosts follow the owned particles in the packed arrays the neighbour build and the pair
 //! pass read; a pair with a ghost is computed in the canonical orientation (by radius, then
 //! global id) and only the owned particle's share is kept, so a pair across a periodic face
-//! (or, later, a rank cut) is computed on both sides and nothing is sent back.
+//! or a rank cut is computed on both sides and nothing is sent back.
 
 use polydem_core::Vec3;
 
@@ -105,8 +110,11 @@ impl GhostTable {
     pub fn push_image(&mut self, src: &GhostSource<'_>, k: usize, s: Vec3) {
         let q = src.pos[k];
         self.id.push(src.id[k]);
-        self.pos
-            .push(Vec3::new(shifted(q.x, s.x), shifted(q.y, s.y), shifted(q.z, s.z)));
+        self.pos.push(Vec3::new(
+            shifted(q.x, s.x),
+            shifted(q.y, s.y),
+            shifted(q.z, s.z),
+        ));
         self.radius.push(src.radius[k]);
         self.half_skin.push(src.half_skin[k]);
     }

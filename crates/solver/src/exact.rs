@@ -188,7 +188,11 @@ pub fn nth_smallest(local: &[f64], k: u64, mut sum: impl FnMut(&mut [u64])) -> f
     for round in 0..8u32 {
         let shift = 56 - 8 * round;
         // Keys whose bits above this digit match the prefix found so far.
-        let high = if round == 0 { 0 } else { u64::MAX << (shift + 8) };
+        let high = if round == 0 {
+            0
+        } else {
+            u64::MAX << (shift + 8)
+        };
         let mut hist = [0u64; 256];
         for &key in &keys {
             if key & high == prefix {
@@ -249,17 +253,37 @@ mod tests {
         let split = ExactSum::from_wire(&wire);
         assert_eq!(fwd.value().to_bits(), rev.value().to_bits());
         assert_eq!(fwd.value().to_bits(), split.value().to_bits());
-        let plain: f64 = xs.iter().sum();
-        let plain_rev: f64 = xs.iter().rev().sum();
-        assert_ne!(plain.to_bits(), plain_rev.to_bits(), "the test needs a sum that depends on the order");
+        // A plain sum of the 1 and its small terms depends on the order; the exact one does
+        // not, and keeps them all.
+        let ys = &xs[..1001];
+        let plain: f64 = ys.iter().sum();
+        let plain_rev: f64 = ys.iter().rev().sum();
+        let mut e = ExactSum::new();
+        e.extend(ys.iter().rev().copied());
+        assert_eq!(e.value(), 1.0 + 1e-14);
+        assert_ne!(
+            plain.to_bits(),
+            plain_rev.to_bits(),
+            "the test needs a sum that depends on the order"
+        );
         // Exact: cancelling terms leave exactly the rest (1e30 + 1 − 1e30 = 1).
         let mut c = ExactSum::new();
-        c.extend([1e30, 1.0, -1e30, f64::MIN_POSITIVE, -f64::MIN_POSITIVE, 5e-324]);
+        c.extend([
+            1e30,
+            1.0,
+            -1e30,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+        ]);
         assert_eq!(c.value(), 1.0);
         let mut t = ExactSum::new();
         t.extend([0.1, 0.2, 0.3]);
-        // 0.1 + 0.2 + 0.3 rounded once from the exact sum of the three doubles.
-        assert_eq!(t.value(), 0.6000000000000001);
+        // The exact sum of the three doubles is 0.600000000000000005551…, nearest to the
+        // double 0.6 (0.59999999999999997780…): rounded once it is 0.6, where the plain sum
+        // left to right rounds twice to 0.6000000000000001.
+        assert_eq!(t.value(), 0.6);
+        assert_eq!(0.1 + 0.2 + 0.3, 0.6000000000000001);
         let mut n = ExactSum::new();
         n.extend([-2.5, -0.25]);
         assert_eq!(n.value(), -2.75);
@@ -297,7 +321,11 @@ mod tests {
         let mut kk = k;
         nth_smallest(a, k, |h| {
             let shift = 56 - 8 * round;
-            let high = if round == 0 { 0 } else { u64::MAX << (shift + 8) };
+            let high = if round == 0 {
+                0
+            } else {
+                u64::MAX << (shift + 8)
+            };
             for &key in &kb {
                 if key & high == prefix {
                     h[((key >> shift) & 0xff) as usize] += 1;

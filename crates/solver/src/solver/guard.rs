@@ -246,7 +246,8 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                     }
                     sums.mass.add(m);
                     if rot || s.has_spin {
-                        sums.ke.add(0.5 / s.inv_inertia[i] * s.omega[i].norm_squared());
+                        sums.ke
+                            .add(0.5 / s.inv_inertia[i] * s.omega[i].norm_squared());
                     }
                     sums.pe.add(-(m * s.gravity.dot(&s.pos[i])));
                     let (ws, we) = (s.wall_start[i] as usize, s.wall_start[i + 1] as usize);
@@ -296,7 +297,15 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
     }
     // Over the ranks: the exact sums' limbs, the counts, the largest overlap.
     let mut wire: Vec<i64> = Vec::new();
-    for e in [&sums.ke, &sums.pe, &sums.mom[0], &sums.mom[1], &sums.mom[2], &sums.mass, &part.el] {
+    for e in [
+        &sums.ke,
+        &sums.pe,
+        &sums.mom[0],
+        &sums.mom[1],
+        &sums.mom[2],
+        &sums.mass,
+        &part.el,
+    ] {
         wire.extend(e.to_wire());
     }
     wire.push(part.contacts as i64);

@@ -39,11 +39,17 @@ fn push3(out: &mut Vec<u64>, v: &Vec3) {
 impl Solver {
     /// Hand the solver to a sub-domain of several ranks: every rank built the same scene and
     /// keeps the particles whose centres its sub-domain owns. Call before the first step.
+    /// `max_diameter`: the largest diameter the run can hold (its inlets' and distributions'
+    /// included), m: the ghost width is that plus the skin.
     ///
     /// # Errors
     /// [`SolverError::Config`] when the run already stepped, or when a sub-domain is
     /// narrower than the ghost width (the message names the rank count that would fit).
-    pub fn distribute(&mut self, domain: Box<dyn Domain>) -> Result<(), SolverError> {
+    pub fn distribute(
+        &mut self,
+        domain: Box<dyn Domain>,
+        max_diameter: f64,
+    ) -> Result<(), SolverError> {
         if self.step != 0 {
             return Err(config_err(
                 "decomposition",
@@ -53,6 +59,9 @@ impl Solver {
         let me = domain.rank();
         let keep: Vec<bool> = self.pos.iter().map(|p| domain.owner_of(p) == me).collect();
         self.domain = Some(domain);
+        if max_diameter.is_finite() {
+            self.max_diameter = self.max_diameter.max(max_diameter);
+        }
         self.remove_where(&keep);
         self.check_ghost_width(0.0)?;
         let pool = Arc::clone(&self.pool);
@@ -64,6 +73,11 @@ impl Solver {
     /// The box of the sub-domain the solver runs in (the periodic box), if any.
     pub fn domain_box(&self) -> Option<(Vec3, Vec3)> {
         self.domain.as_ref().map(|d| d.global_box())
+    }
+
+    /// Particles this rank sent to other ranks so far (at rebuilds).
+    pub fn migrations(&self) -> u64 {
+        self.migrations
     }
 
     /// Number of ranks the run is shared among (1: serial).
@@ -184,6 +198,7 @@ impl Solver {
             self.remove_where(&keep);
             self.forces_valid = valid;
         }
+        self.migrations += out.len() as u64;
         let came = d.migrate(out);
         self.domain = Some(d);
         came.iter().map(|w| self.unpack(w)).collect()

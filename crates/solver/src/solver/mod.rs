@@ -17,8 +17,8 @@ use crate::contact::{
     lsd_contact_time,
 };
 use crate::domain::{AXES, Domain, GhostSource, GhostTable, PeriodicDomain};
-use crate::exact::ExactSum;
 use crate::error::{SolverError, config_err};
+use crate::exact::ExactSum;
 use crate::neighbor::{self, PairList};
 use crate::params::{ParamTable, resolve};
 use crate::timestep::stability_limit;
@@ -30,9 +30,9 @@ mod guard;
 mod inject;
 mod integrate;
 mod kernel;
-mod migrate;
 #[cfg(test)]
 mod kernel_tests;
+mod migrate;
 #[cfg(test)]
 mod order_tests;
 mod pairs;
@@ -142,6 +142,8 @@ pub struct Solver {
     ghosts: GhostTable,
     /// Particles shifted back into the box across a periodic face so far.
     wraps: u64,
+    /// Particles sent to another rank so far.
+    migrations: u64,
     /// Tangential springs per listed pair (empty without tangential history).
     pair_xi: Vec<Vec3>,
     /// Rolling springs per listed pair (empty without EPSD).
@@ -349,6 +351,7 @@ impl Solver {
             max_diameter: 0.0,
             ghosts: GhostTable::default(),
             wraps: 0,
+            migrations: 0,
             pair_xi: Vec::new(),
             pair_roll: Vec::new(),
             partner_out: Vec::new(),

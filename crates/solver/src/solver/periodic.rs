@@ -126,7 +126,8 @@ impl Solver {
             return Ok(());
         };
         let w = self.ghost_width(extra_d);
-        d.check_width(w).map_err(|why| config_err("decomposition", why))?;
+        d.check_width(w)
+            .map_err(|why| config_err("decomposition", why))?;
         let (lo, hi) = d.global_box();
         for k in (0..3).filter(|&k| d.periodic()[k]) {
             let l = hi[k] - lo[k];
@@ -178,7 +179,8 @@ impl Solver {
                 let q = &mut h.point;
                 *q = Vec3::new(shifted(q.x, s.x), shifted(q.y, s.y), shifted(q.z, s.z));
             }
-            self.energy_events.add(-(self.mass[i] * self.gravity.dot(&s)));
+            self.energy_events
+                .add(-(self.mass[i] * self.gravity.dot(&s)));
             self.wraps += 1;
         }
     }

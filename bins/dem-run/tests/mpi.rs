@@ -1,0 +1,177 @@
+//! dem-run on MPI ranks (built with `--features mpi`; `scripts/test.sh` builds it so when the
+//! system's MPI is there, and installs it when it is not). `cargo test` cannot start ranks:
+//! these tests run `mpirun` (OpenMPI: as root it needs `OMPI_ALLOW_RUN_AS_ROOT=1` and its
+//! confirmation; more ranks than cores need `--oversubscribe`).
+//!
+//! - The periodic box (10⁴ polydisperse spheres settling, periodic in x and y: particles
+//!   cross the periodic faces and, settling, the rank cuts along z) and the MFiX tutorial to
+//!   0.1 s (a mass inlet, STL walls, two phases): serial, `-np 1`, `-np 2`, `-np 4` and 2
+//!   ranks × 2 threads give byte-identical `-o`, `--hist`, snapshots and ParaView files.
+//! - A bad scene under `-np 2` ends every rank with exit 1 and the named error, in seconds.
+//! - A decomposition whose sub-domains would be narrower than the ghost width is refused by
+//!   name, with the rank count that fits.
+#![cfg(feature = "mpi")]
+
+use std::path::Path;
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{dem_run, ok, repo, scratch};
+
+/// `mpirun -np n dem-run args…`, from the repository root.
+fn mpirun(n: usize, args: &[String]) -> Output {
+    Command::new("mpirun")
+        .current_dir(repo())
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .args(["--oversubscribe", "-np", &n.to_string()])
+        .arg(env!("CARGO_BIN_EXE_dem-run"))
+        .args(args)
+        .output()
+        .expect("mpirun (OpenMPI's openmpi-bin) on PATH")
+}
+
+fn outputs(dir: &Path, tag: &str) -> Vec<String> {
+    let p = |s: String| dir.join(s).display().to_string();
+    vec![
+        "-o".into(),
+        p(format!("{tag}.csv")),
+        "--hist".into(),
+        p(format!("{tag}_hist.csv")),
+        "--snapshots".into(),
+        p(format!("{tag}_snaps")),
+        "--vtk".into(),
+        p(format!("{tag}_vtk")),
+    ]
+}
+
+/// `-o`, `--hist`, every snapshot and every ParaView file of runs `a` and `b` are the same
+/// bytes.
+fn same_files(dir: &Path, a: &str, b: &str) {
+    let mut files: Vec<String> = vec![".csv".into(), "_hist.csv".into()];
+    for folder in ["_snaps", "_vtk"] {
+        let mut names: Vec<String> = std::fs::read_dir(dir.join(format!("{a}{folder}")))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert!(names.len() > 2, "{a}{folder}: {names:?}");
+        files.extend(names.into_iter().map(|n| format!("{folder}/{n}")));
+    }
+    for suffix in files {
+        let (pa, pb) = (
+            dir.join(format!("{a}{suffix}")),
+            dir.join(format!("{b}{suffix}")),
+        );
+        let (x, y) = (std::fs::read(&pa).unwrap(), std::fs::read(&pb).unwrap());
+        assert!(x.len() > 100, "{} is too short", pa.display());
+        assert!(x == y, "{} and {} differ", pa.display(), pb.display());
+    }
+}
+
+/// The number after `key` in the summary line that holds it.
+fn number_after(err: &str, key: &str) -> u64 {
+    let at = err
+        .find(key)
+        .unwrap_or_else(|| panic!("no '{key}' in\n{err}"));
+    err[..at]
+        .rsplit(|c: char| !c.is_ascii_digit())
+        .find(|s| !s.is_empty())
+        .unwrap_or_else(|| panic!("no number before '{key}' in\n{err}"))
+        .parse()
+        .unwrap()
+}
+
+/// Serial, then 1, 2 and 4 ranks: the same bytes.
+fn same_bytes_on_every_rank_count(scene: &str, end: &str, dir: &Path) -> Vec<String> {
+    let mut args = vec![scene.to_string(), "--end-time".into(), end.into()];
+    args.extend(outputs(dir, "serial"));
+    ok(&dem_run().args(&args).output().unwrap());
+    let mut logs = Vec::new();
+    // Ranks × threads too: 2 ranks of 2 threads.
+    for (n, threads) in [(1, None), (2, None), (4, None), (2, Some("2"))] {
+        let tag = format!("np{n}_t{}", threads.unwrap_or("1"));
+        let mut a = vec![scene.to_string(), "--end-time".into(), end.into()];
+        if let Some(t) = threads {
+            a.extend(["--threads".into(), t.into()]);
+        }
+        a.extend(outputs(dir, &tag));
+        let err = ok(&mpirun(n, &a));
+        same_files(dir, "serial", &tag);
+        logs.push(err);
+    }
+    logs
+}
+
+#[test]
+fn the_periodic_box_gives_the_same_bytes_serial_and_on_1_2_4_ranks() {
+    let dir = scratch("mpi_periodic");
+    let logs = same_bytes_on_every_rank_count("data/scenes/periodic_box.toml", "0.02", &dir);
+    for (err, n) in logs.iter().zip([1, 2, 4, 2]).skip(1) {
+        // Particles crossed both the periodic faces and the rank cuts.
+        let wraps = number_after(err, " crossings shifted back");
+        let moves = number_after(err, " moves between ranks");
+        assert!(
+            wraps > 50 && moves > 50,
+            "np {n}: {wraps} wraps, {moves} moves\n{err}"
+        );
+        assert!(err.contains(&format!("{n} MPI ranks")), "{err}");
+    }
+}
+
+#[test]
+fn the_tutorial_gives_the_same_bytes_serial_and_on_1_2_4_ranks() {
+    let dir = scratch("mpi_tutorial");
+    let logs = same_bytes_on_every_rank_count("data/scenes/hopper_mass_inflow.toml", "0.1", &dir);
+    // The inlet's particles arrive on the ranks that own where they are placed; the bed
+    // particles cross the cuts as it drains.
+    let moves = number_after(&logs[2], " moves between ranks");
+    assert!(moves > 10, "{}", logs[2]);
+}
+
+#[test]
+fn a_bad_scene_ends_every_rank_with_exit_1_and_the_named_error() {
+    let dir = scratch("mpi_bad");
+    let bad = dir.join("bad.toml");
+    let text = std::fs::read_to_string(repo().join("data/scenes/periodic_box.toml"))
+        .unwrap()
+        .replace("density = 2500.0", "density = -2500.0");
+    std::fs::write(&bad, text).unwrap();
+    let t = Instant::now();
+    let o = mpirun(2, &[bad.display().to_string()]);
+    assert!(
+        t.elapsed() < Duration::from_secs(60),
+        "took {:?}",
+        t.elapsed()
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("density"), "{err}");
+}
+
+#[test]
+fn sub_domains_narrower_than_the_ghost_width_are_refused_with_the_count_that_fits() {
+    // A box 12 mm long and 4 mm across: four ranks cut it along x into 3 mm slabs, under
+    // the ghost width of 3 mm spheres + 0.4 mm skin; three would fit.
+    let dir = scratch("mpi_narrow");
+    let narrow = dir.join("narrow.toml");
+    let text = std::fs::read_to_string(repo().join("data/scenes/periodic_box.toml"))
+        .unwrap()
+        .replace("hi = [0.06, 0.06, 0.12]", "hi = [0.012, 0.004, 0.004]")
+        .replace("periodic = [\"x\", \"y\"]", "")
+        .replace("count = 10000", "count = 3");
+    std::fs::write(&narrow, text).unwrap();
+    let o = mpirun(
+        4,
+        &[
+            narrow.display().to_string(),
+            "--end-time".into(),
+            "0.001".into(),
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("narrower than the ghost width"), "{err}");
+    assert!(err.contains("ranks fit along"), "{err}");
+}
