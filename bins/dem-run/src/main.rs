@@ -119,8 +119,6 @@ struct Cli {
 struct Ranks {
     rank: usize,
     size: usize,
-    /// Started by an MPI launcher (even on one rank).
-    mpi: bool,
 }
 
 fn main() -> ExitCode {
@@ -128,24 +126,12 @@ fn main() -> ExitCode {
     #[cfg(feature = "mpi")]
     let par = parallel::start();
     #[cfg(feature = "mpi")]
-    let ranks = par.as_ref().map_or(
-        Ranks {
-            rank: 0,
-            size: 1,
-            mpi: false,
-        },
-        |p| Ranks {
-            rank: p.rank,
-            size: p.size,
-            mpi: true,
-        },
-    );
+    let ranks = par.as_ref().map_or(Ranks { rank: 0, size: 1 }, |p| Ranks {
+        rank: p.rank,
+        size: p.size,
+    });
     #[cfg(not(feature = "mpi"))]
-    let ranks = Ranks {
-        rank: 0,
-        size: 1,
-        mpi: false,
-    };
+    let ranks = Ranks { rank: 0, size: 1 };
     main_with("dem-run", || {
         #[cfg(feature = "mpi")]
         let r = run(cli, ranks, par.as_ref());
@@ -415,7 +401,7 @@ fn run(
     if from_init {
         say(format!(
             "{} initial particles from {}",
-            solver.len(),
+            solver.global_len(),
             cli.init
                 .as_ref()
                 .map_or("the deck's particle_input.dat".into(), |p| p
@@ -579,7 +565,7 @@ fn run(
     let stop = Arc::new(AtomicBool::new(false));
     // On MPI ranks Ctrl-C ends them all (mpirun's default): a rank that stopped alone at
     // its own chunk would leave the others waiting.
-    if !ranks.mpi {
+    if ranks.size == 1 {
         let stop = Arc::clone(&stop);
         ctrlc::set_handler(move || stop.store(true, Ordering::SeqCst))
             .context("installing the Ctrl-C handler")?;
@@ -727,6 +713,8 @@ struct Totals {
     /// Per outlet, the particles that left per phase, and their mass, kg.
     outlet_counts: Vec<Vec<u64>>,
     outlet_masses: Vec<Vec<f64>>,
+    /// Per outlet, when the last particle left.
+    outlet_last: Vec<Option<f64>>,
 }
 
 impl Totals {
@@ -743,6 +731,14 @@ impl Totals {
             .outlets
             .iter()
             .map(|(_, st)| st.count.iter().map(|&c| sum(c)).collect())
+            .collect();
+        let outlet_last = out
+            .outlets
+            .iter()
+            .map(|(_, st)| {
+                let t = s.max_over_ranks(st.last.unwrap_or(f64::NEG_INFINITY));
+                t.is_finite().then_some(t)
+            })
             .collect();
         let outlet_masses = out
             .outlets
@@ -775,11 +771,12 @@ impl Totals {
             wraps: sum(s.wraps()),
             migrations: sum(s.migrations()),
             ghosts: sum(s.ghosts() as u64),
-            particle_steps: sum(out.particle_steps as u64),
+            particle_steps: sum(u64::try_from(out.particle_steps).unwrap_or(u64::MAX)),
             per_rank: (most as u64, n as f64 / s.ranks() as f64),
             ranks: s.ranks(),
             outlet_counts,
             outlet_masses,
+            outlet_last,
         }
     }
 }
@@ -818,7 +815,7 @@ fn summary(
     }
     if tot.ranks > 1 {
         eprintln!(
-            "dem-run: {} ranks: {} ghosts now, {} moves between ranks; particles per rank: max {} / mean {:.1} = {:.3}",
+            "dem-run: {} ranks: {} ghosts now, {} moves between ranks; particles per rank: max {} / mean {:.1} = {:.3} (pairs across a cut are listed on both sides)",
             tot.ranks,
             tot.ghosts,
             tot.migrations,
@@ -873,11 +870,12 @@ fn summary(
             st.max_wait
         );
     }
-    for (((name, st), counts), masses) in out
+    for ((((name, _), counts), masses), last) in out
         .outlets
         .iter()
         .zip(&tot.outlet_counts)
         .zip(&tot.outlet_masses)
+        .zip(&tot.outlet_last)
     {
         let per: Vec<String> = counts
             .iter()
@@ -890,8 +888,7 @@ fn summary(
             counts.iter().sum::<u64>(),
             masses.iter().sum::<f64>(),
             per.join(", "),
-            st.last
-                .map_or(String::new(), |t| format!("; last at t = {t:.6} s"))
+            last.map_or(String::new(), |t| format!("; last at t = {t:.6} s"))
         );
     }
     if out.monitor_samples > 0 {

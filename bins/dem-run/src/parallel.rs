@@ -27,9 +27,16 @@ pub fn start() -> Option<Parallel> {
         return None;
     }
     // Calls come from the solver's pool threads, one at a time.
-    let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Serialized)?;
+    let (universe, level) = mpi::initialize_with_threading(mpi::Threading::Serialized)?;
     let w = universe.world();
     let (rank, size) = (w.rank() as usize, w.size() as usize);
+    if level < mpi::Threading::Serialized {
+        eprintln!(
+            "dem-run (rank {rank}): error: the MPI library gives thread level {level:?}; polydem \
+             calls MPI from its solver's pool threads, one at a time, which needs Serialized"
+        );
+        w.abort(1);
+    }
     if size > 1 {
         let hook = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
@@ -46,8 +53,14 @@ pub fn start() -> Option<Parallel> {
 }
 
 impl Parallel {
-    /// End every rank with `code` after this rank's error.
+    /// End every rank with `code` after this rank's error. Rank 0 has flushed its outputs
+    /// by then (dem-run closes them before it reports an error) and ends every rank at once;
+    /// the others give it a few seconds first, so that an error every rank meets at the same
+    /// step (a guard trip, a refused decomposition) leaves rank 0's outputs complete.
     pub fn abort(&self, code: i32) -> ! {
+        if self.rank != 0 {
+            std::thread::sleep(std::time::Duration::from_secs(5));
+        }
         mpi::topology::SimpleCommunicator::world().abort(code)
     }
 

@@ -175,3 +175,56 @@ fn sub_domains_narrower_than_the_ghost_width_are_refused_with_the_count_that_fit
     assert!(err.contains("narrower than the ghost width"), "{err}");
     assert!(err.contains("ranks fit along"), "{err}");
 }
+
+#[test]
+fn a_guard_trip_stops_every_rank_at_the_serial_step_with_rank_0s_outputs_complete() {
+    // A time step forced above the stability limit: the guard trips at the same step on
+    // every rank count (its overlap and energy are exact reductions). Rank 0 has flushed
+    // the frames before that when every rank ends: its histograms equal the serial run's.
+    let dir = scratch("mpi_trip");
+    let trip = dir.join("trip.toml");
+    let text = std::fs::read_to_string(repo().join("data/scenes/periodic_box.toml"))
+        .unwrap()
+        .replace("skin = 0.0004", "skin = 0.0004\ndt = 7e-5\nforce_dt = true")
+        .replace("frame_interval = 0.01", "frame_interval = 0.002");
+    std::fs::write(&trip, text).unwrap();
+    let hist = |tag: &str| dir.join(format!("{tag}.csv")).display().to_string();
+    let scene = trip.display().to_string();
+    let serial = dem_run()
+        .args([&scene, "--end-time", "0.1", "--hist", &hist("serial")])
+        .output()
+        .unwrap();
+    let err_serial = String::from_utf8_lossy(&serial.stderr);
+    assert_eq!(serial.status.code(), Some(1), "{err_serial}");
+    let at = |e: &str| {
+        let k = e
+            .find("stability guard tripped at step")
+            .unwrap_or_else(|| panic!("{e}"));
+        e[k..].split_whitespace().nth(5).unwrap().to_owned()
+    };
+    let step = at(&err_serial);
+    let t = Instant::now();
+    let o = mpirun(
+        2,
+        &[
+            scene,
+            "--end-time".into(),
+            "0.1".into(),
+            "--hist".into(),
+            hist("np2"),
+        ],
+    );
+    assert!(
+        t.elapsed() < Duration::from_secs(60),
+        "took {:?}",
+        t.elapsed()
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(at(&err), step, "{err}");
+    let (a, b) = (
+        std::fs::read(hist("serial")).unwrap(),
+        std::fs::read(hist("np2")).unwrap(),
+    );
+    assert!(a.len() > 1000 && a == b, "{} vs {} bytes", a.len(), b.len());
+}

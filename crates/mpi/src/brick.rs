@@ -260,6 +260,16 @@ impl Brick {
                 cuts.push(x);
             }
             cuts.push(hi);
+            // Rounding may leave a clamped slab an ulp under w: widen it, and keep the old
+            // cuts when the slabs cannot all be w wide (the load then stays as it is).
+            for s in 1..p {
+                while cuts[s] - cuts[s - 1] < w && cuts[s] < hi {
+                    cuts[s] = cuts[s].next_up();
+                }
+            }
+            if (0..p).any(|s| !(cuts[s + 1] - cuts[s] >= w)) {
+                continue;
+            }
             if cuts != self.cuts[k] {
                 self.cuts[k] = cuts;
                 moved = true;

@@ -213,7 +213,7 @@ impl Domain for MpiDomain {
             }
         }
         self.peers = self.brick.peers(self.rank, width);
-        debug_assert!(
+        assert!(
             (0..p).all(|r| words[r].is_empty() || self.peers.contains(&r)),
             "a ghost for a rank that is not a peer"
         );
@@ -291,7 +291,10 @@ impl Domain for MpiDomain {
 
     fn rebalance(&mut self, pos: &[Vec3], weight: &[u64], width: f64) -> bool {
         self.rebuilds += 1;
-        if self.balance_every == 0 || self.ranks() == 1 || self.rebuilds % self.balance_every != 1 {
+        if self.balance_every == 0
+            || self.ranks() == 1
+            || !(self.rebuilds - 1).is_multiple_of(self.balance_every)
+        {
             return false;
         }
         let mut flat = vec![0u64; 3 * BALANCE_BINS];

@@ -16,8 +16,10 @@ fn row_motion(t: &ParticleTable, k: usize) -> (Vec3, Vec3, Vec3) {
 }
 
 impl Solver {
-    /// Validate and append particles (no rebuild yet).
-    pub(super) fn append(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
+    /// Check the rows of `t` (phases, sizes, finite motion, new ids, inside a periodic box)
+    /// without adding them. On several ranks every rank checks the whole batch, so a bad
+    /// row stops every rank at once (ids are checked against this rank's particles only).
+    pub(super) fn validate(&self, t: &ParticleTable) -> Result<(), SolverError> {
         let n_ph = self.phases_density.len();
         for k in 0..t.len() {
             let id = t.id[k];
@@ -49,8 +51,14 @@ impl Solver {
             if let Some(problem) = self.outside_periodic_box(&p) {
                 return Err(bad(problem));
             }
-            // Only new ids are inserted: an error leaves the state unchanged below.
         }
+        Ok(())
+    }
+
+    /// Validate and append particles (no rebuild yet).
+    pub(super) fn append(&mut self, t: &ParticleTable) -> Result<(), SolverError> {
+        // Only new ids are inserted: an error leaves the state unchanged below.
+        self.validate(t)?;
         for k in 0..t.len() {
             if !self.ids.insert(t.id[k]) {
                 // Duplicate inside `t` itself.
@@ -146,6 +154,9 @@ impl Solver {
         // On several ranks every rank is handed the whole batch (the inlets draw the same
         // stream everywhere) and keeps its share; what the run gains is the whole batch's.
         let (share, spins) = self.share_of(t);
+        if share.is_some() {
+            self.validate(t)?;
+        }
         self.append(share.as_ref().unwrap_or(t))?;
         self.has_spin |= spins;
         if !t.is_empty() {

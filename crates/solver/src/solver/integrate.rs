@@ -109,6 +109,23 @@ impl Solver {
         self.forward_ghosts();
         self.time += dt;
         self.step += 1;
+        // On several ranks the others learn of a non-finite particle through the reduction
+        // below and stop with it.
+        let bad_elsewhere = match &self.domain {
+            Some(d) if d.ranks() > 1 => {
+                let mut b = [f64::from(u8::from(bad != usize::MAX))];
+                d.max_f64(&mut b);
+                b[0] > 0.0
+            }
+            _ => false,
+        };
+        if bad == usize::MAX && bad_elsewhere {
+            return Err(self.unstable(
+                "non-finite position or velocity of a particle on another rank".into(),
+                Vec::new(),
+                "time step too large for the stiffest contact, or a non-finite input",
+            ));
+        }
         if bad != usize::MAX {
             return Err(self.unstable(
                 format!("non-finite position or velocity of particle index {bad}"),
@@ -132,6 +149,9 @@ impl Solver {
             _ => (v2max, drift2),
         };
         self.v_max = v2max.sqrt();
+        // Particles are taken in without a rebuild only without a sub-domain (see
+        // `insert_pending`): a rank-local trigger here would split the ranks.
+        debug_assert!(self.domain.is_none() || !self.pending_gap.is_finite());
         if self.pending_gap.is_finite() {
             // Particles added since the rebuild have no pairs: rebuild before any pair with
             // one of them could come within the kernel's reach (the dashpot looks dt·v_max

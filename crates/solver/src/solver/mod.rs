@@ -518,13 +518,22 @@ impl Solver {
     }
 
     /// Set the velocity of particle at index `k` (tests and scripted scenes).
+    ///
+    /// # Panics
+    /// On several ranks (an index is this rank's; the others would not know the forces
+    /// changed).
     pub fn set_velocity(&mut self, k: usize, v: Vec3) {
+        assert_eq!(self.ranks(), 1, "set_velocity on one rank only");
         self.vel[k] = v;
         self.forces_valid = false;
     }
 
     /// Set the angular velocity of particle at index `k`.
+    ///
+    /// # Panics
+    /// On several ranks, as [`Solver::set_velocity`].
     pub fn set_angular_velocity(&mut self, k: usize, w: Vec3) {
+        assert_eq!(self.ranks(), 1, "set_angular_velocity on one rank only");
         self.omega[k] = w;
         self.forces_valid = false;
     }
