@@ -265,11 +265,6 @@ fn run(
             *o = None;
         }
     }
-    if ranks.size > 1 && (cli.checkpoint.is_some() || cli.restart.is_some()) {
-        return Err(usage(
-            "--checkpoint and --restart are not available on several MPI ranks yet (run them on one)",
-        ));
-    }
     let Loaded {
         mut scene,
         lines: deck_lines,
@@ -318,12 +313,6 @@ fn run(
         _ => None,
     };
     let mut run = scene.build(init)?;
-    if let Some(ck) = &resume {
-        run.restore_state(ck.run.clone())?;
-    }
-    if cli.checkpoint.is_some() {
-        run.set_checkpoint_interval(ck_every)?;
-    }
     #[cfg(feature = "mpi")]
     let shared = match par {
         // One rank runs as a serial run does.
@@ -336,6 +325,13 @@ fn run(
     };
     #[cfg(not(feature = "mpi"))]
     let shared: Option<String> = None;
+    // On several ranks each takes its share of the checkpoint (written on any number).
+    if let Some(ck) = &resume {
+        run.restore_state(ck.run.clone())?;
+    }
+    if cli.checkpoint.is_some() {
+        run.set_checkpoint_interval(ck_every)?;
+    }
     let end = scene.file().run.end_time;
     let say = |s: String| {
         if !cli.quiet {
@@ -395,7 +391,7 @@ fn run(
             p.display(),
             solver.time(),
             solver.steps(),
-            solver.len()
+            solver.global_len()
         ));
     }
     if from_init {
@@ -615,6 +611,10 @@ fn run(
             // through): a checkpoint to continue from.
             (Ok(o), Some(p), Some(h)) if o.checkpoint_due || o.interrupted => {
                 let t = Instant::now();
+                // Every rank takes part; rank 0 writes the whole run's state.
+                let Some(state) = run.capture_gathered() else {
+                    continue;
+                };
                 // Monitor scalars logged since the last frame are in the recording too.
                 if let Some(r) = rrd.as_ref()
                     && let Err(e) = r.recording().flush()
@@ -629,7 +629,7 @@ fn run(
                 );
                 outputs.monitors = monitors.as_ref().map(MonitorCsv::written);
                 let ck = polydem_checkpoint::Checkpoint {
-                    run: run.capture_state(),
+                    run: state,
                     outputs,
                 };
                 match polydem_checkpoint::write(p, h, &ck) {

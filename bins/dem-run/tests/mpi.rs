@@ -228,3 +228,86 @@ fn a_guard_trip_stops_every_rank_at_the_serial_step_with_rank_0s_outputs_complet
     );
     assert!(a.len() > 1000 && a == b, "{} vs {} bytes", a.len(), b.len());
 }
+
+#[test]
+fn a_checkpoint_of_2_ranks_continues_on_1_3_ranks_and_serially_with_the_same_bytes() {
+    // The periodic box (springs across faces and cuts, wraps that depend on the rebuild
+    // steps): checkpointed at 0.01 s on 2 ranks, continued to 0.02 s on 1 and 3 ranks and
+    // by a plain serial run, against a serial run straight to 0.02 s.
+    let dir = scratch("mpi_restart");
+    let scene = "data/scenes/periodic_box.toml".to_string();
+    let p = |s: &str| dir.join(s).display().to_string();
+    ok(&dem_run()
+        .args([&scene, "--end-time", "0.02", "-o", &p("straight.csv")])
+        .args(["--hist", &p("straight_hist.csv")])
+        .output()
+        .unwrap());
+    let first: Vec<String> = [
+        &scene,
+        "--end-time",
+        "0.01",
+        "--checkpoint",
+        &p("ck.bin"),
+        "--checkpoint-interval",
+        "0.01",
+        "--hist",
+        &p("first_hist.csv"),
+    ]
+    .map(String::from)
+    .to_vec();
+    let err = ok(&mpirun(2, &first));
+    assert!(err.contains("1 checkpoints written"), "{err}");
+    for n in [0, 1, 3] {
+        let tag = format!("cont{n}");
+        std::fs::copy(p("first_hist.csv"), p(&format!("{tag}_hist.csv"))).unwrap();
+        let args: Vec<String> = [
+            scene.as_str(),
+            "--end-time",
+            "0.02",
+            "--restart",
+            &p("ck.bin"),
+            "-o",
+            &p(&format!("{tag}.csv")),
+            "--hist",
+            &p(&format!("{tag}_hist.csv")),
+        ]
+        .map(String::from)
+        .to_vec();
+        let err = if n == 0 {
+            ok(&dem_run().args(&args).output().unwrap())
+        } else {
+            ok(&mpirun(n, &args))
+        };
+        assert!(err.contains("restarted from checkpoint"), "{err}");
+        assert!(err.contains("(10000 particles)"), "{err}");
+        for suffix in [".csv", "_hist.csv"] {
+            let a = std::fs::read(p(&format!("straight{suffix}"))).unwrap();
+            let b = std::fs::read(p(&format!("{tag}{suffix}"))).unwrap();
+            assert!(a.len() > 1000 && a == b, "{tag}{suffix} differs");
+        }
+    }
+    // A serial run's checkpoint (its lists in its own order) continues on one rank only.
+    let serial_ck = [
+        &scene,
+        "--end-time",
+        "0.005",
+        "--checkpoint",
+        &p("serial.bin"),
+        "--checkpoint-interval",
+        "0.005",
+    ];
+    ok(&dem_run().args(serial_ck).output().unwrap());
+    let o = mpirun(
+        2,
+        &[
+            scene.clone(),
+            "--end-time".into(),
+            "0.01".into(),
+            "--restart".into(),
+            p("serial.bin"),
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("continues on one rank only"), "{err}");
+}

@@ -7,7 +7,8 @@
 //! counters) and where each output stood ([`Outputs`]), so that a restart cuts off what a
 //! killed run wrote after it and continues each output from there.
 //!
-//! # File format, version 2 (version 2 added the outlets' and monitors' state)
+//! # File format, version 3 (version 2 added the outlets' and monitors' state, version 3 the
+//! gathered state of a run on several ranks)
 //!
 //! All integers little-endian.
 //!
@@ -41,7 +42,7 @@ use serde::{Deserialize, Serialize};
 use sha2::Digest as _;
 
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 
 const MAGIC: &[u8; 8] = b"PDEMCKPT";
 const HEAD: usize = 52;

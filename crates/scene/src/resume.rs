@@ -80,10 +80,30 @@ impl Run {
         true
     }
 
+    /// The state of a run on several ranks, gathered on rank 0 (None on the others; every
+    /// rank must call it at the same point); on one process, [`Run::capture_state`]. It
+    /// continues on any number of ranks.
+    pub fn capture_gathered(&self) -> Option<RunState> {
+        if self.solver.ranks() == 1 {
+            return Some(self.capture_state());
+        }
+        let steps = self
+            .solver
+            .sum_over_ranks(u64::try_from(self.particle_steps).unwrap_or(u64::MAX));
+        let solver = self.solver.capture_gathered()?;
+        let mut s = self.capture_state_with(solver);
+        s.particle_steps = u128::from(steps);
+        Some(s)
+    }
+
     /// The complete state (see [`RunState`]).
     pub fn capture_state(&self) -> RunState {
+        self.capture_state_with(self.solver.capture_state())
+    }
+
+    fn capture_state_with(&self, solver: polydem_solver::SolverState) -> RunState {
         RunState {
-            solver: self.solver.capture_state(),
+            solver,
             inlets: self
                 .inlets
                 .iter()
@@ -147,7 +167,12 @@ impl Run {
         self.next_frame = s.next_frame;
         self.next_checkpoint = s.next_checkpoint;
         self.frames = s.frames;
-        self.particle_steps = s.particle_steps;
+        // On several ranks rank 0 carries the run's total; the others count from zero.
+        self.particle_steps = if self.solver.rank() == 0 {
+            s.particle_steps
+        } else {
+            0
+        };
         self.max_leaks = s.leaks.0 as usize;
         self.leak_frames = s.leaks.1;
         self.last_leaks = s.leaks.2 as usize;

@@ -114,6 +114,11 @@ pub struct SolverState {
     pub next_frame: Option<f64>,
     /// What left through each outlet.
     pub outlets: Vec<crate::outlet::OutletStats>,
+    /// A run shared among ranks, gathered (`Solver::capture_gathered`): every particle as a
+    /// record (its length, then its words: state, wall springs, packed velocities, build
+    /// position and half-skin, pair springs and touch flags keyed by ids), in id order; the
+    /// per-particle and list arrays above are then empty. Empty for a one-process state.
+    pub particles: Vec<u64>,
 }
 
 fn bad(problem: impl Into<String>) -> SolverError {
@@ -189,7 +194,40 @@ impl Solver {
             last_sort: self.last_sort,
             next_frame: self.next_frame,
             outlets: self.outlets.iter().map(|o| o.1.clone()).collect(),
+            particles: Vec::new(),
         }
+    }
+
+    /// The run-wide values of `s` (time, step, time step, skin, guard, counters), the same on
+    /// every rank.
+    pub(super) fn restore_scalars(&mut self, s: &SolverState) {
+        self.time = s.time;
+        self.step = s.step;
+        self.dt = s.dt;
+        self.t_c = s.t_c;
+        self.v_pred = s.v_pred;
+        self.dt_sized_for.clone_from(&s.dt_sized_for);
+        self.guard_every = s.guard_every;
+        self.skin = s.skin;
+        self.summary.skin = s.skin;
+        self.hertz_v_ref = s.hertz_v_ref;
+        self.has_spin = s.has_spin;
+        self.v_max = s.v_max;
+        self.look_ahead = s.look_ahead;
+        self.need_rebuild = s.need_rebuild;
+        self.pending_gap = s.pending_gap;
+        self.forces_valid = s.forces_valid;
+        self.energy_budget = s.energy_budget;
+        self.energy_events = ExactSum::new();
+        self.energy_scale = s.energy_scale;
+        self.energy_ready = s.energy_ready;
+        self.rebuilds = s.rebuilds;
+        self.last_sort = s.last_sort;
+        self.next_frame = s.next_frame;
+        for (o, st) in self.outlets.iter_mut().zip(&s.outlets) {
+            o.1 = st.clone();
+        }
+        self.stats_clock = (Instant::now(), self.step);
     }
 
     /// Replace this solver's state by `s`, captured from a solver built from the same
@@ -200,6 +238,15 @@ impl Solver {
     /// (inconsistent array lengths, a phase or wall that does not exist, a duplicate id);
     /// the solver is unchanged then.
     pub fn restore_state(&mut self, s: SolverState) -> Result<(), SolverError> {
+        if !s.particles.is_empty() {
+            return self.restore_gathered(s);
+        }
+        if self.ranks() > 1 {
+            return Err(bad(
+                "was written by a run on one process: it continues on one rank only (a run \
+                 on several ranks writes one that continues on any number)",
+            ));
+        }
         let n = s.id.len();
         let per_particle = [
             ("phase", s.phase.len()),
@@ -343,17 +390,7 @@ impl Solver {
                 phase: u64::from(s.phase[i] - 1),
             })
             .collect();
-        self.time = s.time;
-        self.step = s.step;
-        self.dt = s.dt;
-        self.t_c = s.t_c;
-        self.v_pred = s.v_pred;
-        self.dt_sized_for = s.dt_sized_for;
-        self.guard_every = s.guard_every;
-        self.skin = s.skin;
-        self.summary.skin = s.skin;
-        self.hertz_v_ref = s.hertz_v_ref;
-        self.has_spin = s.has_spin;
+        self.restore_scalars(&s);
         self.ids = ids;
         self.id = s.id;
         self.phase1 = s.phase;
@@ -368,8 +405,6 @@ impl Solver {
         self.force = v3s(&s.force);
         self.torque = v3s(&s.torque);
         self.kp = s.kp;
-        self.v_max = s.v_max;
-        self.look_ahead = s.look_ahead;
         self.x_build = v3s(&s.x_build);
         self.half_skin = s.half_skin;
         let mut rev_pair = vec![0u32; m];
@@ -403,19 +438,6 @@ impl Solver {
         self.wall_obj = s.wall_obj;
         self.wall_tri = s.wall_tri;
         self.wall_hist = wall_hist;
-        self.need_rebuild = s.need_rebuild;
-        self.pending_gap = s.pending_gap;
-        self.forces_valid = s.forces_valid;
-        self.energy_budget = s.energy_budget;
-        self.energy_scale = s.energy_scale;
-        self.energy_ready = s.energy_ready;
-        self.rebuilds = s.rebuilds;
-        self.last_sort = s.last_sort;
-        self.next_frame = s.next_frame;
-        for (o, st) in self.outlets.iter_mut().zip(s.outlets) {
-            o.1 = st;
-        }
-        self.stats_clock = (Instant::now(), self.step);
         Ok(())
     }
 }

@@ -19,9 +19,9 @@ pub(super) struct Arrival {
 }
 
 /// Fixed words of a record before its wall and pair springs.
-const HEAD: usize = 24;
+pub(super) const HEAD: usize = 24;
 /// Words per wall spring (object, contact point, tangential, rolling) and per pair spring.
-const WALL_WORDS: usize = 10;
+pub(super) const WALL_WORDS: usize = 10;
 const PAIR_WORDS: usize = 8;
 
 fn f(x: u64) -> f64 {
@@ -188,7 +188,7 @@ impl Solver {
             let to = d.owner_of(&self.pos[i]);
             if to != me {
                 keep[i] = false;
-                out.push((to, self.pack(i, old_of[i], old_id)));
+                out.push((to, self.pack_record(i, old_of[i], old_id)));
             }
         }
         if !out.is_empty() {
@@ -201,11 +201,11 @@ impl Solver {
         self.migrations += out.len() as u64;
         let came = d.migrate(out);
         self.domain = Some(d);
-        came.iter().map(|w| self.unpack(w)).collect()
+        came.iter().map(|w| self.unpack_record(w)).collect()
     }
 
     /// Particle `i`'s record; `o`: its index in the current list (u32::MAX: none).
-    fn pack(&self, i: usize, o: u32, old_id: &[u64]) -> Vec<u64> {
+    pub(super) fn pack_record(&self, i: usize, o: u32, old_id: &[u64]) -> Vec<u64> {
         let mut w = Vec::with_capacity(HEAD + 4 * PAIR_WORDS);
         w.extend([self.id[i], u64::from(self.phase1[i])]);
         w.extend(
@@ -266,8 +266,8 @@ impl Solver {
         w
     }
 
-    /// Append the particle of record `w` (sent by [`Solver::pack`]).
-    fn unpack(&mut self, w: &[u64]) -> Arrival {
+    /// Append the particle of record `w` (sent by [`Solver::pack_record`]).
+    pub(super) fn unpack_record(&mut self, w: &[u64]) -> Arrival {
         let index = self.len();
         self.id.push(w[0]);
         self.ids.insert(w[0]);

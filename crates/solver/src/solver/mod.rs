@@ -26,6 +26,7 @@ use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
 /// Capture and restore of the whole state, for checkpoints.
 pub(crate) mod checkpoint;
+mod gathered;
 mod guard;
 mod inject;
 mod integrate;
