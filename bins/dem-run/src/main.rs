@@ -745,25 +745,7 @@ impl Totals {
             .iter()
             .map(|(_, st)| st.mass.iter().map(|&m| s.exact_sum_over_ranks(m)).collect())
             .collect();
-        let particles = frame.map_or_else(ParticleTable::default, |f| {
-            let mut t = ParticleTable {
-                id: f.ids.clone(),
-                phase: f.phase.clone(),
-                d: f.diameter.clone(),
-                x: f.position.iter().map(|p| p.x).collect(),
-                y: f.position.iter().map(|p| p.y).collect(),
-                z: f.position.iter().map(|p| p.z).collect(),
-                vx: f.velocity.iter().map(|p| p.x).collect(),
-                vy: f.velocity.iter().map(|p| p.y).collect(),
-                vz: f.velocity.iter().map(|p| p.z).collect(),
-                spin: None,
-                extra: Default::default(),
-            };
-            if let Some(w) = &f.angular_velocity {
-                t.spin = Some([0, 1, 2].map(|k| w.iter().map(|v| v[k]).collect()));
-            }
-            t
-        });
+        let particles = frame.map_or_else(ParticleTable::default, |f| f.to_table());
         Self {
             particles,
             stats,

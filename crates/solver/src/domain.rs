@@ -159,6 +159,27 @@ impl OwnedFrame {
         }
     }
 
+    /// The particles as a table (spins when the frame has them).
+    pub fn to_table(&self) -> polydem_core::ParticleTable {
+        let col = |v: &[Vec3], k: usize| v.iter().map(|p| p[k]).collect::<Vec<f64>>();
+        polydem_core::ParticleTable {
+            id: self.ids.clone(),
+            phase: self.phase.clone(),
+            d: self.diameter.clone(),
+            x: col(&self.position, 0),
+            y: col(&self.position, 1),
+            z: col(&self.position, 2),
+            vx: col(&self.velocity, 0),
+            vy: col(&self.velocity, 1),
+            vz: col(&self.velocity, 2),
+            spin: self
+                .angular_velocity
+                .as_ref()
+                .map(|w| [col(w, 0), col(w, 1), col(w, 2)]),
+            extra: Default::default(),
+        }
+    }
+
     /// The particles of `f` as words (`FRAME_WORDS` each), to gather from the ranks.
     pub fn encode(f: &polydem_core::observer::FrameView<'_>) -> Vec<u64> {
         let mut w = Vec::with_capacity(f.ids.len() * FRAME_WORDS);

@@ -304,23 +304,9 @@ impl Solver {
         }
         self.pair_touch.clear();
         self.pair_touch.resize(m, 0);
-        let (l, id) = (&self.list, &self.list_id);
         for (x, es) in entries.iter().enumerate() {
             for &(owner, partner, xi, roll, touch) in es {
-                let slot = if owner == id[x] {
-                    let (s, e) = (l.start[x] as usize, l.start[x + 1] as usize);
-                    l.pj[s..e]
-                        .binary_search_by_key(&partner, |&j| id[j as usize])
-                        .ok()
-                        .map(|k| s + k)
-                } else {
-                    let run = &l.rev_pair[l.rev_start[x] as usize..l.rev_start[x + 1] as usize];
-                    run.binary_search_by_key(&owner, |&q| id[l.pi[q as usize] as usize])
-                        .ok()
-                        .map(|k| run[k] as usize)
-                        .filter(|&q| l.pi[q] as usize >= n)
-                };
-                if let Some(q) = slot {
+                if let Some(q) = self.copy_slot(x, owner, partner) {
                     if let Some(v) = self.pair_xi.get_mut(q) {
                         *v = xi;
                     }
@@ -334,24 +320,7 @@ impl Solver {
         self.partner_out.clear();
         self.partner_out.resize_with(m, PartnerOut::default);
         // Wall candidates at the build positions, as the rebuild found them.
-        let me: &Solver = self;
-        let cands: Vec<Vec<(u32, u32)>> = (0..n)
-            .map(|i| {
-                let mut buf = Vec::new();
-                me.walls_near(&me.x_build[i], me.radius[i], me.half_skin[i], &mut buf)
-            })
-            .collect();
-        self.wall_start.clear();
-        self.wall_start.push(0);
-        self.wall_obj.clear();
-        self.wall_tri.clear();
-        for c in cands {
-            for (o, t) in c {
-                self.wall_obj.push(o);
-                self.wall_tri.push(t);
-            }
-            self.wall_start.push(self.wall_obj.len() as u32);
-        }
+        self.find_wall_candidates();
         self.kp = (0..n)
             .map(|i| {
                 let q = self.pos[i];

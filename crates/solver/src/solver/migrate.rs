@@ -307,29 +307,33 @@ impl Solver {
         Arrival { index, springs }
     }
 
+    /// The pair of the current list that owned particle `x` holds a copy of, for the spring
+    /// of (owner id, partner id): its own pair when it is the owner (in its run, by the
+    /// partner's id), or the pair it is the partner of when the owner is a ghost (in its
+    /// reverse run, by the owner's id), as the spring carry gives them.
+    pub(super) fn copy_slot(&self, x: usize, owner: u64, partner: u64) -> Option<usize> {
+        let (l, n, id) = (&self.list, self.list_owned, &self.list_id);
+        if owner == id[x] {
+            let (s, e) = (l.start[x] as usize, l.start[x + 1] as usize);
+            l.pj[s..e]
+                .binary_search_by_key(&partner, |&j| id[j as usize])
+                .ok()
+                .map(|k| s + k)
+        } else {
+            let run = &l.rev_pair[l.rev_start[x] as usize..l.rev_start[x + 1] as usize];
+            run.binary_search_by_key(&owner, |&r| id[l.pi[r as usize] as usize])
+                .ok()
+                .map(|k| run[k] as usize)
+                .filter(|&r| l.pi[r] as usize >= n)
+        }
+    }
+
     /// After the new list is built and the staying particles' springs carried: the arrivals'
     /// copies (`at`: each arrival's index in the new list).
     pub(super) fn take_arrival_springs(&mut self, arrivals: &[Arrival], at: &[usize]) {
-        let (l, n) = (&self.list, self.list_owned);
-        let id = &self.list_id;
         for (a, &x) in arrivals.iter().zip(at) {
             for &(owner, partner, xi, roll) in &a.springs {
-                let slot = if owner == id[x] {
-                    // Its own pair: in its run, by the partner's id.
-                    let (s, e) = (l.start[x] as usize, l.start[x + 1] as usize);
-                    l.pj[s..e]
-                        .binary_search_by_key(&partner, |&j| id[j as usize])
-                        .ok()
-                        .map(|k| s + k)
-                } else {
-                    // Its partner's copy, where the owner is a ghost.
-                    let run = &l.rev_pair[l.rev_start[x] as usize..l.rev_start[x + 1] as usize];
-                    run.binary_search_by_key(&owner, |&r| id[l.pi[r as usize] as usize])
-                        .ok()
-                        .map(|k| run[k] as usize)
-                        .filter(|&r| l.pi[r] as usize >= n)
-                };
-                if let Some(p) = slot {
+                if let Some(p) = self.copy_slot(x, owner, partner) {
                     if let Some(v) = self.pair_xi.get_mut(p) {
                         *v = xi;
                     }

@@ -166,10 +166,20 @@ impl Solver {
             *t = u8::from(set(self.pair_xi.get(k)) || set(self.pair_roll.get(k)));
         }
         self.x_build.clone_from(&self.pos);
-        // Wall candidates: planes and triangles within r + skin.
+        self.find_wall_candidates();
+        self.need_rebuild = false;
+        self.pending_gap = f64::INFINITY;
+        self.rebuilds += 1;
+        self.fold_energy_events();
+        self.update_kin();
+    }
+
+    /// Wall candidates at the build positions `x_build`: planes and triangles within r +
+    /// skin.
+    pub(super) fn find_wall_candidates(&mut self) {
         let me: &Solver = self;
         let cands: Vec<Vec<(u32, u32)>> = self
-            .pos
+            .x_build
             .par_iter()
             .zip(self.radius.par_iter())
             .zip(self.half_skin.par_iter())
@@ -187,11 +197,6 @@ impl Solver {
             }
             self.wall_start.push(self.wall_obj.len() as u32);
         }
-        self.need_rebuild = false;
-        self.pending_gap = f64::INFINITY;
-        self.rebuilds += 1;
-        self.fold_energy_events();
-        self.update_kin();
     }
 
     pub(super) fn update_kin(&mut self) {
