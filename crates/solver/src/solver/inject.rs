@@ -171,7 +171,7 @@ impl Solver {
         if dmin.iter().zip(&self.dt_sized_for).any(|(a, b)| a < b) {
             self.set_time_step(false)?;
         }
-        if listed && self.skin == skin && self.insert_pending(n_old) {
+        if listed && self.skin == skin && self.insert_pending(n_old, t) {
             return Ok(());
         }
         let pool = Arc::clone(&self.pool);
@@ -183,26 +183,58 @@ impl Solver {
     /// of every other particle: they get their wall candidates now and no pairs, and the
     /// smallest clearance becomes the closing distance [`Solver::step`] may use up before it
     /// rebuilds (pairs close at most at twice the largest speed). False when some particle is
-    /// not clear (a full rebuild is needed).
-    pub(super) fn insert_pending(&mut self, n_old: usize) -> bool {
-        if self.domain.is_some() {
-            // Ghosts follow the owned particles in the packed arrays: a rebuild remakes them.
+    /// not clear (a full rebuild is needed). `batch`: the particles added, all of them on
+    /// every rank (this rank appended those it owns, in the batch's order).
+    ///
+    /// The clearance is the serial one on any number of ranks: each row of the batch against
+    /// this rank's particles before it (those it held, and its own rows earlier in the
+    /// batch), the smallest over the ranks. The other ranks' ghosts lack the new particles
+    /// until the next rebuild, which comes before any pair with one of them could touch.
+    pub(super) fn insert_pending(&mut self, n_old: usize, batch: &ParticleTable) -> bool {
+        if self.removed_map.is_some() {
             return false;
         }
         let n = self.len();
-        let gap = (n_old..n).fold(self.pending_gap, |g, k| {
-            g.min(self.clearance(&self.pos[k], self.radius[k], k))
-        });
+        let (me, ranks) = (self.rank(), self.ranks());
+        let mut gap = self.pending_gap;
+        let mut mine = 0usize;
+        for b in 0..batch.len() {
+            let p = Vec3::new(batch.x[b], batch.y[b], batch.z[b]);
+            let r = 0.5 * batch.d[b];
+            gap = gap.min(self.clearance(&p, r, n_old + mine));
+            if ranks == 1 || self.domain.as_ref().is_some_and(|d| d.owner_of(&p) == me) {
+                mine += 1;
+            }
+        }
+        debug_assert_eq!(n_old + mine, n);
+        if ranks > 1
+            && let Some(d) = &self.domain
+        {
+            let mut g = [gap];
+            d.min_f64(&mut g);
+            gap = g[0];
+        }
         if !(gap > 0.0) {
             return false;
         }
         self.pending_gap = gap;
-        let last = *self.list.start.last().unwrap_or(&0);
-        let last_rev = *self.list.rev_start.last().unwrap_or(&0);
+        // Owned particles come first in the list's indexing, the ghosts after them: the new
+        // owners (with no pairs) go between, and the ghosts' indices move up.
+        let k = n - n_old;
+        let l = &mut self.list;
+        let (s0, r0) = (l.start[n_old], l.rev_start[n_old]);
+        l.start.splice(n_old..n_old, std::iter::repeat_n(s0, k));
+        l.rev_start.splice(n_old..n_old, std::iter::repeat_n(r0, k));
+        for j in l.pi.iter_mut().chain(l.pj.iter_mut()) {
+            if *j as usize >= n_old {
+                *j += k as u32;
+            }
+        }
+        let new_ids: Vec<u64> = self.id[n_old..n].to_vec();
+        self.list_id.splice(n_old..n_old, new_ids);
+        self.list_owned = n;
         let mut buf = Vec::new();
         for k in n_old..n {
-            self.list.start.push(last);
-            self.list.rev_start.push(last_rev);
             self.x_build.push(self.pos[k]);
             let h = 0.5 * self.skin;
             self.half_skin.push(h);

@@ -149,9 +149,8 @@ impl Solver {
             _ => (v2max, drift2),
         };
         self.v_max = v2max.sqrt();
-        // Particles are taken in without a rebuild only without a sub-domain (see
-        // `insert_pending`): a rank-local trigger here would split the ranks.
-        debug_assert!(self.domain.is_none() || !self.pending_gap.is_finite());
+        // The closing distance is the same on every rank (`insert_pending` reduces it), as
+        // are the largest speeds: so is this trigger.
         if self.pending_gap.is_finite() {
             // Particles added since the rebuild have no pairs: rebuild before any pair with
             // one of them could come within the kernel's reach (the dashpot looks dt·v_max

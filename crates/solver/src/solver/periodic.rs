@@ -188,7 +188,7 @@ impl Solver {
     /// The ghost layer of the owned particles at `pos` (the positions at a build) with the
     /// current radii and half-skins.
     pub(super) fn ghost_layer_at(&mut self, pos: &[Vec3]) -> GhostTable {
-        let w = self.ghost_width(0.0);
+        let w = self.layer_width();
         let mut g = GhostTable::default();
         if let Some(d) = self.domain.as_mut() {
             let src = GhostSource {
@@ -202,15 +202,44 @@ impl Solver {
         g
     }
 
-    /// Cap the half-skins so that no listed pair reaches beyond the ghost width:
-    /// r + h ≤ w/2 for every particle (the widening for fast particles is what is capped).
-    pub(super) fn cap_half_skins(&mut self) {
-        if self.domain.is_none() {
-            return;
+    /// The width of the ghost layer at a rebuild: no listed pair reaches further than
+    /// r_i + h_i + r_j + h_j ≤ 2 max(r + h) (over every rank), nor than the ghost width of
+    /// the checks.
+    pub(super) fn layer_width(&self) -> f64 {
+        let reach = self
+            .radius
+            .iter()
+            .zip(&self.half_skin)
+            .map(|(r, h)| r + h)
+            .fold(0.0, f64::max);
+        let mut w = [2.0 * reach];
+        if let Some(d) = &self.domain
+            && d.ranks() > 1
+        {
+            d.max_f64(&mut w);
         }
-        let w = self.ghost_width(0.0);
+        w[0].max(self.ghost_width(0.0))
+    }
+
+    /// Along a periodic axis the ghost layer must stay under half the period (a particle
+    /// would otherwise reach a particle and its image): cap the half-skins to r + h ≤ L/4
+    /// (the widening for fast particles is what is capped; the checks keep L above two
+    /// ghost widths, so skin/2 always fits).
+    pub(super) fn cap_half_skins(&mut self) {
+        let Some(d) = &self.domain else {
+            return;
+        };
+        let (lo, hi) = d.global_box();
+        let Some(l) = (0..3)
+            .filter(|&k| d.periodic()[k])
+            .map(|k| hi[k] - lo[k])
+            .reduce(f64::min)
+        else {
+            return;
+        };
+        let most = 0.25 * l * (1.0 - 1e-12);
         for (h, r) in self.half_skin.iter_mut().zip(&self.radius) {
-            *h = h.min(0.5 * w - r);
+            *h = h.min(most - r);
         }
     }
 
