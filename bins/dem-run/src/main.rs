@@ -613,6 +613,9 @@ fn run(
                 let t = Instant::now();
                 // Every rank takes part; rank 0 writes the whole run's state.
                 let Some(state) = run.capture_gathered() else {
+                    if o.interrupted {
+                        break Ok(o);
+                    }
                     continue;
                 };
                 // Monitor scalars logged since the last frame are in the recording too.

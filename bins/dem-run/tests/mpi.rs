@@ -17,7 +17,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{dem_run, ok, repo, scratch};
+use common::{dem_run, ok, repo, rerun, scratch};
 
 /// `mpirun -np n dem-run args…`, from the repository root.
 fn mpirun(n: usize, args: &[String]) -> Output {
@@ -118,6 +118,77 @@ fn the_periodic_box_gives_the_same_bytes_serial_and_on_1_2_4_ranks() {
         );
         assert!(err.contains(&format!("{n} MPI ranks")), "{err}");
     }
+}
+
+#[test]
+fn the_recording_holds_the_same_data_serial_and_on_2_ranks() {
+    // Read back by Rerun's own tools: the recordings of a serial run and of 2 ranks hold the
+    // same chunks (`rerun rrd compare`, which ignores the log_time timeline), once the
+    // wall-clock scalar (seconds per step, different in every run) is dropped. One thread
+    // serially: the scene text the recording carries names the thread count, and each rank
+    // runs one.
+    let dir = scratch("mpi_rrd");
+    let p = |s: &str| dir.join(s).display().to_string();
+    let scene = "data/scenes/periodic_box.toml";
+    ok(&dem_run()
+        .args([
+            scene,
+            "--end-time",
+            "0.01",
+            "--threads",
+            "1",
+            "--rrd",
+            &p("serial.rrd"),
+        ])
+        .output()
+        .unwrap());
+    ok(&mpirun(
+        2,
+        &[
+            scene.into(),
+            "--end-time".into(),
+            "0.01".into(),
+            "--rrd".into(),
+            p("np2.rrd"),
+        ],
+    ));
+    for tag in ["serial", "np2"] {
+        let o = rerun(&[
+            "rrd",
+            "filter",
+            "--drop-entity",
+            "/stats/wall_seconds_per_step",
+            &p(&format!("{tag}.rrd")),
+            "-o",
+            &p(&format!("{tag}_data.rrd")),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = rerun(&[
+        "rrd",
+        "compare",
+        "--unordered",
+        &p("serial_data.rrd"),
+        &p("np2_data.rrd"),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        o.status.success(),
+        "the recordings differ:\n{}",
+        &err[..err.len().min(4000)]
+    );
+    // And the comparison can fail: the unfiltered recordings differ in the wall-clock scalar.
+    let o = rerun(&[
+        "rrd",
+        "compare",
+        "--unordered",
+        &p("serial.rrd"),
+        &p("np2.rrd"),
+    ]);
+    assert!(
+        !o.status.success(),
+        "the wall-clock scalars cannot be equal"
+    );
 }
 
 #[test]

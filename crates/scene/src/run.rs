@@ -254,13 +254,10 @@ impl Run {
         } else {
             0.0
         };
-        if self.solver.ranks() > 1 {
-            if let Some(f) = self.solver.root_frame() {
-                obs.on_frame(&f.view())?;
-                obs.on_stats(&st)?;
-            }
-        } else {
-            obs.on_frame(&self.solver.frame())?;
+        // Every rank's particles in id order (on rank 0), serially too: the outputs, the
+        // recording's points included, are then the same whatever the ranks and the order.
+        if let Some(f) = self.solver.root_frame() {
+            obs.on_frame(&f.view())?;
             obs.on_stats(&st)?;
         }
         let leaks = self.count_outside();

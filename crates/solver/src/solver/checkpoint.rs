@@ -119,6 +119,8 @@ pub struct SolverState {
     /// position and half-skin, pair springs and touch flags keyed by ids), in id order; the
     /// per-particle and list arrays above are then empty. Empty for a one-process state.
     pub particles: Vec<u64>,
+    /// Whether this is a gathered state (`particles` holds the particles, maybe none).
+    pub gathered: bool,
 }
 
 fn bad(problem: impl Into<String>) -> SolverError {
@@ -126,8 +128,20 @@ fn bad(problem: impl Into<String>) -> SolverError {
 }
 
 impl Solver {
-    /// The complete state (see [`SolverState`]).
+    /// The complete state (see [`SolverState`]). With a sub-domain and particles taken in
+    /// since the last rebuild, the gathered form (the ghosts of the last build cannot be
+    /// told from the positions alone then; the gathered restore lists the particles again).
     pub fn capture_state(&self) -> SolverState {
+        if self.ranks() == 1 && self.domain.is_some() && self.pending_gap.is_finite() {
+            return self
+                .capture_gathered()
+                .expect("one rank holds the whole run");
+        }
+        self.capture_plain()
+    }
+
+    /// The state in this solver's own order (one process).
+    pub(super) fn capture_plain(&self) -> SolverState {
         let n = self.id.len();
         let mut wall_spring_start = vec![0u32];
         let mut wall_springs = Vec::new();
@@ -195,6 +209,7 @@ impl Solver {
             next_frame: self.next_frame,
             outlets: self.outlets.iter().map(|o| o.1.clone()).collect(),
             particles: Vec::new(),
+            gathered: false,
         }
     }
 
@@ -238,8 +253,9 @@ impl Solver {
     /// (inconsistent array lengths, a phase or wall that does not exist, a duplicate id);
     /// the solver is unchanged then.
     pub fn restore_state(&mut self, s: SolverState) -> Result<(), SolverError> {
-        if !s.particles.is_empty() {
-            return self.restore_gathered(s);
+        if s.gathered {
+            let pool = Arc::clone(&self.pool);
+            return pool.install(|| self.restore_gathered(s));
         }
         if self.ranks() > 1 {
             return Err(bad(

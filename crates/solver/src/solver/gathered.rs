@@ -100,7 +100,8 @@ impl Solver {
             k += 1 + len;
         }
         recs.sort_unstable_by_key(|r| r[0]);
-        let mut s = self.capture_state();
+        let mut s = self.capture_plain();
+        s.gathered = true;
         // Only the run-wide values of the local capture stay.
         s.id.clear();
         s.phase.clear();
@@ -176,15 +177,22 @@ impl Solver {
             let r = w
                 .get(k + 1..k + 1 + len)
                 .ok_or_else(|| bad("a particle record is cut short".to_owned()))?;
-            let ok = r.len() >= super::migrate::HEAD && (1..=n_ph as u64).contains(&r[1]) && {
-                let nw = r[22] as usize;
-                let base = super::migrate::HEAD + nw * super::migrate::WALL_WORDS;
-                r.len() >= base + EXTRA
-                    && r[23] == 0
-                    && (0..nw)
-                        .all(|h| r[super::migrate::HEAD + h * super::migrate::WALL_WORDS] < n_walls)
-                    && r.len() == base + EXTRA + r[base + EXTRA - 1] as usize * PAIR
-            };
+            let (head, ww) = (super::migrate::HEAD, super::migrate::WALL_WORDS);
+            let ok = r.len() >= head
+                && (1..=n_ph as u64).contains(&r[1])
+                && r[23] == 0
+                && (r[22] as usize)
+                    .checked_mul(ww)
+                    .and_then(|x| x.checked_add(head))
+                    .filter(|&base| r.len() >= base + EXTRA)
+                    .is_some_and(|base| {
+                        (0..r[22] as usize).all(|h| r[head + h * ww] < n_walls)
+                            && (r[base + EXTRA - 1] as usize)
+                                .checked_mul(PAIR)
+                                .and_then(|x| x.checked_add(base + EXTRA))
+                                == Some(r.len())
+                            && v3(&r[base + 6..]).iter().all(|x| x.is_finite())
+                    });
             if !ok {
                 return Err(bad(format!(
                     "particle record {} is inconsistent",
@@ -193,6 +201,11 @@ impl Solver {
             }
             recs.push(r);
             k += 1 + len;
+        }
+        // Over every record (each rank reads them all): the same answer on every rank.
+        let all_ids: HashSet<u64> = recs.iter().map(|r| r[0]).collect();
+        if all_ids.len() != recs.len() {
+            return Err(bad("duplicate particle ids".to_owned()));
         }
         let me = self.rank();
         let owned: Vec<&[u64]> = recs
@@ -205,10 +218,6 @@ impl Solver {
                     .is_none_or(|d| d.ranks() == 1 || d.owner_of(&x) == me)
             })
             .collect();
-        let ids: HashSet<u64> = owned.iter().map(|r| r[0]).collect();
-        if ids.len() != owned.len() {
-            return Err(bad("duplicate particle ids".to_owned()));
-        }
         self.restore_scalars(&s);
         if me != 0 {
             // Rank 0 carries the run's totals; the others count from zero.

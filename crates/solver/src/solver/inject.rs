@@ -191,9 +191,9 @@ impl Solver {
     /// batch), the smallest over the ranks. The other ranks' ghosts lack the new particles
     /// until the next rebuild, which comes before any pair with one of them could touch.
     pub(super) fn insert_pending(&mut self, n_old: usize, batch: &ParticleTable) -> bool {
-        if self.removed_map.is_some() {
-            return false;
-        }
+        // A removal's rebuild runs in the step that removed: none is pending between steps
+        // (and a rank-local early return here would split the ranks' collectives).
+        debug_assert!(self.removed_map.is_none());
         let n = self.len();
         let (me, ranks) = (self.rank(), self.ranks());
         let mut gap = self.pending_gap;
@@ -221,6 +221,27 @@ impl Solver {
         // Owned particles come first in the list's indexing, the ghosts after them: the new
         // owners (with no pairs) go between, and the ghosts' indices move up.
         let k = n - n_old;
+        // The packed copies too, with what `update_kin` would write for the new particles,
+        // so that everything between steps (statistics, checkpoints) reads them in place.
+        let c = self.v_pred;
+        let new_kp: Vec<[f64; 4]> = (n_old..n)
+            .map(|i| {
+                let q = self.pos[i];
+                [q.x, q.y, q.z, self.radius[i]]
+            })
+            .collect();
+        let new_kin: Vec<Kin> = (n_old..n)
+            .map(|i| Kin {
+                v: self.vel[i] + self.force[i] * (c * self.inv_mass[i]),
+                w: self.omega[i] + self.torque[i] * (c * self.inv_inertia[i]),
+                m: self.mass[i],
+                phase: u64::from(self.phase1[i] - 1),
+            })
+            .collect();
+        let at = n_old.min(self.kp.len());
+        self.kp.splice(at..at, new_kp);
+        let at = n_old.min(self.kin.len());
+        self.kin.splice(at..at, new_kin);
         let l = &mut self.list;
         let (s0, r0) = (l.start[n_old], l.rev_start[n_old]);
         l.start.splice(n_old..n_old, std::iter::repeat_n(s0, k));

@@ -112,13 +112,8 @@ impl Solver {
 
     pub(super) fn report<O: Observer>(&mut self, observer: &mut O) -> Result<(), SolverError> {
         let st = self.stats();
-        if self.ranks() > 1 {
-            if let Some(f) = self.root_frame() {
-                observer.on_frame(&f.view())?;
-                observer.on_stats(&st)?;
-            }
-        } else {
-            observer.on_frame(&self.frame())?;
+        if let Some(f) = self.root_frame() {
+            observer.on_frame(&f.view())?;
             observer.on_stats(&st)?;
         }
         self.stats_clock = (Instant::now(), self.step);

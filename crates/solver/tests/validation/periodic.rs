@@ -572,3 +572,60 @@ fn outlets_that_cross_a_periodic_face_are_refused_by_name() {
     })
     .unwrap();
 }
+
+#[test]
+fn spheres_added_between_rebuilds_beside_a_periodic_face_keep_stats_and_restores_exact() {
+    // Spheres added mid-run into a periodic bed, clear of the others, are taken into the
+    // current lists without a rebuild (the ghosts follow the owned particles in the packed
+    // arrays: the new ones go between). The statistics right after read them in place;
+    // a state captured right then (before any step) continues bit for bit; and the run
+    // agrees with one that rebuilt its lists at the insertion, 400 steps later, by id.
+    let (particles, l) = bed(600, 9);
+    let cfg = floor_bed_config(l);
+    let mut a = Solver::new(&cfg, &particles).unwrap();
+    a.run_steps(1500).unwrap();
+    // High above the bed, next to the low x face (its images are ghosts at once).
+    let mut add = ParticleTable::default();
+    for (k, x) in [0.001, 0.5 * l, l - 0.001].into_iter().enumerate() {
+        let p = Vec3::new(x, 0.5 * l, 0.08);
+        assert!(a.has_room(&p, 0.0008), "no room at {p:?}");
+        add.push_moving(
+            10_000 + k as u64,
+            1,
+            1.6e-3,
+            [p.x, p.y, p.z],
+            [0.0, 0.0, -0.5],
+        );
+    }
+    let rebuilds = a.rebuilds();
+    let before = a.stats();
+    a.add_particles(&add).unwrap();
+    assert_eq!(a.rebuilds(), rebuilds, "taken in without a rebuild");
+    let st = a.stats();
+    assert_eq!(st.particles, before.particles + 3);
+    assert_eq!(
+        st.contacts, before.contacts,
+        "the new spheres touch nothing"
+    );
+    let state = a.capture_state();
+    let mut b = Solver::new(&cfg, &particles).unwrap();
+    b.restore_state(state).unwrap();
+    let mut c = Solver::new(&cfg, &particles).unwrap();
+    c.restore_state(a.capture_state()).unwrap();
+    c.rebuild_neighbors();
+    a.run_steps(400).unwrap();
+    b.run_steps(400).unwrap();
+    c.run_steps(400).unwrap();
+    assert!(by_id(&a) == by_id(&b), "the restored run differs");
+    let (ra, rc) = (by_id(&a), by_id(&c));
+    assert_eq!(ra.len(), 603);
+    // With an extra rebuild the wraps come at other steps: positions agree to round-off.
+    for (x, y) in ra.iter().zip(&rc) {
+        assert_eq!(x.0, y.0);
+        for k in 0..3 {
+            let (p, q) = (f64::from_bits(x.1[k]), f64::from_bits(y.1[k]));
+            let d = (p - q).abs();
+            assert!(d < 1e-12 || (d - l).abs() < 1e-12, "id {}: {p} vs {q}", x.0);
+        }
+    }
+}
