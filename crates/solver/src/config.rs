@@ -6,6 +6,8 @@
 
 use polydem_core::{MeshData, Vec3};
 
+use crate::outlet::OutletConfig;
+
 /// One solids phase.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMaterial {
@@ -235,6 +237,22 @@ pub struct MeshWallConfig {
     pub one_sided: bool,
 }
 
+/// A box with periodic axes: the serial domain's configuration ([`SolverConfig::periodic`];
+/// [`crate::PeriodicDomain`] runs it).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeriodicBox {
+    /// Low corner, m.
+    pub lo: Vec3,
+    /// High corner, m.
+    pub hi: Vec3,
+    /// Which axes are periodic (at least one).
+    pub periodic: [bool; 3],
+    /// Largest diameter the run can hold (inlets and distributions included), m; the ghost
+    /// width is this (or the largest present, if bigger) plus the skin. `None`: the largest
+    /// present.
+    pub max_diameter: Option<f64>,
+}
+
 /// Which contact kernel the pair pass uses. Every kernel gives bit-identical results (the
 /// vectorised ones perform the scalar kernel's operations in its order on each lane); they
 /// differ in speed only.
@@ -321,13 +339,13 @@ pub struct SolverConfig {
     pub guard: GuardConfig,
     /// A periodic box (None: open space): particles live in it, periodic along the axes it
     /// names; planes must be parallel to those axes and meshes inside the box.
-    pub periodic: Option<crate::domain::PeriodicBox>,
+    pub periodic: Option<PeriodicBox>,
     /// Plane walls.
     pub planes: Vec<PlaneWall>,
     /// Triangle-mesh walls.
     pub meshes: Vec<MeshWallConfig>,
     /// Outlets: regions that remove the particles reaching them.
-    pub outlets: Vec<crate::outlet::OutletConfig>,
+    pub outlets: Vec<OutletConfig>,
 }
 
 impl SolverConfig {

@@ -33,25 +33,11 @@
 
 use polydem_core::Vec3;
 
-use crate::solver::Kin;
+pub use crate::config::PeriodicBox;
+use crate::kin::Kin;
 
 /// Axis names, for messages.
 pub const AXES: [&str; 3] = ["x", "y", "z"];
-
-/// A box with periodic axes: the serial domain's configuration (`SolverConfig::periodic`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PeriodicBox {
-    /// Low corner, m.
-    pub lo: Vec3,
-    /// High corner, m.
-    pub hi: Vec3,
-    /// Which axes are periodic (at least one).
-    pub periodic: [bool; 3],
-    /// Largest diameter the run can hold (inlets and distributions included), m; the ghost
-    /// width is this (or the largest present, if bigger) plus the skin. `None`: the largest
-    /// present.
-    pub max_diameter: Option<f64>,
-}
 
 /// A ghost: a copy of particle `source` (an owned index of the rank that sends it) displaced
 /// by `shift`.

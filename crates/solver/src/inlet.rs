@@ -149,12 +149,12 @@ pub struct Inlet {
     area: f64,
     u_n: f64,
     volume_rate: f64,
-    pub(crate) owed: f64,
-    pub(crate) t_last: f64,
-    pub(crate) pending: f64,
-    pub(crate) due_since: Option<f64>,
-    pub(crate) retry_at: Option<f64>,
-    pub(crate) stats: InletStats,
+    owed: f64,
+    t_last: f64,
+    pending: f64,
+    due_since: Option<f64>,
+    retry_at: Option<f64>,
+    stats: InletStats,
 }
 
 fn unit(v: Vec3) -> Option<Vec3> {
@@ -444,5 +444,42 @@ impl Inlet {
             solver.add_particles(&batch)?;
         }
         Ok(batch.len())
+    }
+}
+
+/// An inlet's state: what it owes, when it last accounted, the diameter drawn for its next
+/// particle, its waits and its statistics.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[allow(missing_docs)]
+pub struct InletState {
+    pub owed: f64,
+    pub t_last: f64,
+    pub pending: f64,
+    pub due_since: Option<f64>,
+    pub retry_at: Option<f64>,
+    pub stats: InletStats,
+}
+
+impl Inlet {
+    /// The state (see [`InletState`]).
+    pub fn capture_state(&self) -> InletState {
+        InletState {
+            owed: self.owed,
+            t_last: self.t_last,
+            pending: self.pending,
+            due_since: self.due_since,
+            retry_at: self.retry_at,
+            stats: self.stats,
+        }
+    }
+
+    /// Continue from `s`, captured from an inlet of the same configuration.
+    pub fn restore_state(&mut self, s: InletState) {
+        self.owed = s.owed;
+        self.t_last = s.t_last;
+        self.pending = s.pending;
+        self.due_since = s.due_since;
+        self.retry_at = s.retry_at;
+        self.stats = s.stats;
     }
 }

@@ -39,21 +39,25 @@ pub mod domain;
 pub mod error;
 pub mod exact;
 pub mod inlet;
+mod kin;
 pub mod lanes;
 mod neighbor;
 pub mod outlet;
 mod params;
 mod solver;
-pub mod timestep;
 pub mod walls;
+
+/// The integrators' stability limits (the time-step rule's file, `solver/time_step.rs`).
+pub use solver::time_step as timestep;
 
 pub use config::{
     ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
-    PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
+    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
 };
-pub use domain::{Domain, Ghost, GhostSource, GhostTable, OwnedFrame, PeriodicBox, PeriodicDomain};
+pub use domain::{Domain, Ghost, GhostSource, GhostTable, OwnedFrame, PeriodicDomain};
 pub use error::SolverError;
-pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
+pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletState, InletStats};
+pub use kin::Kin;
 pub use outlet::{OutletConfig, OutletShape, OutletStats};
-pub use solver::checkpoint::{InletState, SolverState, WallSpring};
-pub use solver::{Kin, ModelSummary, Solver, SolverWarning};
+pub use solver::checkpoint::{SolverState, WallSpring};
+pub use solver::{ModelSummary, Solver, SolverWarning};

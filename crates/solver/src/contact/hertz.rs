@@ -12,6 +12,7 @@ use pulp::Simd;
 
 use super::{
     ContactGeometry, LaneGeometry, LaneNormal, LaneParams, NormalForce, NormalModel, PairParams,
+    hertz_contact_time,
 };
 use crate::lanes::F;
 
@@ -40,6 +41,10 @@ impl NormalModel for Hertz {
         let d = delta.max(0.0);
         // ∫ K δ^{3/2} dδ = 2/5 K δ^{5/2}
         0.4 * 4.0 / 3.0 * p.e_star * (r_eff * d).sqrt() * d * d
+    }
+    /// The elastic impact's duration at `v_impact` ([`hertz_contact_time`]).
+    fn contact_time(&self, p: &PairParams, m_eff: f64, r_eff: f64, v_impact: f64) -> f64 {
+        hertz_contact_time(m_eff, r_eff, p.e_star, v_impact)
     }
     #[inline(always)]
     fn force_lanes<S: Simd>(&self, p: &LaneParams<S>, g: &LaneGeometry<S>) -> LaneNormal<S> {

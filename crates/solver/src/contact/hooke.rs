@@ -4,6 +4,7 @@ use pulp::Simd;
 
 use super::{
     ContactGeometry, LaneGeometry, LaneNormal, LaneParams, NormalForce, NormalModel, PairParams,
+    lsd_contact_time,
 };
 use crate::lanes::F;
 
@@ -19,15 +20,23 @@ pub struct Hooke {
     pub mfix: bool,
 }
 
+impl Hooke {
+    /// The normal damping coefficient η_n of a contact of effective mass `m_eff`, kg/s.
+    #[inline(always)]
+    fn eta(&self, p: &PairParams, m_eff: f64) -> f64 {
+        if self.mfix {
+            p.eta_n_nominal
+        } else {
+            2.0 * p.damping_ratio * (p.kn * m_eff).sqrt()
+        }
+    }
+}
+
 impl NormalModel for Hooke {
     const DASHPOT_JUMPS: bool = true;
     #[inline(always)]
     fn force(&self, p: &PairParams, g: &ContactGeometry) -> NormalForce {
-        let eta = if self.mfix {
-            p.eta_n_nominal
-        } else {
-            2.0 * p.damping_ratio * (p.kn * g.m_eff).sqrt()
-        };
+        let eta = self.eta(p, g.m_eff);
         let elastic = p.kn * g.overlap.max(0.0);
         // The dashpot force jumps between 0 and ηv where the contact starts and ends, so a
         // kick whose window [t − dt/2, t + dt/2] straddles that instant would apply it for
@@ -54,6 +63,11 @@ impl NormalModel for Hooke {
     fn energy(&self, p: &PairParams, delta: f64, _r_eff: f64) -> f64 {
         let d = delta.max(0.0);
         0.5 * p.kn * d * d
+    }
+    /// The damped oscillator's half-period ([`lsd_contact_time`]); no dependence on the
+    /// size or the impact speed.
+    fn contact_time(&self, p: &PairParams, m_eff: f64, _r_eff: f64, _v_impact: f64) -> f64 {
+        lsd_contact_time(p.kn, m_eff, self.eta(p, m_eff))
     }
     #[inline(always)]
     fn force_lanes<S: Simd>(&self, p: &LaneParams<S>, g: &LaneGeometry<S>) -> LaneNormal<S> {

@@ -186,6 +186,10 @@ pub trait NormalModel: Sync + Send {
     fn force(&self, p: &PairParams, g: &ContactGeometry) -> NormalForce;
     /// Elastic energy stored at overlap `delta`, J.
     fn energy(&self, p: &PairParams, delta: f64, r_eff: f64) -> f64;
+    /// Duration of one collision under this law, s, for effective mass `m_eff` and radius
+    /// `r_eff` (a wall: the particle's own) meeting at speed `v_impact` (used by laws whose
+    /// duration depends on it): what the time step is sized from.
+    fn contact_time(&self, p: &PairParams, m_eff: f64, r_eff: f64, v_impact: f64) -> f64;
     /// [`NormalModel::force`] on every lane: the same operations in the same order, branches
     /// as selects, so each lane is bit for bit the scalar result.
     fn force_lanes<S: Simd>(&self, p: &LaneParams<S>, g: &LaneGeometry<S>) -> LaneNormal<S>;

@@ -1,5 +1,5 @@
 //! The solver's complete state as plain data, for checkpoints: [`Solver::capture_state`] and
-//! [`Solver::restore_state`], and the same for an [`Inlet`] ([`InletState`]).
+//! [`Solver::restore_state`] (an inlet's is `InletState`, in `inlet.rs`).
 //!
 //! A solver restored into one built from the same configuration continues bit for bit as
 //! the one captured would have: every array that a later step reads is carried in its
@@ -11,20 +11,34 @@
 //! only describes the run (warnings, wall-clock clocks) is not carried. The solver knows
 //! nothing of files: `serde` derives let a caller choose the encoding.
 //!
-//! Fields captured, by solver field: `time step dt t_c v_pred dt_sized_for guard_every skin
-//! hertz_v_ref has_spin`; per particle `id phase1 diameter radius mass inv_mass inv_inertia
-//! pos vel omega force torque x_build half_skin wall_hist`; `kin` (v, w; m and phase are
-//! re-derived from `mass` and `phase1`), `kp`, `v_max`, `look_ahead`; the pair list `list`
-//! (`start pi pj rev_start rev_pos`) with `pair_xi pair_roll pair_touch`; the wall
-//! candidates `wall_start wall_obj wall_tri`; `need_rebuild pending_gap forces_valid
-//! energy_budget energy_scale energy_ready rebuilds last_sort next_frame`, and what left through
-//! each outlet (`outlets`). Re-derived on
-//! restore: `ids` (the id set), `summary.skin`, `partner_out` (sized to the pair list).
+//! Fields captured, by solver field: `time step dt t_c v_pred dt_sized_for hertz_v_ref
+//! has_spin`, the guard's `every budget scale ready`; per particle `id phase1 diameter radius
+//! mass inv_mass inv_inertia pos vel omega force torque`, the lists' `x_build half_skin` and
+//! the wall springs `walls.hist`; `kin` (v, w; m and phase are re-derived from `mass` and
+//! `phase1`), `kp`, `v_max`; the pair list `lists.pairs` (`start pi pj rev_start rev_pos`)
+//! with its springs and touch flags (`springs.xi roll touch`); the wall candidates
+//! (`walls.start obj tri`); the lists' `skin look_ahead need_rebuild pending_gap rebuilds
+//! last_sort`, `forces_valid next_frame`, and what left through each outlet (`outlets`).
+//! Re-derived on restore: `ids` (the id set), `summary.skin`, `partner_out` (sized to the
+//! pair list), the lists' ids and owned count.
 
+use std::collections::HashSet;
+use std::sync::Arc;
+use std::time::Instant;
+
+use polydem_core::Vec3;
 use serde::{Deserialize, Serialize};
 
-use super::*;
-use crate::inlet::{Inlet, InletStats};
+use crate::domain::GhostTable;
+use crate::error::{SolverError, config_err};
+use crate::exact::ExactSum;
+use crate::kin::Kin;
+use crate::neighbor::PairList;
+use crate::outlet::OutletStats;
+
+use super::Solver;
+use super::pairs::PartnerOut;
+use super::wall_contacts::{PairHist, WallHist};
 
 fn a3(v: &Vec3) -> [f64; 3] {
     [v.x, v.y, v.z]
@@ -113,7 +127,7 @@ pub struct SolverState {
     pub last_sort: Option<u64>,
     pub next_frame: Option<f64>,
     /// What left through each outlet.
-    pub outlets: Vec<crate::outlet::OutletStats>,
+    pub outlets: Vec<OutletStats>,
     /// A run shared among ranks, gathered (`Solver::capture_gathered`): every particle as a
     /// record (its length, then its words: state, wall springs, packed velocities, build
     /// position and half-skin, pair springs and touch flags keyed by ids), in id order; the
@@ -132,7 +146,7 @@ impl Solver {
     /// since the last rebuild, the gathered form (the ghosts of the last build cannot be
     /// told from the positions alone then; the gathered restore lists the particles again).
     pub fn capture_state(&self) -> SolverState {
-        if self.ranks() == 1 && self.domain.is_some() && self.pending_gap.is_finite() {
+        if self.ranks() == 1 && self.domain.is_some() && self.lists.pending_gap.is_finite() {
             return self
                 .capture_gathered()
                 .expect("one rank holds the whole run");
@@ -145,7 +159,7 @@ impl Solver {
         let n = self.id.len();
         let mut wall_spring_start = vec![0u32];
         let mut wall_springs = Vec::new();
-        for hs in &self.wall_hist {
+        for hs in &self.walls.hist {
             wall_springs.extend(hs.iter().map(|w| WallSpring {
                 obj: w.obj,
                 point: a3(&w.point),
@@ -161,8 +175,8 @@ impl Solver {
             t_c: self.t_c,
             v_pred: self.v_pred,
             dt_sized_for: self.dt_sized_for.clone(),
-            guard_every: self.guard_every,
-            skin: self.skin,
+            guard_every: self.guard.every,
+            skin: self.lists.skin,
             hertz_v_ref: self.hertz_v_ref,
             has_spin: self.has_spin,
             id: self.id.clone(),
@@ -182,30 +196,30 @@ impl Solver {
             kin_w: self.kin.iter().take(n).map(|k| a3(&k.w)).collect(),
             kp: self.kp.iter().take(n).copied().collect(),
             v_max: self.v_max,
-            look_ahead: self.look_ahead,
-            x_build: a3s(&self.x_build),
-            half_skin: self.half_skin.clone(),
-            pair_start: self.list.start.clone(),
-            pair_i: self.list.pi.clone(),
-            pair_j: self.list.pj.clone(),
-            pair_rev_start: self.list.rev_start.clone(),
-            pair_rev_pos: self.list.rev_pos.clone(),
-            pair_xi: a3s(&self.pair_xi),
-            pair_roll: a3s(&self.pair_roll),
-            pair_touch: self.pair_touch.clone(),
-            wall_start: self.wall_start.clone(),
-            wall_obj: self.wall_obj.clone(),
-            wall_tri: self.wall_tri.clone(),
+            look_ahead: self.lists.look_ahead,
+            x_build: a3s(&self.lists.x_build),
+            half_skin: self.lists.half_skin.clone(),
+            pair_start: self.lists.pairs.start.clone(),
+            pair_i: self.lists.pairs.pi.clone(),
+            pair_j: self.lists.pairs.pj.clone(),
+            pair_rev_start: self.lists.pairs.rev_start.clone(),
+            pair_rev_pos: self.lists.pairs.rev_pos.clone(),
+            pair_xi: a3s(&self.springs.xi),
+            pair_roll: a3s(&self.springs.roll),
+            pair_touch: self.springs.touch.clone(),
+            wall_start: self.walls.start.clone(),
+            wall_obj: self.walls.obj.clone(),
+            wall_tri: self.walls.tri.clone(),
             wall_spring_start,
             wall_springs,
-            need_rebuild: self.need_rebuild,
-            pending_gap: self.pending_gap,
+            need_rebuild: self.lists.need_rebuild,
+            pending_gap: self.lists.pending_gap,
             forces_valid: self.forces_valid,
-            energy_budget: self.energy_budget,
-            energy_scale: self.energy_scale,
-            energy_ready: self.energy_ready,
-            rebuilds: self.rebuilds,
-            last_sort: self.last_sort,
+            energy_budget: self.guard.budget,
+            energy_scale: self.guard.scale,
+            energy_ready: self.guard.ready,
+            rebuilds: self.lists.rebuilds,
+            last_sort: self.lists.last_sort,
             next_frame: self.next_frame,
             outlets: self.outlets.iter().map(|o| o.1.clone()).collect(),
             particles: Vec::new(),
@@ -222,22 +236,22 @@ impl Solver {
         self.t_c = s.t_c;
         self.v_pred = s.v_pred;
         self.dt_sized_for.clone_from(&s.dt_sized_for);
-        self.guard_every = s.guard_every;
-        self.skin = s.skin;
+        self.guard.every = s.guard_every;
+        self.lists.skin = s.skin;
         self.summary.skin = s.skin;
         self.hertz_v_ref = s.hertz_v_ref;
         self.has_spin = s.has_spin;
         self.v_max = s.v_max;
-        self.look_ahead = s.look_ahead;
-        self.need_rebuild = s.need_rebuild;
-        self.pending_gap = s.pending_gap;
+        self.lists.look_ahead = s.look_ahead;
+        self.lists.need_rebuild = s.need_rebuild;
+        self.lists.pending_gap = s.pending_gap;
         self.forces_valid = s.forces_valid;
-        self.energy_budget = s.energy_budget;
-        self.energy_events = ExactSum::new();
-        self.energy_scale = s.energy_scale;
-        self.energy_ready = s.energy_ready;
-        self.rebuilds = s.rebuilds;
-        self.last_sort = s.last_sort;
+        self.guard.budget = s.energy_budget;
+        self.guard.events = ExactSum::new();
+        self.guard.scale = s.energy_scale;
+        self.guard.ready = s.energy_ready;
+        self.lists.rebuilds = s.rebuilds;
+        self.lists.last_sort = s.last_sort;
         self.next_frame = s.next_frame;
         for (o, st) in self.outlets.iter_mut().zip(&s.outlets) {
             o.1 = st.clone();
@@ -295,15 +309,15 @@ impl Solver {
                     s.diameter.iter().map(|d| 0.5 * d).collect(),
                 ),
                 std::mem::replace(&mut self.id, s.id.clone()),
-                std::mem::replace(&mut self.half_skin, s.half_skin.clone()),
-                std::mem::replace(&mut self.skin, s.skin),
+                std::mem::replace(&mut self.lists.half_skin, s.half_skin.clone()),
+                std::mem::replace(&mut self.lists.skin, s.skin),
             );
             let g = self.ghost_layer_at(&v3s(&s.x_build));
             self.diameter = d;
             self.radius = r;
             self.id = id;
-            self.half_skin = h;
-            self.skin = skin;
+            self.lists.half_skin = h;
+            self.lists.skin = skin;
             g
         } else {
             GhostTable::default()
@@ -339,7 +353,7 @@ impl Solver {
         {
             return Err(bad("the wall lists are inconsistent"));
         }
-        let n_walls = (self.planes.len() + self.meshes.len()) as u32;
+        let n_walls = self.walls.count() as u32;
         if s.wall_obj
             .iter()
             .chain(s.wall_springs.iter().map(|w| &w.obj))
@@ -421,13 +435,13 @@ impl Solver {
         self.force = v3s(&s.force);
         self.torque = v3s(&s.torque);
         self.kp = s.kp;
-        self.x_build = v3s(&s.x_build);
-        self.half_skin = s.half_skin;
+        self.lists.x_build = v3s(&s.x_build);
+        self.lists.half_skin = s.half_skin;
         let mut rev_pair = vec![0u32; m];
         for (p, &slot) in s.pair_rev_pos.iter().enumerate() {
             rev_pair[slot as usize] = p as u32;
         }
-        self.list = PairList {
+        self.lists.pairs = PairList {
             start: s.pair_start,
             pi: s.pair_i,
             pj: s.pair_j,
@@ -437,60 +451,23 @@ impl Solver {
         };
         // The list indexes the particles as they are now (captured in the list's order),
         // then the ghosts.
-        self.list_id.clone_from(&self.id);
-        self.list_id.extend_from_slice(&ghosts.id);
-        self.list_owned = n;
-        self.removed_map = None;
+        self.lists.id.clone_from(&self.id);
+        self.lists.id.extend_from_slice(&ghosts.id);
+        self.lists.owned = n;
+        self.lists.removed_map = None;
         self.ghosts = ghosts;
         if self.kin.len() >= n && self.kp.len() >= n {
             self.forward_ghosts();
         }
-        self.pair_xi = v3s(&s.pair_xi);
-        self.pair_roll = v3s(&s.pair_roll);
-        self.pair_touch = s.pair_touch;
+        self.springs.xi = v3s(&s.pair_xi);
+        self.springs.roll = v3s(&s.pair_roll);
+        self.springs.touch = s.pair_touch;
         self.partner_out.clear();
         self.partner_out.resize_with(m, PartnerOut::default);
-        self.wall_start = s.wall_start;
-        self.wall_obj = s.wall_obj;
-        self.wall_tri = s.wall_tri;
-        self.wall_hist = wall_hist;
+        self.walls.start = s.wall_start;
+        self.walls.obj = s.wall_obj;
+        self.walls.tri = s.wall_tri;
+        self.walls.hist = wall_hist;
         Ok(())
-    }
-}
-
-/// An inlet's state: what it owes, when it last accounted, the diameter drawn for its next
-/// particle, its waits and its statistics.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[allow(missing_docs)]
-pub struct InletState {
-    pub owed: f64,
-    pub t_last: f64,
-    pub pending: f64,
-    pub due_since: Option<f64>,
-    pub retry_at: Option<f64>,
-    pub stats: InletStats,
-}
-
-impl Inlet {
-    /// The state (see [`InletState`]).
-    pub fn capture_state(&self) -> InletState {
-        InletState {
-            owed: self.owed,
-            t_last: self.t_last,
-            pending: self.pending,
-            due_since: self.due_since,
-            retry_at: self.retry_at,
-            stats: self.stats,
-        }
-    }
-
-    /// Continue from `s`, captured from an inlet of the same configuration.
-    pub fn restore_state(&mut self, s: InletState) {
-        self.owed = s.owed;
-        self.t_last = s.t_last;
-        self.pending = s.pending;
-        self.due_since = s.due_since;
-        self.retry_at = s.retry_at;
-        self.stats = s.stats;
     }
 }

@@ -8,8 +8,20 @@
 //! captured run's lists held, and with the springs and touch flags taken by id the run
 //! continues bit for bit, the index order (which results do not depend on) aside.
 
+use std::collections::HashSet;
+
+use polydem_core::Vec3;
+
+use crate::domain::GhostTable;
+use crate::error::{SolverError, config_err};
+use crate::kin::Kin;
+use crate::neighbor;
+use crate::outlet::OutletStats;
+
+use super::Solver;
 use super::checkpoint::SolverState;
-use super::*;
+use super::migrate::{HEAD, WALL_WORDS};
+use super::pairs::PartnerOut;
 
 /// Words after the migration record (with no pair springs): packed velocity and spin (6),
 /// build position (3), half-skin (1), then the count of pair entries.
@@ -31,17 +43,16 @@ impl Solver {
     /// Particle `i`'s record for a gathered state (the current list indexes particles as
     /// they are: taken between steps, after any removal's rebuild).
     fn gathered_record(&self, i: usize) -> Vec<u64> {
-        let mut w = self.pack_record(i, u32::MAX, &self.list_id);
+        let mut w = self.pack_record(i, u32::MAX, &self.lists.id);
         let k = &self.kin[i];
-        let x = self.x_build[i];
+        let x = self.lists.x_build[i];
         w.extend([k.v.x, k.v.y, k.v.z, k.w.x, k.w.y, k.w.z, x.x, x.y, x.z].map(f64::to_bits));
-        w.push(self.half_skin[i].to_bits());
-        let (l, id) = (&self.list, &self.list_id);
+        w.push(self.lists.half_skin[i].to_bits());
+        let (l, id) = (&self.lists.pairs, &self.lists.id);
         let mut entries: Vec<Entry> = Vec::new();
         let mut take = |p: usize| {
-            let xi = self.pair_xi.get(p).copied().unwrap_or_default();
-            let roll = self.pair_roll.get(p).copied().unwrap_or_default();
-            let t = self.pair_touch.get(p).copied().unwrap_or(0);
+            let (xi, roll) = self.springs.at(p);
+            let t = self.springs.touch.get(p).copied().unwrap_or(0);
             if t != 0 || xi != Vec3::zeros() || roll != Vec3::zeros() {
                 entries.push((id[l.pi[p] as usize], id[l.pj[p] as usize], xi, roll, t));
             }
@@ -64,7 +75,10 @@ impl Solver {
     /// The state of the whole run, gathered on rank 0 (None on the other ranks). Every rank
     /// must call it at the same point, between steps.
     pub fn capture_gathered(&self) -> Option<SolverState> {
-        debug_assert!(self.removed_map.is_none(), "a removal's rebuild is pending");
+        debug_assert!(
+            self.lists.removed_map.is_none(),
+            "a removal's rebuild is pending"
+        );
         let mut words = Vec::new();
         for i in 0..self.len() {
             let r = self.gathered_record(i);
@@ -72,7 +86,7 @@ impl Solver {
             words.extend(r);
         }
         // What left through the outlets, over the ranks.
-        let outlets: Vec<crate::outlet::OutletStats> = self
+        let outlets: Vec<OutletStats> = self
             .outlets
             .iter()
             .map(|(_, st)| {
@@ -171,13 +185,13 @@ impl Solver {
         let mut recs: Vec<&[u64]> = Vec::new();
         let mut k = 0;
         let w = &s.particles;
-        let n_walls = (self.planes.len() + self.meshes.len()) as u64;
+        let n_walls = self.walls.count() as u64;
         while k < w.len() {
             let len = w[k] as usize;
             let r = w
                 .get(k + 1..k + 1 + len)
                 .ok_or_else(|| bad("a particle record is cut short".to_owned()))?;
-            let (head, ww) = (super::migrate::HEAD, super::migrate::WALL_WORDS);
+            let (head, ww) = (HEAD, WALL_WORDS);
             let ok = r.len() >= head
                 && (1..=n_ph as u64).contains(&r[1])
                 && r[23] == 0
@@ -211,7 +225,7 @@ impl Solver {
         let owned: Vec<&[u64]> = recs
             .into_iter()
             .filter(|r| {
-                let base = super::migrate::HEAD + r[22] as usize * super::migrate::WALL_WORDS;
+                let base = HEAD + r[22] as usize * WALL_WORDS;
                 let x = v3(&r[base + 6..]);
                 self.domain
                     .as_ref()
@@ -232,7 +246,7 @@ impl Solver {
             &mut self.mass,
             &mut self.inv_mass,
             &mut self.inv_inertia,
-            &mut self.half_skin,
+            &mut self.lists.half_skin,
         ] {
             v.clear();
         }
@@ -242,20 +256,20 @@ impl Solver {
             &mut self.omega,
             &mut self.force,
             &mut self.torque,
-            &mut self.x_build,
+            &mut self.lists.x_build,
         ] {
             v.clear();
         }
         self.id.clear();
         self.ids.clear();
         self.phase1.clear();
-        self.wall_hist.clear();
+        self.walls.hist.clear();
         self.kin.clear();
         let mut entries: Vec<Vec<Entry>> = Vec::with_capacity(owned.len());
         for r in owned {
             // No pair springs in the migration part: they follow as entries with touch flags.
             let _ = self.unpack_record(r);
-            let base = super::migrate::HEAD + r[22] as usize * super::migrate::WALL_WORDS;
+            let base = HEAD + r[22] as usize * WALL_WORDS;
             let e = &r[base..];
             let i = self.len() - 1;
             self.kin.push(Kin {
@@ -264,8 +278,8 @@ impl Solver {
                 m: self.mass[i],
                 phase: u64::from(self.phase1[i] - 1),
             });
-            self.x_build.push(v3(&e[6..]));
-            self.half_skin.push(f(e[9]));
+            self.lists.x_build.push(v3(&e[6..]));
+            self.lists.half_skin.push(f(e[9]));
             let np = e[10] as usize;
             entries.push(
                 (0..np)
@@ -286,43 +300,29 @@ impl Solver {
     /// owner's copy where the owner is owned, the partner's where it is a ghost.
     fn relist_at_build(&mut self, entries: &[Vec<Entry>]) {
         let n = self.len();
-        let xb = self.x_build.clone();
+        let xb = self.lists.x_build.clone();
         self.ghosts = if self.domain.is_some() {
             self.ghost_layer_at(&xb)
         } else {
             GhostTable::default()
         };
         let mut list_id = self.id.clone();
-        let (mut p, mut r, mut h) = (xb, self.radius.clone(), self.half_skin.clone());
+        let (mut p, mut r, mut h) = (xb, self.radius.clone(), self.lists.half_skin.clone());
         p.extend_from_slice(&self.ghosts.pos);
         r.extend_from_slice(&self.ghosts.radius);
         h.extend_from_slice(&self.ghosts.half_skin);
         list_id.extend_from_slice(&self.ghosts.id);
-        self.list = neighbor::build(&p, &r, &h, &list_id, n);
-        self.list_id = list_id;
-        self.list_owned = n;
-        self.removed_map = None;
-        let m = self.list.pj.len();
-        self.pair_xi.clear();
-        self.pair_roll.clear();
-        if self.spec.tangential != TangentialKind::None {
-            self.pair_xi.resize(m, Vec3::zeros());
-        }
-        if self.spec.rolling.has_history() {
-            self.pair_roll.resize(m, Vec3::zeros());
-        }
-        self.pair_touch.clear();
-        self.pair_touch.resize(m, 0);
+        self.lists.pairs = neighbor::build(&p, &r, &h, &list_id, n);
+        self.lists.id = list_id;
+        self.lists.owned = n;
+        self.lists.removed_map = None;
+        let m = self.lists.pairs.pj.len();
+        self.springs.reset(m);
         for (x, es) in entries.iter().enumerate() {
             for &(owner, partner, xi, roll, touch) in es {
-                if let Some(q) = self.copy_slot(x, owner, partner) {
-                    if let Some(v) = self.pair_xi.get_mut(q) {
-                        *v = xi;
-                    }
-                    if let Some(v) = self.pair_roll.get_mut(q) {
-                        *v = roll;
-                    }
-                    self.pair_touch[q] = touch;
+                if let Some(q) = self.lists.copy_slot(x, owner, partner) {
+                    self.springs.set(q, xi, roll);
+                    self.springs.touch[q] = touch;
                 }
             }
         }

@@ -1,6 +1,76 @@
-//! The stability guard and the energy and contact measurements it and the statistics use.
+//! The stability guard (its settings, the energy budget it holds the run to, its checks) and
+//! the energy and contact measurements it and the statistics use.
 
-use super::*;
+use std::sync::Arc;
+
+use polydem_core::Vec3;
+use polydem_core::observer::StepStats;
+use rayon::prelude::*;
+
+use crate::config::GuardConfig;
+use crate::contact::registry::LawVisitor;
+use crate::contact::{ContactGeometry, NormalModel, TangentialModel};
+use crate::error::{SolverError, config_err};
+use crate::exact::{ExactSum, LIMBS};
+use crate::walls::{RawBuf, WallContact};
+
+use super::Solver;
+use super::kernel::{pair_geometry, pair_params, separation};
+
+/// The guard's settings and the energy budget it holds the run to.
+#[derive(Debug, Clone)]
+pub(super) struct Guard {
+    pub(super) config: GuardConfig,
+    /// Steps between guard checks: the configured interval, or fewer when a contact lasts
+    /// fewer than twice that many steps (at least two checks per collision time, so energy
+    /// gained in one short contact is caught as soon as it ends).
+    pub(super) every: u64,
+    /// The mechanical energy the run may hold: the first measurement, plus what inlets
+    /// brought and what wraps and outlets moved, lowered by dissipation, J.
+    pub(super) budget: f64,
+    /// Energy that entered or left with this rank's particles since the last rebuild (wraps
+    /// along gravity, outlets): exact, so the budget folds them (summed over the ranks) in an
+    /// order that does not depend on the decomposition.
+    pub(super) events: ExactSum,
+    /// The energy scale the tolerance is a fraction of, J (see [`GuardConfig`]).
+    pub(super) scale: f64,
+    /// Whether the budget and scale were measured (at the first step).
+    pub(super) ready: bool,
+}
+
+impl Guard {
+    /// The guard of `config`, before the first measurement.
+    ///
+    /// # Errors
+    /// [`SolverError::Config`] (key `guard`) for settings that cannot work.
+    pub(super) fn new(config: &GuardConfig) -> Result<Self, SolverError> {
+        let g = config;
+        if !(g.max_overlap_fraction > 0.0 && g.energy_tolerance > 0.0 && g.check_interval > 0) {
+            return Err(config_err(
+                "guard",
+                "max_overlap_fraction and energy_tolerance must be > 0, check_interval ≥ 1",
+            ));
+        }
+        Ok(Self {
+            config: *config,
+            every: config.check_interval,
+            budget: 0.0,
+            events: ExactSum::new(),
+            scale: 0.0,
+            ready: false,
+        })
+    }
+
+    /// Size the checks for time step `dt` and shortest collision time `t_c` ([`Guard::every`]).
+    pub(super) fn size_checks(&mut self, dt: f64, t_c: f64) {
+        self.every = if dt > 0.0 && t_c.is_finite() {
+            let per_contact = (0.5 * t_c / dt).floor().max(1.0);
+            self.config.check_interval.min(per_contact as u64)
+        } else {
+            self.config.check_interval
+        };
+    }
+}
 
 /// Energy and contact measurements (guard and statistics).
 #[derive(Debug, Clone, Copy, Default)]
@@ -64,6 +134,43 @@ impl Sums {
 pub(super) const CHUNK: usize = 2048;
 
 impl Solver {
+    /// At the first step: the energy budget and scale from the state as it is.
+    pub(super) fn open_energy_budget(&mut self) {
+        let m = self.measure();
+        self.guard.budget += m.kinetic + m.potential + m.elastic;
+        let mut fall = ExactSum::new();
+        let g = self.gravity.norm();
+        fall.extend(self.mass.iter().zip(&self.diameter).map(|(m, d)| m * g * d));
+        let fall = self.global_sum(&fall);
+        self.guard.scale = self
+            .guard
+            .scale
+            .max(m.internal_kinetic + m.elastic)
+            .max(fall)
+            .max(1e-300);
+        self.guard.ready = true;
+    }
+
+    /// After a step: the configured check when due, or an extra one (see [`Guard::every`]).
+    pub(super) fn check_guard_if_due(&mut self) -> Result<(), SolverError> {
+        if self.step.is_multiple_of(self.guard.config.check_interval) {
+            self.check_guard(false)?;
+        } else if self.step.is_multiple_of(self.guard.every) {
+            self.check_guard(true)?;
+        }
+        Ok(())
+    }
+
+    /// The energy that came or went with this rank's particles since the last rebuild,
+    /// summed over the ranks, into the guard's budget.
+    pub(super) fn fold_energy_events(&mut self) {
+        let e = std::mem::take(&mut self.guard.events);
+        let v = self.global_sum(&e);
+        if v != 0.0 {
+            self.guard.budget += v;
+        }
+    }
+
     pub(super) fn unstable(&self, what: String, ids: Vec<u64>, cause: &str) -> SolverError {
         SolverError::Unstable {
             step: self.step,
@@ -74,12 +181,12 @@ impl Solver {
         }
     }
 
-    /// `extra`: a check between the configured ones (short contacts, see `guard_every`):
+    /// `extra`: a check between the configured ones (short contacts, see `Guard::every`):
     /// overlap is checked, energy only while almost nothing is compressed (between contacts,
     /// where no shadow-energy oscillation hides a gain).
     pub(super) fn check_guard(&mut self, extra: bool) -> Result<(), SolverError> {
         let m = self.measure();
-        if m.max_ratio > self.guard.max_overlap_fraction {
+        if m.max_ratio > self.guard.config.max_overlap_fraction {
             // The rank that holds the worst contact names it; the others name none.
             let (a, b) = m.worst.unwrap_or((u64::MAX, u64::MAX));
             let ids: Vec<u64> = [a, b].into_iter().filter(|&i| i != u64::MAX).collect();
@@ -87,7 +194,7 @@ impl Solver {
                 format!(
                     "overlap {:.3} of the smaller diameter exceeds the limit {}{}",
                     m.max_ratio,
-                    self.guard.max_overlap_fraction,
+                    self.guard.config.max_overlap_fraction,
                     if a != u64::MAX && b == u64::MAX { " (particle–wall)" } else { "" }
                 ),
                 ids,
@@ -95,19 +202,19 @@ impl Solver {
                  injected overlapping",
             ));
         }
-        if extra && m.elastic > 1e-3 * self.energy_scale {
+        if extra && m.elastic > 1e-3 * self.guard.scale {
             return Ok(());
         }
         let e = m.kinetic + m.potential + m.elastic;
-        self.energy_scale = self.energy_scale.max(m.internal_kinetic + m.elastic);
-        let growth = e - self.energy_budget;
+        self.guard.scale = self.guard.scale.max(m.internal_kinetic + m.elastic);
+        let growth = e - self.guard.budget;
         // Inside contacts a symplectic step's energy oscillates by about ω dt √(E_el E) (the
         // shadow-energy term ½dt·F·v); allowing for it keeps the guard from tripping on that
         // bounded oscillation while it still catches growth once the contacts release. ω is
         // that of the stiffest pair, ×√3 for a sphere pressed by three neighbours or walls.
         let w_dt = std::f64::consts::PI * (self.dt / self.t_c) * 3f64.sqrt();
-        let allow = self.guard.energy_tolerance * self.energy_scale
-            + 2.0 * w_dt * (m.elastic.max(0.0) * self.energy_scale).sqrt();
+        let allow = self.guard.config.energy_tolerance * self.guard.scale
+            + 2.0 * w_dt * (m.elastic.max(0.0) * self.guard.scale).sqrt();
         if !(growth <= allow) {
             // The fastest particle is the likeliest culprit (the fastest of this rank's).
             let (k, _) = self.vel.iter().enumerate().fold((0, -1.0), |b, (k, v)| {
@@ -122,8 +229,8 @@ impl Solver {
                 format!(
                     "mechanical energy grew by {growth:e} J with no source ({:.1} % of the energy scale {:e} J); \
                      dt/t_c = {:.3}",
-                    100.0 * growth / self.energy_scale,
-                    self.energy_scale,
+                    100.0 * growth / self.guard.scale,
+                    self.guard.scale,
                     self.dt / self.t_c
                 ),
                 culprit,
@@ -131,8 +238,8 @@ impl Solver {
             ));
         }
         // Dissipation lowers the budget: energy lost is not allowed to come back.
-        if e < self.energy_budget {
-            self.energy_budget = e;
+        if e < self.guard.budget {
+            self.guard.budget = e;
         }
         Ok(())
     }
@@ -191,7 +298,7 @@ impl LawVisitor for MeasureVisitor<'_> {
 
 pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm: &T) -> Measure {
     let n = s.len();
-    let np = s.list.pj.len();
+    let np = s.lists.pairs.pj.len();
     let rot = s.rotation;
     let nchunks = np.div_ceil(CHUNK);
     let pair_parts: Vec<Part> = (0..nchunks)
@@ -199,8 +306,8 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
         .map(|c| {
             let mut part = Part::default();
             for p in c * CHUNK..((c + 1) * CHUNK).min(np) {
-                let i = s.list.pi[p] as usize;
-                let j = s.list.pj[p] as usize;
+                let i = s.lists.pairs.pi[p] as usize;
+                let j = s.lists.pairs.pj[p] as usize;
                 if i >= n {
                     // A ghost's pair: counted from the side where the owner is owned.
                     continue;
@@ -216,8 +323,8 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                     let pp = pair_params(s, ki, kj);
                     part.contacts += 1;
                     part.el.add(nm.energy(pp, g.overlap, g.r_eff));
-                    if T::HISTORY && !s.pair_xi.is_empty() {
-                        part.el.add(tm.energy(pp, &g, &s.pair_xi[p]));
+                    if T::HISTORY && !s.springs.xi.is_empty() {
+                        part.el.add(tm.energy(pp, &g, &s.springs.xi[p]));
                     }
                     // Diameters as twice the packed radii (exact), ghosts' included.
                     let ratio = g.overlap / (2.0 * qi[3]).min(2.0 * qj[3]);
@@ -250,9 +357,10 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                             .add(0.5 / s.inv_inertia[i] * s.omega[i].norm_squared());
                     }
                     sums.pe.add(-(m * s.gravity.dot(&s.pos[i])));
-                    let (ws, we) = (s.wall_start[i] as usize, s.wall_start[i + 1] as usize);
+                    let (ws, we) = (s.walls.start[i] as usize, s.walls.start[i + 1] as usize);
                     if ws < we {
-                        wall_contacts(s, i, ws, we, 0.0, raw, wcs);
+                        s.walls
+                            .contacts(s.pos[i], s.radius[i], ws, we, 0.0, raw, wcs);
                         let pw = &s.table.pw[s.phase1[i] as usize - 1];
                         for wc in wcs.iter() {
                             part.contacts += 1;
@@ -264,7 +372,7 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                             }
                         }
                         if T::HISTORY {
-                            for h in &s.wall_hist[i] {
+                            for h in &s.walls.hist[i] {
                                 let g = ContactGeometry {
                                     normal: Vec3::zeros(),
                                     overlap: 0.0,
@@ -314,14 +422,14 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
         d.sum_i64(&mut wire);
         d.max_f64(&mut top);
     }
-    let w = crate::exact::LIMBS + 1;
+    let w = LIMBS + 1;
     let total = |k: usize| ExactSum::from_wire(&wire[k * w..(k + 1) * w]).value();
     m.kinetic = total(0);
     m.potential = total(1);
     let mom = Vec3::new(total(2), total(3), total(4));
     let mass = total(5);
     // Walls at rest set the frame; without walls, the centre of mass does.
-    m.internal_kinetic = if !(s.planes.is_empty() && s.meshes.is_empty()) {
+    m.internal_kinetic = if !s.walls.is_empty() {
         m.kinetic
     } else if mass > 0.0 {
         (m.kinetic - 0.5 * mom.norm_squared() / mass).max(0.0)

@@ -1,6 +1,13 @@
 //! Particles entering the run: validation, appending, and taking them into the lists.
 
-use super::*;
+use std::sync::Arc;
+
+use polydem_core::{ParticleTable, Vec3};
+
+use crate::error::SolverError;
+use crate::kin::Kin;
+
+use super::{Solver, sphere_mass};
 
 /// Row `k`'s position, velocity and spin (zero without a spin column).
 fn row_motion(t: &ParticleTable, k: usize) -> (Vec3, Vec3, Vec3) {
@@ -93,10 +100,10 @@ impl Solver {
             self.omega.push(w);
             self.force.push(Vec3::zeros());
             self.torque.push(Vec3::zeros());
-            self.wall_hist.push(Vec::new());
+            self.walls.hist.push(Vec::new());
         }
         if !t.is_empty() {
-            self.need_rebuild = true;
+            self.lists.need_rebuild = true;
             self.forces_valid = false;
         }
         Ok(())
@@ -149,7 +156,7 @@ impl Solver {
         let n_old = self.len();
         // The current lists can take the new particles unless a rebuild was due anyway or
         // the new time step changes the skin.
-        let (listed, skin) = (!self.need_rebuild, self.skin);
+        let (listed, skin) = (!self.lists.need_rebuild, self.lists.skin);
         self.check_ghost_width(t.d.iter().copied().fold(0.0, f64::max))?;
         // On several ranks every rank is handed the whole batch (the inlets draw the same
         // stream everywhere) and keeps its share; what the run gains is the whole batch's.
@@ -161,17 +168,17 @@ impl Solver {
         self.has_spin |= spins;
         if !t.is_empty() {
             // On every rank, whether its share is empty or not.
-            self.need_rebuild = true;
+            self.lists.need_rebuild = true;
             self.forces_valid = false;
         }
         let (ke, pe) = self.batch_energy(t);
-        self.energy_budget += ke + pe;
-        self.energy_scale = self.energy_scale.max(ke + self.fall_scale(t));
+        self.guard.budget += ke + pe;
+        self.guard.scale = self.guard.scale.max(ke + self.fall_scale(t));
         let dmin = self.min_diameters();
         if dmin.iter().zip(&self.dt_sized_for).any(|(a, b)| a < b) {
             self.set_time_step(false)?;
         }
-        if listed && self.skin == skin && self.insert_pending(n_old, t) {
+        if listed && self.lists.skin == skin && self.insert_pending(n_old, t) {
             return Ok(());
         }
         let pool = Arc::clone(&self.pool);
@@ -193,10 +200,10 @@ impl Solver {
     pub(super) fn insert_pending(&mut self, n_old: usize, batch: &ParticleTable) -> bool {
         // A removal's rebuild runs in the step that removed: none is pending between steps
         // (and a rank-local early return here would split the ranks' collectives).
-        debug_assert!(self.removed_map.is_none());
+        debug_assert!(self.lists.removed_map.is_none());
         let n = self.len();
         let (me, ranks) = (self.rank(), self.ranks());
-        let mut gap = self.pending_gap;
+        let mut gap = self.lists.pending_gap;
         let mut mine = 0usize;
         for b in 0..batch.len() {
             let p = Vec3::new(batch.x[b], batch.y[b], batch.z[b]);
@@ -217,7 +224,7 @@ impl Solver {
         if !(gap > 0.0) {
             return false;
         }
-        self.pending_gap = gap;
+        self.lists.pending_gap = gap;
         // Owned particles come first in the list's indexing, the ghosts after them: the new
         // owners (with no pairs) go between, and the ghosts' indices move up.
         let k = n - n_old;
@@ -242,7 +249,7 @@ impl Solver {
         self.kp.splice(at..at, new_kp);
         let at = n_old.min(self.kin.len());
         self.kin.splice(at..at, new_kin);
-        let l = &mut self.list;
+        let l = &mut self.lists.pairs;
         let (s0, r0) = (l.start[n_old], l.rev_start[n_old]);
         l.start.splice(n_old..n_old, std::iter::repeat_n(s0, k));
         l.rev_start.splice(n_old..n_old, std::iter::repeat_n(r0, k));
@@ -252,44 +259,18 @@ impl Solver {
             }
         }
         let new_ids: Vec<u64> = self.id[n_old..n].to_vec();
-        self.list_id.splice(n_old..n_old, new_ids);
-        self.list_owned = n;
+        self.lists.id.splice(n_old..n_old, new_ids);
+        self.lists.owned = n;
         let mut buf = Vec::new();
         for k in n_old..n {
-            self.x_build.push(self.pos[k]);
-            let h = 0.5 * self.skin;
-            self.half_skin.push(h);
-            for (o, t) in self.walls_near(&self.pos[k], self.radius[k], h, &mut buf) {
-                self.wall_obj.push(o);
-                self.wall_tri.push(t);
-            }
-            self.wall_start.push(self.wall_obj.len() as u32);
+            self.lists.x_build.push(self.pos[k]);
+            let h = 0.5 * self.lists.skin;
+            self.lists.half_skin.push(h);
+            self.walls
+                .push_candidates(&self.pos[k], self.radius[k], h, &mut buf);
         }
-        self.need_rebuild = false;
+        self.lists.need_rebuild = false;
         true
-    }
-
-    /// Planes and mesh triangles within r + 2h of a sphere at `p` with half-skin `h`.
-    pub(super) fn walls_near(
-        &self,
-        p: &Vec3,
-        r: f64,
-        h: f64,
-        buf: &mut Vec<u32>,
-    ) -> Vec<(u32, u32)> {
-        let skin = 2.0 * h;
-        let np = self.planes.len() as u32;
-        let mut out = Vec::new();
-        for (k, pl) in self.planes.iter().enumerate() {
-            if pl.signed_distance(p) < r + skin {
-                out.push((k as u32, 0));
-            }
-        }
-        for (m, mesh) in self.meshes.iter().enumerate() {
-            mesh.triangles_within(p, r + skin, buf);
-            out.extend(buf.iter().map(|&t| (np + m as u32, t)));
-        }
-        out
     }
 
     pub(super) fn fall_scale(&self, t: &ParticleTable) -> f64 {
@@ -313,17 +294,7 @@ impl Solver {
         if !(c[0] >= 0.0) {
             return false;
         }
-        if self.planes.iter().any(|pl| pl.signed_distance(p) < r) {
-            return false;
-        }
-        let mut buf = Vec::new();
-        for m in &self.meshes {
-            m.triangles_within(p, r, &mut buf);
-            if !buf.is_empty() {
-                return false;
-            }
-        }
-        true
+        !self.walls.touch(p, r)
     }
 
     /// Smallest surface gap between a sphere (centre `p`, radius `r`) and the first `upto`

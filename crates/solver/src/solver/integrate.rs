@@ -1,6 +1,12 @@
 //! One step: kick, drift, rebuild decision, forces, guard.
 
-use super::*;
+use rayon::prelude::*;
+
+use crate::config::IntegratorKind;
+use crate::error::SolverError;
+use crate::kin::Kin;
+
+use super::{GRAIN, Solver};
 
 impl Solver {
     pub(super) fn step_inner(&mut self) -> Result<(), SolverError> {
@@ -11,19 +17,8 @@ impl Solver {
         if !self.forces_valid {
             self.compute_forces();
         }
-        if !self.energy_ready {
-            let m = self.measure();
-            self.energy_budget += m.kinetic + m.potential + m.elastic;
-            let mut fall = ExactSum::new();
-            let g = self.gravity.norm();
-            fall.extend(self.mass.iter().zip(&self.diameter).map(|(m, d)| m * g * d));
-            let fall = self.global_sum(&fall);
-            self.energy_scale = self
-                .energy_scale
-                .max(m.internal_kinetic + m.elastic)
-                .max(fall)
-                .max(1e-300);
-            self.energy_ready = true;
+        if !self.guard.ready {
+            self.open_energy_budget();
         }
         let dt = self.dt;
         let rot = self.rotation;
@@ -33,14 +28,14 @@ impl Solver {
         // outrun its half-skin, and the first non-finite particle.
         self.forward_ghosts_sized();
         let c = self.v_pred;
-        let look = self.look_ahead;
+        let look = self.lists.look_ahead;
         let (force, torque, inv_mass, inv_inertia, x_build, half_skin) = (
             &self.force,
             &self.torque,
             &self.inv_mass,
             &self.inv_inertia,
-            &self.x_build,
-            &self.half_skin,
+            &self.lists.x_build,
+            &self.lists.half_skin,
         );
         let (mass, phase1, radius) = (&self.mass, &self.phase1, &self.radius);
         // `kp`/`kin` hold the owned particles, then the ghosts (refreshed after the drift).
@@ -134,16 +129,16 @@ impl Solver {
             ));
         }
         if !(excess <= 0.0) {
-            self.need_rebuild = true;
+            self.lists.need_rebuild = true;
         }
         // Outlets remove what reached them; the lists are rebuilt below.
         self.apply_outlets();
         // On several ranks: one reduction decides the rebuild and gives the largest speeds.
         let (v2max, drift2) = match &self.domain {
             Some(d) if d.ranks() > 1 => {
-                let mut g = [f64::from(u8::from(self.need_rebuild)), v2max, drift2];
+                let mut g = [f64::from(u8::from(self.lists.need_rebuild)), v2max, drift2];
                 d.max_f64(&mut g);
-                self.need_rebuild = g[0] > 0.0;
+                self.lists.need_rebuild = g[0] > 0.0;
                 (g[1], g[2])
             }
             _ => (v2max, drift2),
@@ -151,21 +146,16 @@ impl Solver {
         self.v_max = v2max.sqrt();
         // The closing distance is the same on every rank (`insert_pending` reduces it), as
         // are the largest speeds: so is this trigger.
-        if self.pending_gap.is_finite() {
+        if self.lists.pending_gap.is_finite() {
             // Particles added since the rebuild have no pairs: rebuild before any pair with
             // one of them could come within the kernel's reach (the dashpot looks dt·v_max
             // ahead).
-            self.pending_gap -= 2.0 * drift2.sqrt() * dt;
-            if !(self.pending_gap > 1.01 * dt * self.v_max) {
-                self.need_rebuild = true;
+            self.lists.pending_gap -= 2.0 * drift2.sqrt() * dt;
+            if !(self.lists.pending_gap > 1.01 * dt * self.v_max) {
+                self.lists.need_rebuild = true;
             }
         }
         self.compute_forces_with(true, if vv { 0.5 * dt } else { 0.0 });
-        if self.step.is_multiple_of(self.guard.check_interval) {
-            self.check_guard(false)?;
-        } else if self.step.is_multiple_of(self.guard_every) {
-            self.check_guard(true)?;
-        }
-        Ok(())
+        self.check_guard_if_due()
     }
 }

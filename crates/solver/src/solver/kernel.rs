@@ -1,7 +1,12 @@
 //! The scalar pair kernel: geometry, parameters and forces of one pair (the oracle the
 //! vectorised kernel must match bit for bit).
 
-use super::*;
+use polydem_core::Vec3;
+
+use crate::contact::{ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel};
+use crate::kin::Kin;
+
+use super::Solver;
 
 // Velocities at the time of the force being computed (`Kin::v`, `Kin::w`): both integrators
 // hold a velocity half a step behind the positions when forces are evaluated (symplectic

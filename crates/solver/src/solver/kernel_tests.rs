@@ -1,10 +1,12 @@
 //! The vectorised kernel against the scalar oracle, bit for bit.
 
 use polydem_core::rng::stream;
+use polydem_core::{ParticleTable, Vec3};
 use rand::RngExt as _;
 
-use super::*;
-use crate::config::{ContactConfig, PhaseMaterial, PlaneWall};
+use crate::config::{ContactConfig, KernelChoice, PhaseMaterial, PlaneWall, SolverConfig};
+
+use super::Solver;
 
 /// A random polydisperse aggregate that exercises every kind of lane: `n` spheres of
 /// diameters 1–3 mm (every 25th 6 mm), each placed against a random earlier one with an
@@ -153,8 +155,8 @@ fn state(s: &Solver) -> Vec<(&'static str, Vec<[u64; 3]>)> {
         ("spin", bits(&s.omega)),
         ("force", bits(&s.force)),
         ("torque", bits(&s.torque)),
-        ("tangential springs", bits(&s.pair_xi)),
-        ("rolling springs", bits(&s.pair_roll)),
+        ("tangential springs", bits(&s.springs.xi)),
+        ("rolling springs", bits(&s.springs.roll)),
     ]
 }
 
@@ -162,13 +164,13 @@ fn state(s: &Solver) -> Vec<(&'static str, Vec<[u64; 3]>)> {
 /// its spring was reset to the Coulomb cap, |k_t ξ| = μ|F_n| (to rounding), sticks otherwise.
 fn slide_stick(s: &Solver) -> (usize, usize) {
     let (mut slide, mut stick) = (0, 0);
-    if s.pair_xi.is_empty() {
+    if s.springs.xi.is_empty() {
         return (0, 0);
     }
-    for p in 0..s.list.pj.len() {
-        let (i, j) = (s.list.pi[p] as usize, s.list.pj[p] as usize);
-        let xi = s.pair_xi[p];
-        if xi == Vec3::zeros() || s.pair_touch[p] == 0 {
+    for p in 0..s.lists.pairs.pj.len() {
+        let (i, j) = (s.lists.pairs.pi[p] as usize, s.lists.pairs.pj[p] as usize);
+        let xi = s.springs.xi[p];
+        if xi == Vec3::zeros() || s.springs.touch[p] == 0 {
             continue;
         }
         let d = (s.pos[j] - s.pos[i]).norm();
@@ -250,8 +252,8 @@ fn the_exactly_touching_pair_is_listed_and_gets_no_force() {
             s.id.iter().position(|&i| i == n as u64 - 1).unwrap(),
             s.id.iter().position(|&i| i == n as u64).unwrap(),
         );
-        let listed = (0..s.list.pj.len()).any(|p| {
-            let (i, j) = (s.list.pi[p] as usize, s.list.pj[p] as usize);
+        let listed = (0..s.lists.pairs.pj.len()).any(|p| {
+            let (i, j) = (s.lists.pairs.pi[p] as usize, s.lists.pairs.pj[p] as usize);
             (i, j) == (a, b) || (i, j) == (b, a)
         });
         assert!(listed, "{level:?}");

@@ -6,7 +6,16 @@
 //! arrivals' copies where the pair's owner is the arrival, or where it is a ghost and the
 //! arrival its partner — the copies the spring carry gives a particle that stayed.
 
-use super::*;
+use std::sync::Arc;
+
+use polydem_core::Vec3;
+
+use crate::domain::Domain;
+use crate::error::{SolverError, config_err};
+use crate::exact::ExactSum;
+
+use super::Solver;
+use super::wall_contacts::{PairHist, WallHist};
 
 /// A spring carried with a particle: (owner id, partner id, tangential, rolling).
 type Carried = (u64, u64, Vec3, Vec3);
@@ -65,7 +74,7 @@ impl Solver {
         self.remove_where(&keep);
         self.check_ghost_width(0.0)?;
         let pool = Arc::clone(&self.pool);
-        let sort = self.sort_every > 0;
+        let sort = self.lists.sort_every > 0;
         pool.install(|| self.rebuild(sort));
         Ok(())
     }
@@ -135,16 +144,6 @@ impl Solver {
         ExactSum::from_wire(&w).value()
     }
 
-    /// The energy that came or went with this rank's particles since the last rebuild,
-    /// summed over the ranks, into the guard's budget.
-    pub(super) fn fold_energy_events(&mut self) {
-        let e = std::mem::take(&mut self.energy_events);
-        let v = self.global_sum(&e);
-        if v != 0.0 {
-            self.energy_budget += v;
-        }
-    }
-
     /// At a rebuild on several ranks: send the owned particles that another rank now owns,
     /// take the ones sent here. `old_id`/`old_owned`: the current list's ids and owned count
     /// (its springs are still indexed by them).
@@ -159,7 +158,7 @@ impl Solver {
         let (me, n) = (d.rank(), self.len());
         // The list's index of each particle now (u32::MAX: not in it).
         let mut old_of = vec![u32::MAX; n];
-        match &self.removed_map {
+        match &self.lists.removed_map {
             None => (0..n.min(old_owned)).for_each(|i| old_of[i] = i as u32),
             Some(m) => {
                 for (o, &c) in m.iter().enumerate() {
@@ -170,7 +169,7 @@ impl Solver {
             }
         }
         // The balancer's load: each particle and the pairs it owns in the current list.
-        let l = &self.list;
+        let l = &self.lists.pairs;
         let weight: Vec<u64> = old_of
             .iter()
             .map(|&o| {
@@ -229,13 +228,8 @@ impl Solver {
         }
         let mut springs: Vec<Carried> = Vec::new();
         if o != u32::MAX {
-            let (l, o) = (&self.list, o as usize);
-            let at = |p: usize| {
-                (
-                    self.pair_xi.get(p).copied().unwrap_or_default(),
-                    self.pair_roll.get(p).copied().unwrap_or_default(),
-                )
-            };
+            let (l, o) = (&self.lists.pairs, o as usize);
+            let at = |p: usize| self.springs.at(p);
             for p in l.start[o] as usize..l.start[o + 1] as usize {
                 let (xi, roll) = at(p);
                 if xi != Vec3::zeros() || roll != Vec3::zeros() {
@@ -250,9 +244,9 @@ impl Solver {
                 }
             }
         }
-        w.extend([self.wall_hist[i].len() as u64, springs.len() as u64]);
+        w.extend([self.walls.hist[i].len() as u64, springs.len() as u64]);
         debug_assert_eq!(w.len(), HEAD);
-        for h in &self.wall_hist[i] {
+        for h in &self.walls.hist[i] {
             w.push(u64::from(h.obj));
             push3(&mut w, &h.point);
             push3(&mut w, &h.h.xi);
@@ -297,7 +291,7 @@ impl Solver {
             });
             k += WALL_WORDS;
         }
-        self.wall_hist.push(walls);
+        self.walls.hist.push(walls);
         let springs = (0..ns)
             .map(|s| {
                 let r = &w[k + s * PAIR_WORDS..k + (s + 1) * PAIR_WORDS];
@@ -307,39 +301,13 @@ impl Solver {
         Arrival { index, springs }
     }
 
-    /// The pair of the current list that owned particle `x` holds a copy of, for the spring
-    /// of (owner id, partner id): its own pair when it is the owner (in its run, by the
-    /// partner's id), or the pair it is the partner of when the owner is a ghost (in its
-    /// reverse run, by the owner's id), as the spring carry gives them.
-    pub(super) fn copy_slot(&self, x: usize, owner: u64, partner: u64) -> Option<usize> {
-        let (l, n, id) = (&self.list, self.list_owned, &self.list_id);
-        if owner == id[x] {
-            let (s, e) = (l.start[x] as usize, l.start[x + 1] as usize);
-            l.pj[s..e]
-                .binary_search_by_key(&partner, |&j| id[j as usize])
-                .ok()
-                .map(|k| s + k)
-        } else {
-            let run = &l.rev_pair[l.rev_start[x] as usize..l.rev_start[x + 1] as usize];
-            run.binary_search_by_key(&owner, |&r| id[l.pi[r as usize] as usize])
-                .ok()
-                .map(|k| run[k] as usize)
-                .filter(|&r| l.pi[r] as usize >= n)
-        }
-    }
-
     /// After the new list is built and the staying particles' springs carried: the arrivals'
     /// copies (`at`: each arrival's index in the new list).
     pub(super) fn take_arrival_springs(&mut self, arrivals: &[Arrival], at: &[usize]) {
         for (a, &x) in arrivals.iter().zip(at) {
             for &(owner, partner, xi, roll) in &a.springs {
-                if let Some(p) = self.copy_slot(x, owner, partner) {
-                    if let Some(v) = self.pair_xi.get_mut(p) {
-                        *v = xi;
-                    }
-                    if let Some(v) = self.pair_roll.get_mut(p) {
-                        *v = roll;
-                    }
+                if let Some(p) = self.lists.copy_slot(x, owner, partner) {
+                    self.springs.set(p, xi, roll);
                 }
             }
         }

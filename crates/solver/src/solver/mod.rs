@@ -1,28 +1,22 @@
 //! The solver: its state and construction; each responsibility of a step lives in a file of
-//! its own (see the module list below).
+//! its own (see the module list below), and each group of the state that one file owns is a
+//! struct of that file (`Lists`, `PairSprings`, `WallContacts`, `Guard`).
 
 use std::collections::HashSet;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 use std::time::Instant;
 
-use polydem_core::observer::{FrameView, Observer, StepStats};
+use polydem_core::observer::FrameView;
 use polydem_core::{ParticleTable, Vec3};
-use rayon::prelude::*;
 
-use crate::config::{IntegratorKind, KernelChoice, SolverConfig, TimeStepRule};
-use crate::contact::registry::{ContactSpec, LawVisitor, NormalKind, TangentialKind};
-use crate::contact::{
-    ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel, hertz_contact_time,
-    lsd_contact_time,
-};
-use crate::domain::{AXES, Domain, GhostSource, GhostTable, PeriodicDomain};
+use crate::config::{IntegratorKind, SolverConfig, TimeStepRule};
+use crate::contact::RollingModel;
+use crate::contact::registry::{ContactSpec, TangentialKind};
+use crate::domain::{Domain, GhostTable, OwnedFrame};
 use crate::error::{SolverError, config_err};
-use crate::exact::ExactSum;
-use crate::neighbor::{self, PairList};
+use crate::kin::Kin;
+use crate::outlet::{OutletShape, OutletStats};
 use crate::params::{ParamTable, resolve};
-use crate::timestep::stability_limit;
-use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
 /// Capture and restore of the whole state, for checkpoints.
 pub(crate) mod checkpoint;
@@ -43,73 +37,40 @@ mod rebuild;
 mod remove;
 mod run;
 mod simd;
+mod springs;
 mod summary;
-mod time_step;
+/// The time step and the integrators' stability limits (public as `crate::timestep`).
+pub mod time_step;
+mod wall_contacts;
 
-use kernel::*;
-use pairs::*;
-use particle_pass::*;
+use guard::Guard;
+use pairs::PartnerOut;
 use periodic::check_periodic;
+use rebuild::Lists;
 use simd::Lanes;
+use springs::PairSprings;
 pub use summary::{ModelSummary, SolverWarning};
+use wall_contacts::WallContacts;
 
 /// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
 /// default splitting leaves about four pieces for two threads, too few to even out a bed
 /// beside free-falling particles).
 const GRAIN: usize = 256;
 
-/// Per-contact springs (tangential and rolling).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub(crate) struct PairHist {
-    xi: Vec3,
-    roll: Vec3,
-}
-
-/// What the pair kernel reads of a particle, packed in one cache line (aligned, so a
-/// partner's never straddles two): velocities at the force's time, mass, phase (0-based);
-/// position and radius are in `kp`. Ghosts get theirs from their sources
-/// ([`crate::Domain::forward`]). Laid out as eight 8-byte words in this order, so the lane
-/// kernel reads it as two rows of four ([`Kin::rows`]).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-#[repr(C, align(64))]
-pub struct Kin {
-    /// Velocity at the force's time, m/s.
-    pub v: Vec3,
-    /// Angular velocity at the force's time, rad/s.
-    pub w: Vec3,
-    /// Mass, kg.
-    pub m: f64,
-    /// Phase, 0-based (a whole word, so the record is eight words).
-    pub phase: u64,
-}
-
-impl Kin {
-    /// The record as two rows of four words: (vx, vy, vz, ωx) and (ωy, ωz, m, phase bits).
-    #[inline(always)]
-    fn rows(&self) -> [[f64; 4]; 2] {
-        [
-            [self.v.x, self.v.y, self.v.z, self.w.x],
-            [self.w.y, self.w.z, self.m, f64::from_bits(self.phase)],
-        ]
-    }
-}
-
 /// The DEM solver. Build it with [`Solver::new`], step it with [`Solver::step`] or
 /// [`Solver::run_until`].
 pub struct Solver {
+    // the model
     spec: ContactSpec,
     table: ParamTable,
     gravity: Vec3,
     integrator: IntegratorKind,
     rule: TimeStepRule,
     hertz_v_ref: f64,
-    guard: crate::config::GuardConfig,
-    /// Steps between guard checks: the configured interval, or fewer when a contact lasts
-    /// fewer than twice that many steps (at least two checks per collision time, so energy
-    /// gained in one short contact is caught as soon as it ends).
-    guard_every: u64,
     phases_density: Vec<f64>,
     phases_min_d: Vec<Option<f64>>,
+    rotation: bool,
+    history: bool,
     // particle state
     id: Vec<u64>,
     ids: HashSet<u64>,
@@ -125,16 +86,20 @@ pub struct Solver {
     force: Vec<Vec3>,
     torque: Vec<Vec3>,
     has_spin: bool,
-    // neighbours and walls
-    list: PairList,
-    /// Global ids of the particles `list` indexes, as at its build (a later sort renumbers
-    /// the particles; the springs are carried by these ids): owned, then ghosts.
-    list_id: Vec<u64>,
-    /// Owned particles when `list` was built (the rest of `list_id` are ghosts).
-    list_owned: usize,
-    /// After outlets removed particles since `list` was built: each of its owned particles'
-    /// index now (`u32::MAX`: removed), for the rebuild's spring carry.
-    removed_map: Option<Vec<u32>>,
+    /// What the pair kernel reads per particle (owned, then ghosts): velocities at the force's
+    /// time, mass, phase.
+    kin: Vec<Kin>,
+    /// Position and radius, packed: all a non-touching listed pair reads.
+    kp: Vec<[f64; 4]>,
+    /// Largest |v| in `kin` (bounds the dashpot reach of any pair).
+    v_max: f64,
+    // neighbours, springs and walls
+    lists: Lists,
+    springs: PairSprings,
+    /// The partners' shares, in reverse-index order (see [`PartnerOut`]).
+    partner_out: Vec<PartnerOut>,
+    walls: WallContacts,
+    // the sub-domain
     /// The sub-domain (None: open space, no ghosts).
     domain: Option<Box<dyn Domain>>,
     /// Largest diameter the run declared it can hold (the ghost width's base), m.
@@ -145,43 +110,13 @@ pub struct Solver {
     wraps: u64,
     /// Particles sent to another rank so far.
     migrations: u64,
-    /// Tangential springs per listed pair (empty without tangential history).
-    pair_xi: Vec<Vec3>,
-    /// Rolling springs per listed pair (empty without EPSD).
-    pair_roll: Vec<Vec3>,
-    /// The partners' shares, in reverse-index order (see [`PartnerOut`]).
-    partner_out: Vec<PartnerOut>,
-    pair_touch: Vec<u8>,
-    kin: Vec<Kin>,
-    /// Position and radius, packed: all a non-touching listed pair reads.
-    kp: Vec<[f64; 4]>,
-    /// Largest |v| in `kin` (bounds the dashpot reach of any pair).
-    v_max: f64,
-    x_build: Vec<Vec3>,
-    /// Each particle's half-skin since the last rebuild (see `half_skins`).
-    half_skin: Vec<f64>,
-    /// The pair pass's look-ahead at the last force evaluation (the linear dashpot's dt·v_max,
-    /// 0 for Hertz): a particle triggers a rebuild once it has moved more than its half-skin
-    /// less this, so that no left-out pair can come within the look-ahead either (twice the
-    /// half-look-ahead each of two particles needs: margin for v_max growing by a step).
-    look_ahead: f64,
-    skin: f64,
-    skin_fixed: bool,
-    wall_start: Vec<u32>,
-    wall_obj: Vec<u32>,
-    wall_tri: Vec<u32>,
-    wall_hist: Vec<Vec<WallHist>>,
-    planes: Vec<Plane>,
-    meshes: Vec<TriMesh>,
     /// Outlets (unit normals) and what left through each; their names apart.
-    outlets: Vec<(crate::outlet::OutletShape, crate::outlet::OutletStats)>,
+    outlets: Vec<(OutletShape, OutletStats)>,
     outlet_names: Vec<String>,
     // run control
     pool: Arc<rayon::ThreadPool>,
     /// The contact kernel's lanes.
     lanes: Lanes,
-    rotation: bool,
-    history: bool,
     /// ½dt: contact velocities are taken at the force's time, v + ½dt·a_prev (`Kin`).
     v_pred: f64,
     dt: f64,
@@ -191,23 +126,8 @@ pub struct Solver {
     time: f64,
     step: u64,
     next_frame: Option<f64>,
-    need_rebuild: bool,
-    /// Closing distance left before a particle added since the last rebuild (it has no pairs
-    /// listed yet) could touch anything: infinite when none is pending. Every step removes
-    /// twice the largest displacement; the list is rebuilt before it runs out.
-    pending_gap: f64,
     forces_valid: bool,
-    energy_budget: f64,
-    /// Energy that entered or left with this rank's particles since the last rebuild (wraps
-    /// along gravity, outlets): exact, so the budget folds them (summed over the ranks) in an
-    /// order that does not depend on the decomposition.
-    energy_events: ExactSum,
-    energy_scale: f64,
-    energy_ready: bool,
-    rebuilds: u64,
-    /// Steps between spatial sorts (0: never) and the step of the last one (None: not yet).
-    sort_every: u64,
-    last_sort: Option<u64>,
+    guard: Guard,
     warnings: Vec<SolverWarning>,
     summary: ModelSummary,
     stats_clock: (Instant, u64),
@@ -270,32 +190,13 @@ impl Solver {
                 threads,
                 reason: e.to_string(),
             })?;
-        let mut planes = Vec::new();
-        for (k, p) in cfg.planes.iter().enumerate() {
-            planes.push(Plane::new(p).ok_or_else(|| {
-                config_err(
-                    format!("planes[{k}]"),
-                    "needs a finite point and a non-zero normal",
-                )
-            })?);
-        }
-        let mut meshes = Vec::new();
-        for (k, m) in cfg.meshes.iter().enumerate() {
-            meshes
-                .push(TriMesh::new(m).map_err(|problem| SolverError::Mesh { index: k, problem })?);
-        }
+        let walls = WallContacts::new(cfg)?;
         let mut outlets = Vec::new();
         for (k, o) in cfg.outlets.iter().enumerate() {
             let shape = o.shape.checked(&format!("outlets[{k}]"))?;
-            outlets.push((shape, crate::outlet::OutletStats::new(cfg.phases.len())));
+            outlets.push((shape, OutletStats::new(cfg.phases.len())));
         }
-        let g = &cfg.guard;
-        if !(g.max_overlap_fraction > 0.0 && g.energy_tolerance > 0.0 && g.check_interval > 0) {
-            return Err(config_err(
-                "guard",
-                "max_overlap_fraction and energy_tolerance must be > 0, check_interval ≥ 1",
-            ));
-        }
+        let guard = Guard::new(&cfg.guard)?;
         if let Some(s) = cfg.skin
             && !(s.is_finite() && s > 0.0)
         {
@@ -311,9 +212,9 @@ impl Solver {
             rotation,
             contact_history: history,
             integrator: cfg.integrator.name(),
-            planes: planes.len(),
-            meshes: meshes.len(),
-            mesh_triangles: meshes.iter().map(|m| m.tris.len()).sum(),
+            planes: walls.planes.len(),
+            meshes: walls.meshes.len(),
+            mesh_triangles: walls.triangles(),
             threads,
             kernel: lanes.name(),
             skin: 0.0,
@@ -326,10 +227,10 @@ impl Solver {
             integrator: cfg.integrator,
             rule: cfg.time_step,
             hertz_v_ref: cfg.hertz_reference_speed.unwrap_or(0.0),
-            guard: cfg.guard,
-            guard_every: cfg.guard.check_interval,
             phases_density: cfg.phases.iter().map(|p| p.density).collect(),
             phases_min_d: cfg.phases.iter().map(|p| p.min_diameter).collect(),
+            rotation,
+            history,
             id: Vec::new(),
             ids: HashSet::new(),
             phase1: Vec::new(),
@@ -344,39 +245,25 @@ impl Solver {
             force: Vec::new(),
             torque: Vec::new(),
             has_spin: false,
-            list: PairList::default(),
-            list_id: Vec::new(),
-            list_owned: 0,
-            removed_map: None,
+            kin: Vec::new(),
+            kp: Vec::new(),
+            v_max: 0.0,
+            lists: Lists::new(cfg),
+            springs: PairSprings::new(
+                spec.tangential != TangentialKind::None,
+                spec.rolling.has_history(),
+            ),
+            partner_out: Vec::new(),
+            walls,
             domain: None,
             max_diameter: 0.0,
             ghosts: GhostTable::default(),
             wraps: 0,
             migrations: 0,
-            pair_xi: Vec::new(),
-            pair_roll: Vec::new(),
-            partner_out: Vec::new(),
-            pair_touch: Vec::new(),
-            kin: Vec::new(),
-            kp: Vec::new(),
-            v_max: 0.0,
-            x_build: Vec::new(),
-            half_skin: Vec::new(),
-            look_ahead: 0.0,
-            skin: cfg.skin.unwrap_or(0.0),
-            skin_fixed: cfg.skin.is_some(),
-            wall_start: vec![0],
-            wall_obj: Vec::new(),
-            wall_tri: Vec::new(),
-            wall_hist: Vec::new(),
-            planes,
-            meshes,
             outlets,
             outlet_names: cfg.outlets.iter().map(|o| o.name.clone()).collect(),
             pool: Arc::new(pool),
             lanes,
-            rotation,
-            history,
             v_pred: 0.0,
             dt: 0.0,
             t_c: f64::INFINITY,
@@ -384,16 +271,8 @@ impl Solver {
             time: 0.0,
             step: 0,
             next_frame: None,
-            need_rebuild: true,
-            pending_gap: f64::INFINITY,
             forces_valid: false,
-            energy_budget: 0.0,
-            energy_events: ExactSum::new(),
-            energy_scale: 0.0,
-            energy_ready: false,
-            rebuilds: 0,
-            sort_every: cfg.sort_every,
-            last_sort: None,
+            guard,
             warnings: Vec::new(),
             summary,
             stats_clock: (Instant::now(), 0),
@@ -413,7 +292,7 @@ impl Solver {
         s.set_time_step(true)?;
         s.check_ghost_width(0.0)?;
         let pool = Arc::clone(&s.pool);
-        let sort = s.sort_every > 0;
+        let sort = s.lists.sort_every > 0;
         pool.install(|| s.rebuild(sort));
         Ok(s)
     }
@@ -444,12 +323,12 @@ impl Solver {
     }
     /// Neighbour-list rebuilds so far.
     pub fn rebuilds(&self) -> u64 {
-        self.rebuilds
+        self.lists.rebuilds
     }
     /// Pairs in the Verlet list (touching or within the skin; a pair across a periodic face
     /// is listed from both sides).
     pub fn listed_pairs(&self) -> usize {
-        self.list.pj.len()
+        self.lists.pairs.pj.len()
     }
     /// Ghosts (periodic images) at the last rebuild.
     pub fn ghosts(&self) -> usize {
@@ -515,7 +394,7 @@ impl Solver {
     /// Wall candidates (planes and triangles within r + skin) of particle index `k`: only
     /// these are tested for contact, so particles away from walls never query them.
     pub fn wall_candidates(&self, k: usize) -> usize {
-        (self.wall_start[k + 1] - self.wall_start[k]) as usize
+        (self.walls.start[k + 1] - self.walls.start[k]) as usize
     }
 
     /// Set the velocity of particle at index `k` (tests and scripted scenes).
@@ -563,8 +442,7 @@ impl Solver {
 
     /// The frame of the whole run, in id order, on rank 0 (None on the other ranks; every
     /// rank must call it at the same point). Serial: this solver's particles, in id order.
-    pub fn root_frame(&self) -> Option<crate::domain::OwnedFrame> {
-        use crate::domain::OwnedFrame;
+    pub fn root_frame(&self) -> Option<OwnedFrame> {
         let spin = self.rotation || self.has_spin;
         let local = OwnedFrame::encode(&self.frame());
         let all = match &self.domain {

@@ -3,11 +3,14 @@
 //! indices differ from a serial run's, so pair orientation, partner order, the reverse index and
 //! the carried springs must all follow the global ids.
 
+use polydem_core::ParticleTable;
 use polydem_core::rng::stream;
 use rand::RngExt as _;
 
+use crate::config::KernelChoice;
+
+use super::Solver;
 use super::kernel_tests::{config, laws};
-use super::*;
 
 /// `t` with its rows in a random order (a Fisher–Yates shuffle from a named stream).
 fn shuffled(t: &ParticleTable, seed: u64) -> ParticleTable {

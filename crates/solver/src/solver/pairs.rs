@@ -12,7 +12,17 @@
 //! into the pair's reverse-index slot ([`PartnerOut`]), which the per-particle pass sums in a
 //! fixed order.
 
-use super::*;
+use std::sync::atomic::AtomicU64;
+use std::sync::atomic::Ordering::Relaxed;
+
+use polydem_core::Vec3;
+use rayon::prelude::*;
+
+use crate::contact::{NormalModel, TangentialModel};
+
+use super::Solver;
+use super::kernel::{pair_kernel, separation};
+use super::simd;
 
 /// What the partner of a pair receives: the force on the owner (the partner gets its
 /// opposite) and the partner's torque, zeros while apart. It is stored in the pair's slot of
@@ -114,21 +124,21 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
     } else {
         0.0
     };
-    s.look_ahead = pad;
-    let mut touch = std::mem::take(&mut s.pair_touch);
-    let mut xis = std::mem::take(&mut s.pair_xi);
-    let mut rolls = std::mem::take(&mut s.pair_roll);
+    s.lists.look_ahead = pad;
+    let mut touch = std::mem::take(&mut s.springs.touch);
+    let mut xis = std::mem::take(&mut s.springs.xi);
+    let mut rolls = std::mem::take(&mut s.springs.roll);
     let mut force = std::mem::take(&mut s.force);
     let mut torque = std::mem::take(&mut s.torque);
     // Ghost owners' sums (their pairs' partner shares are what counts) go to scratch entries
     // after the owned particles', dropped below.
     let owned = force.len();
-    let all = s.list.start.len().saturating_sub(1).max(owned);
+    let all = s.lists.pairs.start.len().saturating_sub(1).max(owned);
     force.resize(all, Vec3::zeros());
     torque.resize(all, Vec3::zeros());
     {
         let sr: &Solver = s;
-        let start = &sr.list.start;
+        let start = &sr.lists.pairs.start;
         let n = force.len();
         let nb = n.div_ceil(BLOCK);
         let bstart: Vec<u32> = (0..=nb).map(|b| start[(b * BLOCK).min(n)]).collect();
@@ -167,9 +177,9 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
                 });
             });
     }
-    s.pair_touch = touch;
-    s.pair_xi = xis;
-    s.pair_roll = rolls;
+    s.springs.touch = touch;
+    s.springs.xi = xis;
+    s.springs.roll = rolls;
     force.truncate(owned);
     torque.truncate(owned);
     s.force = force;
@@ -188,7 +198,7 @@ pub(super) fn compact(
     sp: &mut BlockSprings<'_>,
     cs: &mut Contacts,
 ) {
-    let start = &sr.list.start;
+    let start = &sr.lists.pairs.start;
     let (a0, e0) = (start[owners.start] as usize, start[owners.end] as usize);
     if cs.pair.len() < e0 - a0 + PAD {
         cs.pair.resize(e0 - a0 + PAD, 0);
@@ -200,7 +210,7 @@ pub(super) fn compact(
     for i in owners {
         let qi = sr.kp[i];
         let (a, e) = (start[i] as usize, start[i + 1] as usize);
-        for (p, &j) in (a..e).zip(&sr.list.pj[a..e]) {
+        for (p, &j) in (a..e).zip(&sr.lists.pairs.pj[a..e]) {
             let qj = &sr.kp[j as usize];
             let (_, d2) = separation(&qi, qj);
             let reach = qi[3] + qj[3] + pad;
@@ -214,7 +224,7 @@ pub(super) fn compact(
                 // Parted: its springs and share are reset (a spring is only set while touching).
                 tch[k] = 0;
                 let z = Vec3::zeros();
-                sr.partner_out[sr.list.rev_pos[p] as usize].set(&z, &z);
+                sr.partner_out[sr.lists.pairs.rev_pos[p] as usize].set(&z, &z);
                 if has_xi {
                     sp.xi[k] = z;
                 }
@@ -306,7 +316,7 @@ pub(super) fn accumulate(
     for c in 0..n {
         let (p, li) = (pair[c] as usize, owner[c] as usize - i0);
         let k = p - base;
-        let slot = sr.list.rev_pos[p] as usize;
+        let slot = sr.lists.pairs.rev_pos[p] as usize;
         if hit[c] != 0 {
             let fij = Vec3::new(o[0][c], o[1][c], o[2][c]);
             fs[li] += fij;

@@ -1,8 +1,15 @@
 //! The solver's side of its sub-domain ([`crate::domain`]): the checks of a periodic box, the
 //! wrap and the ghost layer at rebuilds, the forward refresh of the ghosts every step.
 
-use super::*;
-use crate::domain::{PeriodicBox, shifted};
+use polydem_core::Vec3;
+
+use crate::config::{PeriodicBox, SolverConfig};
+use crate::domain::{AXES, GhostSource, GhostTable, PeriodicDomain, shifted};
+use crate::error::{SolverError, config_err};
+use crate::kin::Kin;
+use crate::outlet::OutletShape;
+
+use super::Solver;
 
 /// Check a periodic box against the rest of the configuration; its ghost width is checked
 /// once the skin is known ([`Solver::check_ghost_width`]).
@@ -50,17 +57,15 @@ pub(super) fn check_periodic(
     // tested where it is in the period).
     for (k, o) in cfg.outlets.iter().enumerate() {
         let bad = match &o.shape {
-            crate::outlet::OutletShape::Plane { normal, .. } => {
-                axes().find(|&a| normal[a] != 0.0).map(|a| {
-                    let why = format!(
-                        "its normal {normal:?} has a {} component: an outlet plane beside a \
+            OutletShape::Plane { normal, .. } => axes().find(|&a| normal[a] != 0.0).map(|a| {
+                let why = format!(
+                    "its normal {normal:?} has a {} component: an outlet plane beside a \
                          periodic axis must be parallel to it",
-                        AXES[a]
-                    );
-                    (a, why)
-                })
-            }
-            crate::outlet::OutletShape::Box { min, max } => axes()
+                    AXES[a]
+                );
+                (a, why)
+            }),
+            OutletShape::Box { min, max } => axes()
                 .find(|&a| !(lo[a] <= min[a] && max[a] <= hi[a]))
                 .map(|a| {
                     let why = format!(
@@ -100,7 +105,7 @@ impl Solver {
     /// `extra_d`) plus the skin. No listed pair reaches further (half-skins are capped to
     /// fit, [`Solver::rebuild`]).
     pub(super) fn ghost_width(&self, extra_d: f64) -> f64 {
-        self.largest_diameter(extra_d) + self.skin
+        self.largest_diameter(extra_d) + self.lists.skin
     }
 
     /// The largest diameter present (over every rank), declared, or `extra_d`.
@@ -139,7 +144,7 @@ impl Solver {
                          2 × {w} m (largest diameter {} m + skin {} m)",
                         AXES[k],
                         self.largest_diameter(extra_d),
-                        self.skin
+                        self.lists.skin
                     ),
                 ));
             }
@@ -175,11 +180,12 @@ impl Solver {
             let i = i as usize;
             let p = &mut self.pos[i];
             *p = Vec3::new(shifted(p.x, s.x), shifted(p.y, s.y), shifted(p.z, s.z));
-            for h in &mut self.wall_hist[i] {
+            for h in &mut self.walls.hist[i] {
                 let q = &mut h.point;
                 *q = Vec3::new(shifted(q.x, s.x), shifted(q.y, s.y), shifted(q.z, s.z));
             }
-            self.energy_events
+            self.guard
+                .events
                 .add(-(self.mass[i] * self.gravity.dot(&s)));
             self.wraps += 1;
         }
@@ -195,7 +201,7 @@ impl Solver {
                 id: &self.id,
                 pos,
                 radius: &self.radius,
-                half_skin: &self.half_skin,
+                half_skin: &self.lists.half_skin,
             };
             d.ghost_layer(&src, w, &mut g);
         }
@@ -209,7 +215,7 @@ impl Solver {
         let reach = self
             .radius
             .iter()
-            .zip(&self.half_skin)
+            .zip(&self.lists.half_skin)
             .map(|(r, h)| r + h)
             .fold(0.0, f64::max);
         let mut w = [2.0 * reach];
@@ -238,7 +244,7 @@ impl Solver {
             return;
         };
         let most = 0.25 * l * (1.0 - 1e-12);
-        for (h, r) in self.half_skin.iter_mut().zip(&self.radius) {
+        for (h, r) in self.lists.half_skin.iter_mut().zip(&self.radius) {
             *h = h.min(most - r);
         }
     }

@@ -1,6 +1,100 @@
-//! Neighbour-list rebuilds, the spatial sort and the packed copies the kernels read.
+//! The neighbour lists (the Verlet pair list over the owned particles and the ghosts after
+//! them, its ids, the build positions and per-particle half-skins, the rebuild trigger and
+//! the spatial sort's cadence), their rebuilds, the spatial sort, and the packed copies the
+//! kernels read (`Kin`, `kp`).
 
-use super::*;
+use polydem_core::Vec3;
+use rayon::prelude::*;
+
+use crate::config::SolverConfig;
+use crate::domain::GhostTable;
+use crate::kin::Kin;
+use crate::neighbor::{self, PairList};
+
+use super::Solver;
+use super::pairs::PartnerOut;
+
+/// The neighbour lists and when to build them again.
+#[derive(Debug, Clone)]
+pub(super) struct Lists {
+    /// The Verlet half list: owned particles first, then the ghosts.
+    pub(super) pairs: PairList,
+    /// Global ids of the particles `pairs` indexes, as at its build (a later sort renumbers
+    /// the particles; the springs are carried by these ids): owned, then ghosts.
+    pub(super) id: Vec<u64>,
+    /// Owned particles when `pairs` was built (the rest of `id` are ghosts).
+    pub(super) owned: usize,
+    /// After outlets removed particles since `pairs` was built: each of its owned particles'
+    /// index now (`u32::MAX`: removed), for the rebuild's spring carry.
+    pub(super) removed_map: Option<Vec<u32>>,
+    /// Positions at the last build.
+    pub(super) x_build: Vec<Vec3>,
+    /// Each particle's half-skin since the last rebuild (see `half_skins`).
+    pub(super) half_skin: Vec<f64>,
+    /// The pair pass's look-ahead at the last force evaluation (the linear dashpot's dt·v_max,
+    /// 0 for Hertz): a particle triggers a rebuild once it has moved more than its half-skin
+    /// less this, so that no left-out pair can come within the look-ahead either (twice the
+    /// half-look-ahead each of two particles needs: margin for v_max growing by a step).
+    pub(super) look_ahead: f64,
+    /// Verlet skin, m.
+    pub(super) skin: f64,
+    /// Whether the skin was configured (else it follows the smallest diameter).
+    pub(super) skin_fixed: bool,
+    /// The lists must be built again before the next force evaluation.
+    pub(super) need_rebuild: bool,
+    /// Closing distance left before a particle added since the last rebuild (it has no pairs
+    /// listed yet) could touch anything: infinite when none is pending. Every step removes
+    /// twice the largest displacement; the list is rebuilt before it runs out.
+    pub(super) pending_gap: f64,
+    /// Rebuilds so far.
+    pub(super) rebuilds: u64,
+    /// Steps between spatial sorts (0: never) and the step of the last one (None: not yet).
+    pub(super) sort_every: u64,
+    pub(super) last_sort: Option<u64>,
+}
+
+impl Lists {
+    /// No list yet (the first build is due), with the configured skin and sort cadence.
+    pub(super) fn new(cfg: &SolverConfig) -> Self {
+        Self {
+            pairs: PairList::default(),
+            id: Vec::new(),
+            owned: 0,
+            removed_map: None,
+            x_build: Vec::new(),
+            half_skin: Vec::new(),
+            look_ahead: 0.0,
+            skin: cfg.skin.unwrap_or(0.0),
+            skin_fixed: cfg.skin.is_some(),
+            need_rebuild: true,
+            pending_gap: f64::INFINITY,
+            rebuilds: 0,
+            sort_every: cfg.sort_every,
+            last_sort: None,
+        }
+    }
+
+    /// The pair of the current list that owned particle `x` holds a copy of, for the spring
+    /// of (owner id, partner id): its own pair when it is the owner (in its run, by the
+    /// partner's id), or the pair it is the partner of when the owner is a ghost (in its
+    /// reverse run, by the owner's id), as the spring carry gives them.
+    pub(super) fn copy_slot(&self, x: usize, owner: u64, partner: u64) -> Option<usize> {
+        let (l, n, id) = (&self.pairs, self.owned, &self.id);
+        if owner == id[x] {
+            let (s, e) = (l.start[x] as usize, l.start[x + 1] as usize);
+            l.pj[s..e]
+                .binary_search_by_key(&partner, |&j| id[j as usize])
+                .ok()
+                .map(|k| s + k)
+        } else {
+            let run = &l.rev_pair[l.rev_start[x] as usize..l.rev_start[x + 1] as usize];
+            run.binary_search_by_key(&owner, |&r| id[l.pi[r as usize] as usize])
+                .ok()
+                .map(|k| run[k] as usize)
+                .filter(|&r| l.pi[r] as usize >= n)
+        }
+    }
+}
 
 impl Solver {
     /// Half-skins for the next list: skin/2, widened for the particles faster than the 90th
@@ -11,7 +105,7 @@ impl Solver {
     /// and one at up to 4 v_q use up their skins at the same time. Which pairs are listed
     /// changes, not which touch: results are identical to a uniform skin's.
     pub(super) fn half_skins(&self) -> Vec<f64> {
-        let s0 = 0.5 * self.skin;
+        let s0 = 0.5 * self.lists.skin;
         let speed: Vec<f64> = self.vel.iter().map(|v| v.norm()).collect();
         let n = self.global_len();
         if n < 10 {
@@ -44,8 +138,8 @@ impl Solver {
     /// rest is rebuilt by [`Solver::rebuild`], which must follow). Returns each old index's
     /// new index, or None when the order is unchanged.
     pub(super) fn sort_particles(&mut self) -> Option<Vec<u32>> {
-        self.last_sort = Some(self.step);
-        let order = neighbor::cell_order(&self.pos, &self.radius, 0.5 * self.skin);
+        self.lists.last_sort = Some(self.step);
+        let order = neighbor::cell_order(&self.pos, &self.radius, 0.5 * self.lists.skin);
         if order.iter().enumerate().all(|(k, &o)| o as usize == k) {
             return None;
         }
@@ -68,7 +162,7 @@ impl Solver {
         permute(&mut self.omega, &order);
         permute(&mut self.force, &order);
         permute(&mut self.torque, &order);
-        permute(&mut self.wall_hist, &order);
+        permute(&mut self.walls.hist, &order);
         // `kin`, `kp`, `x_build`, `half_skin` and the wall candidates are rewritten by the
         // rebuild; the springs are carried into its list.
         let mut new_of_old = vec![0u32; order.len()];
@@ -83,14 +177,14 @@ impl Solver {
     /// ghost layer (their images near the faces) is made anew and listed after them.
     pub(super) fn rebuild(&mut self, sort: bool) {
         // The ids the current list indexes, before a sort renumbers the particles.
-        let old_id = std::mem::take(&mut self.list_id);
-        let old_owned = self.list_owned;
+        let old_id = std::mem::take(&mut self.lists.id);
+        let old_owned = self.lists.owned;
         self.wrap_periodic();
         // On several ranks: particles whose centre is now another rank's move there, with
         // their springs (kept here until the new list takes them).
         let arrivals = self.migrate(&old_id, old_owned);
         let renumbered = if sort { self.sort_particles() } else { None };
-        self.half_skin = self.half_skins();
+        self.lists.half_skin = self.half_skins();
         self.cap_half_skins();
         let n = self.pos.len();
         self.ghosts = if self.domain.is_some() {
@@ -101,13 +195,13 @@ impl Solver {
         };
         let mut list_id = self.id.clone();
         let new = if self.ghosts.is_empty() {
-            neighbor::build(&self.pos, &self.radius, &self.half_skin, &self.id, n)
+            neighbor::build(&self.pos, &self.radius, &self.lists.half_skin, &self.id, n)
         } else {
             // Owned particles, then the ghosts, as the pair pass will see them.
             let (mut p, mut r, mut h) = (
                 self.pos.clone(),
                 self.radius.clone(),
-                self.half_skin.clone(),
+                self.lists.half_skin.clone(),
             );
             p.extend_from_slice(&self.ghosts.pos);
             r.extend_from_slice(&self.ghosts.radius);
@@ -119,13 +213,13 @@ impl Solver {
             .clone()
             .unwrap_or_else(|| (0..n as u32).collect::<Vec<u32>>());
         // Particles removed since the last build: old index → index before the sort → now.
-        let new_of_old = match self.removed_map.take() {
+        let new_of_old = match self.lists.removed_map.take() {
             None => sorted,
             Some(m) => super::remove::then(&m, &sorted),
         };
         let (old_l, new_l) = (
             neighbor::Listed {
-                list: &self.list,
+                list: &self.lists.pairs,
                 id: &old_id,
                 owned: old_owned,
             },
@@ -135,18 +229,10 @@ impl Solver {
                 owned: n,
             },
         );
-        let carry = |old: &[Vec3]| neighbor::carry_history(old_l, old, new_l, &new_of_old);
-        if self.spec.tangential != TangentialKind::None {
-            self.pair_xi = carry(&self.pair_xi);
-            self.pair_xi.resize(new.pj.len(), Vec3::zeros());
-        }
-        if self.spec.rolling.has_history() {
-            self.pair_roll = carry(&self.pair_roll);
-            self.pair_roll.resize(new.pj.len(), Vec3::zeros());
-        }
-        self.list = new;
-        self.list_id = list_id;
-        self.list_owned = n;
+        self.springs.carry(old_l, new_l, &new_of_old, new.pj.len());
+        self.lists.pairs = new;
+        self.lists.id = list_id;
+        self.lists.owned = n;
         if !arrivals.is_empty() {
             let at: Vec<usize> = arrivals
                 .iter()
@@ -156,20 +242,15 @@ impl Solver {
         }
         self.partner_out.clear();
         self.partner_out
-            .resize_with(self.list.pj.len(), PartnerOut::default);
+            .resize_with(self.lists.pairs.pj.len(), PartnerOut::default);
         // `touch` also tells the pair pass which springs may be set (it reads a spring only
         // where the pair touched last step): mark the carried ones.
-        self.pair_touch.clear();
-        self.pair_touch.resize(self.list.pj.len(), 0);
-        let set = |v: Option<&Vec3>| v.is_some_and(|v| *v != Vec3::zeros());
-        for (k, t) in self.pair_touch.iter_mut().enumerate() {
-            *t = u8::from(set(self.pair_xi.get(k)) || set(self.pair_roll.get(k)));
-        }
-        self.x_build.clone_from(&self.pos);
+        self.springs.mark_carried(self.lists.pairs.pj.len());
+        self.lists.x_build.clone_from(&self.pos);
         self.find_wall_candidates();
-        self.need_rebuild = false;
-        self.pending_gap = f64::INFINITY;
-        self.rebuilds += 1;
+        self.lists.need_rebuild = false;
+        self.lists.pending_gap = f64::INFINITY;
+        self.lists.rebuilds += 1;
         self.fold_energy_events();
         self.update_kin();
     }
@@ -177,26 +258,9 @@ impl Solver {
     /// Wall candidates at the build positions `x_build`: planes and triangles within r +
     /// skin.
     pub(super) fn find_wall_candidates(&mut self) {
-        let me: &Solver = self;
-        let cands: Vec<Vec<(u32, u32)>> = self
-            .x_build
-            .par_iter()
-            .zip(self.radius.par_iter())
-            .zip(self.half_skin.par_iter())
-            .with_max_len(GRAIN)
-            .map_init(Vec::new, |buf, ((p, r), h)| me.walls_near(p, *r, *h, buf))
-            .collect();
-        self.wall_start.clear();
-        self.wall_start.push(0);
-        self.wall_obj.clear();
-        self.wall_tri.clear();
-        for c in cands {
-            for (o, t) in c {
-                self.wall_obj.push(o);
-                self.wall_tri.push(t);
-            }
-            self.wall_start.push(self.wall_obj.len() as u32);
-        }
+        let l = &self.lists;
+        self.walls
+            .find_candidates(&l.x_build, &self.radius, &l.half_skin);
     }
 
     pub(super) fn update_kin(&mut self) {

@@ -5,7 +5,12 @@
 //! follows at once, through the map of old to new indices (pairs with a removed particle are
 //! dropped). `kp`/`kin` (owned particles, then ghosts) are rewritten by that rebuild.
 
-use super::*;
+use polydem_core::Vec3;
+use rayon::prelude::*;
+
+use crate::outlet::OutletStats;
+
+use super::{GRAIN, Solver};
 
 impl Solver {
     /// Check the outlets after a drift: remove the particles that reached one and count them.
@@ -65,7 +70,7 @@ impl Solver {
                 st.last = Some(self.time);
                 // The energy it carries leaves the guard's budget with it.
                 let (m, r) = (self.mass[i], self.radius[i]);
-                self.energy_events.add(
+                self.guard.events.add(
                     -(0.5 * m * self.vel[i].norm_squared()
                         + 0.2 * m * r * r * self.omega[i].norm_squared()
                         - m * self.gravity.dot(&self.pos[i])),
@@ -109,27 +114,27 @@ impl Solver {
         compact(&mut self.omega, keep);
         compact(&mut self.force, keep);
         compact(&mut self.torque, keep);
-        compact(&mut self.wall_hist, keep);
+        compact(&mut self.walls.hist, keep);
         // Pair springs stay with the old list, which keeps indexing the particles as they were
-        // (its ids in `list_id`); the rebuild carries them through this map, composed with any
+        // (its ids in `lists.id`); the rebuild carries them through this map, composed with any
         // earlier removal since that list was built (removed particles map to nothing, so their
         // pairs are dropped; their ghosts vanish with the new ghost layer).
-        let map = match self.removed_map.take() {
+        let map = match self.lists.removed_map.take() {
             None => new_of_old,
             Some(prev) => then(&prev, &new_of_old),
         };
-        self.removed_map = Some(map);
-        self.pair_touch.clear();
+        self.lists.removed_map = Some(map);
+        self.springs.touch.clear();
         self.partner_out.clear();
         // Rewritten by the rebuild.
-        self.x_build.clear();
-        self.half_skin.clear();
-        self.need_rebuild = true;
+        self.lists.x_build.clear();
+        self.lists.half_skin.clear();
+        self.lists.need_rebuild = true;
         self.forces_valid = false;
     }
 
     /// What left through each outlet so far, in the configuration's order.
-    pub fn outlet_stats(&self) -> Vec<(&str, &crate::outlet::OutletStats)> {
+    pub fn outlet_stats(&self) -> Vec<(&str, &OutletStats)> {
         self.outlets
             .iter()
             .zip(&self.outlet_names)

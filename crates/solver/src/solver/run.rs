@@ -1,6 +1,15 @@
 //! The run loop: steps, frames and force evaluation.
 
-use super::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+use polydem_core::observer::Observer;
+
+use crate::contact::registry::LawVisitor;
+use crate::contact::{NormalModel, TangentialModel};
+use crate::error::{SolverError, config_err};
+
+use super::{Solver, pairs, particle_pass};
 
 impl Solver {
     pub(super) fn compute_forces(&mut self) {
@@ -10,12 +19,13 @@ impl Solver {
     /// `kin_fresh`: the step's drift pass already wrote `kin`/`kp`; `kick`: velocity
     /// Verlet's second half-kick, applied with the new forces (0: none).
     pub(super) fn compute_forces_with(&mut self, kin_fresh: bool, kick: f64) {
-        if self.need_rebuild {
+        if self.lists.need_rebuild {
             // Sorts only here, inside a step: particles just added stay last until then.
-            let sort = self.sort_every > 0
+            let sort = self.lists.sort_every > 0
                 && self
+                    .lists
                     .last_sort
-                    .is_none_or(|l| self.step >= l + self.sort_every);
+                    .is_none_or(|l| self.step >= l + self.lists.sort_every);
             self.rebuild(sort); // refreshes kin
         } else if !kin_fresh {
             self.update_kin();

@@ -10,11 +10,16 @@
 //! registers (4×4 unpack/permute). The test
 //! `simd_kernel_matches_the_scalar_oracle_bit_for_bit` holds it to the scalar kernel's bits.
 
+use polydem_core::Vec3;
 use pulp::{Simd, WithSimd};
 
-use super::*;
-use crate::contact::{LaneGeometry, LaneParams};
+use crate::config::KernelChoice;
+use crate::contact::{LaneGeometry, LaneParams, NormalModel, RollingModel, TangentialModel};
+use crate::error::{SolverError, config_err};
 use crate::lanes::{F, M, V};
+
+use super::Solver;
+use super::pairs::{BlockSprings, Contacts, scalar_contacts};
 
 /// Which lanes the solver runs its contacts on (resolved from [`crate::KernelChoice`]).
 #[derive(Debug, Clone, Copy)]
@@ -120,7 +125,7 @@ struct LaneKernel<'a, 'b, 'c, N, T> {
 }
 
 /// Input slots of a batch, one array of lanes each. The particle slots follow the records'
-/// word order (`kp`: x, y, z, r; [`Kin::rows`]: v, ω, m, phase), so a batch of 4 can be
+/// word order (`kp`: x, y, z, r; [`crate::kin::Kin::rows`]: v, ω, m, phase), so a batch of 4 can be
 /// transposed from whole records.
 const QI: usize = 0; // x, y, z, r of the owner
 const QJ: usize = 4; // of the partner

@@ -1,6 +1,57 @@
-//! The time step: shortest collision time over the pairs that can occur, and the rule.
+//! The time step: the shortest collision time over the pairs that can occur, the rule that
+//! turns it into dt, and the integrators' stability limits (public as
+//! `polydem_solver::timestep`).
+//!
+//! # Stability limits
+//!
+//! `stability_limit` is the largest dt/t_c (t_c: the shortest collision time over the pairs
+//! that can occur) accepted for a user time step without `force`. Measured with
+//! `examples/stability_map.rs` and re-checked by `tests/validation/stability.rs` (dt/t_c
+//! raised by ×1.15 from 0.02; binary LSD collisions at e = 0.1, 0.5, 0.9 and a 200-sphere
+//! pack poured into a box of planes, μ = 0.5): the guard first trips at dt/t_c = 0.433 for
+//! both integrators (in the pack, where several contacts per sphere stiffen it, and for
+//! Euler also the e = 0.1 collision); no step before that gives e_out > 1 or NaN. (Verlet
+//! gives e_out = 1.006 at 0.498, past the boundary.) Restitution errors stay
+//! below 3 % up to 0.1 and grow irregularly beyond 0.15 (e = 0.1 returns 0.19 at 0.19). The
+//! limit is set at 0.15 for both: the accuracy knee, a factor 2.5 below the measured
+//! boundary, which leaves room for a sphere pressed into a corner (three walls: √3 × t_c⁻¹).
 
-use super::*;
+use crate::config::{IntegratorKind, TimeStepRule};
+use crate::contact::registry::LawVisitor;
+use crate::contact::{NormalModel, TangentialModel};
+use crate::error::{SolverError, config_err};
+
+use super::summary::SolverWarning;
+use super::{Solver, sphere_mass};
+
+/// Largest accepted dt/t_c for a user time step.
+pub fn stability_limit(i: IntegratorKind) -> f64 {
+    match i {
+        IntegratorKind::SymplecticEuler => 0.15,
+        IntegratorKind::VelocityVerlet => 0.15,
+    }
+}
+
+/// The guard-trip boundaries of dt/t_c measured by the stability map (see the module doc).
+pub fn measured_boundary(i: IntegratorKind) -> f64 {
+    match i {
+        IntegratorKind::SymplecticEuler => 0.433,
+        IntegratorKind::VelocityVerlet => 0.433,
+    }
+}
+
+/// The shortest collision time with the law's concrete normal model.
+struct CollisionTime<'a> {
+    s: &'a Solver,
+    dmin: &'a [f64],
+}
+
+impl LawVisitor for CollisionTime<'_> {
+    type Output = f64;
+    fn visit<N: NormalModel, T: TangentialModel>(self, normal: N, _: T) -> f64 {
+        self.s.shortest_collision_time_of(&normal, self.dmin)
+    }
+}
 
 impl Solver {
     /// Smallest diameter per phase that can occur (present or declared).
@@ -23,25 +74,18 @@ impl Solver {
     }
 
     /// Shortest collision time over the pairs that can occur, walls included, s.
-    #[allow(clippy::needless_range_loop)]
     pub(super) fn shortest_collision_time(&self, dmin: &[f64]) -> f64 {
+        let spec = self.spec;
+        spec.dispatch(CollisionTime { s: self, dmin })
+    }
+
+    /// [`Solver::shortest_collision_time`] under the normal model `nm`.
+    #[allow(clippy::needless_range_loop)]
+    fn shortest_collision_time_of<N: NormalModel>(&self, nm: &N, dmin: &[f64]) -> f64 {
         let n = self.table.n;
-        let hertz = self.spec.normal == NormalKind::Hertz;
-        let mfix = self.spec.normal == NormalKind::HookeMfix;
-        let tc = |p: &PairParams, m: f64, r: f64| -> f64 {
-            if hertz {
-                hertz_contact_time(m, r, p.e_star, self.hertz_v_ref)
-            } else {
-                let eta = if mfix {
-                    p.eta_n_nominal
-                } else {
-                    2.0 * p.damping_ratio * (p.kn * m).sqrt()
-                };
-                lsd_contact_time(p.kn, m, eta)
-            }
-        };
+        let v = self.hertz_v_ref;
         let mut best = f64::INFINITY;
-        let has_walls = !self.planes.is_empty() || !self.meshes.is_empty();
+        let has_walls = !self.walls.is_empty();
         for a in 0..n {
             if !dmin[a].is_finite() {
                 continue;
@@ -54,14 +98,15 @@ impl Solver {
                 }
                 let mb = sphere_mass(self.phases_density[b], dmin[b]);
                 let rb = 0.5 * dmin[b];
-                best = best.min(tc(
+                best = best.min(nm.contact_time(
                     &self.table.pp[a * n + b],
                     ma * mb / (ma + mb),
                     ra * rb / (ra + rb),
+                    v,
                 ));
             }
             if has_walls {
-                best = best.min(tc(&self.table.pw[a], ma, ra));
+                best = best.min(nm.contact_time(&self.table.pw[a], ma, ra, v));
             }
         }
         best
@@ -69,14 +114,14 @@ impl Solver {
 
     pub(super) fn set_time_step(&mut self, initial: bool) -> Result<(), SolverError> {
         let dmin = self.min_diameters();
-        if !self.skin_fixed {
+        if !self.lists.skin_fixed {
             let d = dmin.iter().copied().fold(f64::INFINITY, f64::min);
-            if d.is_finite() && (self.skin == 0.0 || 0.2 * d < self.skin) {
-                self.skin = 0.2 * d;
-                self.need_rebuild = true;
+            if d.is_finite() && (self.lists.skin == 0.0 || 0.2 * d < self.lists.skin) {
+                self.lists.skin = 0.2 * d;
+                self.lists.need_rebuild = true;
             }
         }
-        self.summary.skin = self.skin;
+        self.summary.skin = self.lists.skin;
         let t_c = self.shortest_collision_time(&dmin);
         self.t_c = t_c;
         let old = self.dt;
@@ -130,12 +175,7 @@ impl Solver {
         }
         self.dt_sized_for = dmin;
         self.v_pred = 0.5 * self.dt;
-        self.guard_every = if self.dt > 0.0 && self.t_c.is_finite() {
-            let per_contact = (0.5 * self.t_c / self.dt).floor().max(1.0);
-            self.guard.check_interval.min(per_contact as u64)
-        } else {
-            self.guard.check_interval
-        };
+        self.guard.size_checks(self.dt, self.t_c);
         Ok(())
     }
 }
