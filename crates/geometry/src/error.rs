@@ -89,6 +89,25 @@ pub enum GeometryError {
         /// 0-based triangle (facet) index in the input.
         triangle: usize,
     },
+    /// A vertex coordinate is NaN or infinite (found by the solver's weld, which checks every
+    /// vertex, used or not: [`TriangleMesh::with_exact_weld`](crate::TriangleMesh::with_exact_weld)).
+    #[error("{source_name}: vertex {vertex} has a non-finite coordinate")]
+    NonFiniteVertex {
+        /// File name or `<mesh>`.
+        source_name: String,
+        /// 0-based vertex index in the input.
+        vertex: usize,
+    },
+    /// Every triangle has exactly zero area, so the mesh has no surface
+    /// ([`TriangleMesh::with_exact_weld`](crate::TriangleMesh::with_exact_weld) drops such
+    /// triangles).
+    #[error("{source_name}: every triangle is degenerate (zero area; {triangles} triangles)")]
+    AllTrianglesDegenerate {
+        /// File name or `<mesh>`.
+        source_name: String,
+        /// Number of triangles in the input.
+        triangles: usize,
+    },
     /// A triangle refers to a vertex that does not exist.
     #[error(
         "{source_name}: triangle {triangle} refers to vertex {index}, but there are {vertices} vertices"
@@ -148,6 +167,8 @@ impl GeometryError {
             | Self::NoTriangles { source_name }
             | Self::NonFiniteCoordinate { source_name, .. }
             | Self::DegenerateTriangle { source_name, .. }
+            | Self::NonFiniteVertex { source_name, .. }
+            | Self::AllTrianglesDegenerate { source_name, .. }
             | Self::VertexIndexOutOfRange { source_name, .. }
             | Self::TooLarge { source_name, .. } => *source_name = name.to_owned(),
             Self::InvalidTolerance { .. } | Self::InvalidParameter { .. } => {}

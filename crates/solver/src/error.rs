@@ -25,13 +25,15 @@ pub enum SolverError {
         /// What is wrong with it.
         problem: String,
     },
-    /// A wall mesh is unusable.
-    #[error("wall mesh {index}: {problem}")]
+    /// A wall mesh is unusable: no triangles, a non-finite vertex, a triangle naming a
+    /// missing vertex, or every triangle of zero area (the cause, chained).
+    #[error("wall mesh {index}")]
     Mesh {
         /// Index of the mesh in the order given.
         index: usize,
         /// What is wrong with it.
-        problem: String,
+        #[source]
+        source: polydem_geometry::GeometryError,
     },
     /// A user time step above the integrator's measured stability limit (and not forced).
     #[error(

@@ -2,6 +2,7 @@
 
 mod common;
 mod mfix_hopper;
+mod model;
 mod queries;
 mod shapes;
 mod stl_files;

@@ -281,8 +281,7 @@ impl Solver {
         }
         let mut meshes = Vec::new();
         for (k, m) in cfg.meshes.iter().enumerate() {
-            meshes
-                .push(TriMesh::new(m).map_err(|problem| SolverError::Mesh { index: k, problem })?);
+            meshes.push(TriMesh::new(m).map_err(|source| SolverError::Mesh { index: k, source })?);
         }
         let mut outlets = Vec::new();
         for (k, o) in cfg.outlets.iter().enumerate() {
