@@ -100,8 +100,6 @@ pub(crate) fn merge_within(mesh: &MeshData, tol: f64) -> (MeshData, usize) {
     (out, merged_away)
 }
 
-/// Chain directed open edges into loops. At a vertex with several outgoing open edges (two
-
 /// Weld vertices with bit-identical coordinates (an STL file repeats each vertex per facet):
 /// every input vertex, in input order, maps to the first vertex with the same bits (so −0.0
 /// and +0.0 stay apart). Returns the welded vertices and the map from input vertex to welded
