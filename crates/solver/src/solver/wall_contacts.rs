@@ -63,8 +63,7 @@ impl WallContacts {
         }
         let mut meshes = Vec::new();
         for (k, m) in cfg.meshes.iter().enumerate() {
-            meshes
-                .push(TriMesh::new(m).map_err(|problem| SolverError::Mesh { index: k, problem })?);
+            meshes.push(TriMesh::new(m).map_err(|source| SolverError::Mesh { index: k, source })?);
         }
         Ok(Self {
             planes,
