@@ -22,7 +22,7 @@ use std::time::Instant;
 use polydem_core::ParticleTable;
 use polydem_solver::{
     ContactConfig, PhaseMaterial, Solver, SolverConfig, SolverError, TimeStepRule,
-    contact::hertz::alpha_from_restitution,
+    contact::{damping_ratio_from_restitution, hertz::alpha_from_restitution, lsd_contact_time},
 };
 
 use crate::method::{Damping, Law, Method};
@@ -49,21 +49,18 @@ pub fn mass(d: f64) -> f64 {
     RHO * PI / 6.0 * d * d * d
 }
 
-/// Damping ratio ζ of the linear dashpot giving restitution e.
-pub fn zeta(e: f64) -> f64 {
-    let l = e.ln();
-    -l / (PI * PI + l * l).sqrt()
-}
-
-/// LSD closed form for reduced mass `m` and dashpot `eta`: (e, t_c); e = 0 and t_c = ∞
-/// when overdamped.
+/// LSD closed form for reduced mass `m` and dashpot `eta`: (e, t_c), t_c the solver's
+/// [`lsd_contact_time`]; e = 0 and t_c = ∞ when overdamped.
 pub fn lsd_closed_form(m: f64, eta: f64) -> (f64, f64) {
     let w2 = KN / m - (eta / (2.0 * m)).powi(2);
     if w2 <= 0.0 {
         return (0.0, f64::INFINITY);
     }
     let z = eta / (2.0 * (KN * m).sqrt());
-    ((-PI * z / (1.0 - z * z).sqrt()).exp(), PI / w2.sqrt())
+    (
+        (-PI * z / (1.0 - z * z).sqrt()).exp(),
+        lsd_contact_time(KN, m, eta),
+    )
 }
 
 /// Effective modulus of two equal materials, Pa.
@@ -144,7 +141,7 @@ impl Case {
 fn references(m: &Method, c: &Case) -> ((f64, f64), (f64, f64)) {
     match m.law {
         Law::Lsd => {
-            let z = zeta(E_REST);
+            let z = damping_ratio_from_restitution(E_REST);
             let target = lsd_closed_form(c.m, 2.0 * z * (KN * c.m).sqrt());
             let own = match m.damping {
                 Damping::PairMass => target,
@@ -187,7 +184,11 @@ pub fn solver_config(m: &Method, mu: f64, d_p0: f64) -> SolverConfig {
         Damping::MfixNominal => {
             // MFiX DTSOLID: t_c of two nominal particles, nominal damping.
             let mn = 0.5 * mass(d_p0);
-            let (_, tc) = lsd_closed_form(mn, 2.0 * zeta(E_REST) * (KN * mn).sqrt());
+            let tc = lsd_contact_time(
+                KN,
+                mn,
+                2.0 * damping_ratio_from_restitution(E_REST) * (KN * mn).sqrt(),
+            );
             TimeStepRule::Fixed {
                 dt: tc / m.dt_factor,
                 force: true,
@@ -421,7 +422,10 @@ mod tests {
     fn lsd_closed_form_matches_validation_md() {
         // e = exp(−πζ/√(1−ζ²)) inverts ζ(e) exactly (1e-12), and η = 0 gives π√(m/k).
         let m = 5e-6;
-        let (e, _) = lsd_closed_form(m, 2.0 * zeta(0.3) * (KN * m).sqrt());
+        let (e, _) = lsd_closed_form(
+            m,
+            2.0 * damping_ratio_from_restitution(0.3) * (KN * m).sqrt(),
+        );
         assert!((e - 0.3).abs() < 1e-12);
         let (_, t) = lsd_closed_form(m, 0.0);
         assert!((t - PI * (m / KN).sqrt()).abs() < 1e-15);

@@ -1,0 +1,232 @@
+//! Boundary conditions: wall BCs on domain faces, cut-cell walls (the STL), mass inlets
+//! (their phases; the inlets themselves in `inlets.rs`), outlets (`outlets.rs`), and MFiX's
+//! default walls on every domain face that no outlet opens and no cyclic axis takes.
+
+use polydem_scene::schema::{OutletSpec, Plane};
+
+use super::Noted;
+use super::context::{AXES, Corners, Ctx, face_name, face_plane, flat_axis};
+use super::domain::DomainBox;
+use super::geometry::Walls;
+use super::inlets::InletPhase;
+use super::outlets;
+use super::phases::Solids;
+use super::psd::PsdTable;
+use crate::DeckError;
+
+/// What the BCs make of the domain.
+pub(super) struct Boundaries {
+    /// The domain faces that are walls.
+    pub(super) planes: Vec<Plane>,
+    /// The (mass inlet, phase) pairs that carry solids.
+    pub(super) inlet_phases: Vec<InletPhase>,
+    /// The CG_ wall BCs.
+    pub(super) cg_walls: Vec<u32>,
+    /// The outlets.
+    pub(super) outlets: Vec<OutletSpec>,
+}
+
+/// The domain face `b` lies on: (axis, side 0 low / 1 high).
+pub(super) fn face_of(domain: &DomainBox, b: Corners) -> Option<(usize, usize)> {
+    let a = flat_axis(b.0, b.1)?;
+    if (b.0[a] - domain.lo[a]).abs() <= domain.tol {
+        Some((a, 0))
+    } else if (b.0[a] - domain.hi[a]).abs() <= domain.tol {
+        Some((a, 1))
+    } else {
+        None
+    }
+}
+
+/// Every BC, and the domain faces' walls.
+pub(super) fn section(
+    cx: &Ctx,
+    domain: &DomainBox,
+    walls: &Walls,
+    solids: &Solids,
+    psds: &mut PsdTable,
+) -> Result<Noted<Boundaries>, DeckError> {
+    let mut notes = Vec::new();
+    let mut face_names: [[Vec<String>; 2]; 3] = Default::default();
+    let mut inlet_phases = Vec::new();
+    let mut cg_walls = Vec::new();
+    let mut outlets: Vec<OutletSpec> = Vec::new();
+    let mut open_faces: [[Option<(u32, String)>; 2]; 3] = Default::default();
+    for bc in cx.first_indices("bc_type") {
+        let ty = cx.text("bc_type", &[bc])?.unwrap_or_default();
+        let box_ = cx.region_box("bc", bc)?;
+        let needs_region = || {
+            box_.ok_or_else(|| {
+                cx.invalid(
+                    "bc_x_w",
+                    &[bc],
+                    format!("BC {bc} ('{ty}') needs its region"),
+                )
+            })
+        };
+        match ty.as_str() {
+            "NSW" | "FSW" | "PSW" | "NO_SLIP_WALL" | "FREE_SLIP_WALL" | "PAR_SLIP_WALL" => {
+                let b = needs_region()?;
+                match face_of(domain, b) {
+                    Some((a, s)) => face_names[a][s].push(format!("BC {bc} {ty}")),
+                    None => {
+                        return Err(cx.refused(
+                            "bc_type",
+                            &[bc],
+                            "a wall BC inside the domain (not on a domain face): make it part of the STL (a CG_ wall)",
+                        ));
+                    }
+                }
+            }
+            "CG_NSW" | "CG_FSW" | "CG_PSW" => {
+                if walls.wall.is_none() {
+                    return Err(cx.refused(
+                        "bc_type",
+                        &[bc],
+                        "a cut-cell wall needs the STL (use_stl = .True.)",
+                    ));
+                }
+                cg_walls.push(bc);
+            }
+            "MI" | "MASS_INFLOW" => {
+                let b = needs_region()?;
+                let Some((axis, side)) = face_of(domain, b) else {
+                    return Err(cx.refused(
+                        "bc_type",
+                        &[bc],
+                        "a mass inlet must lie on a domain face (its plane sets the direction into the domain)",
+                    ));
+                };
+                face_names[axis][side].push(format!("BC {bc} MI: a lid above the inlet"));
+                let sign = if side == 0 { 1.0 } else { -1.0 };
+                for m in 1..=solids.mmax {
+                    let ep = cx.real("bc_ep_s", &[bc, m])?.unwrap_or(0.0);
+                    let mf = cx.real("bc_massflow_s", &[bc, m])?;
+                    let vf = cx.real("bc_volflow_s", &[bc, m])?;
+                    let carries = match (mf, vf) {
+                        (Some(q), _) => q > 0.0,
+                        (None, Some(q)) => q > 0.0,
+                        (None, None) => ep > 0.0,
+                    };
+                    if !carries {
+                        continue;
+                    }
+                    notes.extend(psds.take(cx, "bc", bc, m, solids.d_p0[m as usize - 1])?);
+                    inlet_phases.push(InletPhase {
+                        bc,
+                        m,
+                        axis,
+                        sign,
+                        at: b.0[axis],
+                        box_: b,
+                    });
+                }
+            }
+            "PO" | "MO" | "P_OUTFLOW" | "MASS_OUTFLOW" => {
+                if let Some(o) = outlets::outlet(cx, bc, &ty, box_, domain)? {
+                    open_faces[o.axis][o.side] = Some((bc, o.name));
+                    notes.extend(o.note);
+                    outlets.push(o.spec);
+                }
+            }
+            "CG_MI" | "CG_PO" | "OUTFLOW" | "P_INFLOW" | "PI" | "OF" => {
+                return Err(cx.refused(
+                    "bc_type",
+                    &[bc],
+                    "MFiX itself refuses this BC type with DEM solids (check_bc_dem)",
+                ));
+            }
+            "DUMMY" => {}
+            other => {
+                return Err(cx.invalid(
+                    "bc_type",
+                    &[bc],
+                    format!(
+                        "unknown BC type '{other}' (NSW, FSW, PSW, CG_NSW, CG_FSW, CG_PSW, MI, PO, MO, DUMMY)"
+                    ),
+                ));
+            }
+        }
+    }
+    let planes = face_walls(cx, domain, &face_names, &open_faces)?;
+    if !domain.periodic.is_empty() {
+        let names: Vec<&str> = domain.periodic.iter().map(|&(a, _)| AXES[a]).collect();
+        notes.push(format!(
+            "cyclic {}: periodic for the particles (contacts and springs act across the faces, through ghost images); those faces are not walls",
+            names.join(", ")
+        ));
+    }
+    // Walls of the whole domain are MFiX's default walls; note once.
+    notes.push(
+        "walls: every domain face is a wall (MFiX's default walls) unless a PO/MO opens it; wall BCs on a face are that wall, not a second one".to_owned(),
+    );
+    if !outlets.is_empty() {
+        notes.push("outlets (PO/MO): a particle is removed once its centre is on or beyond the outlet plane, as MFiX; MFiX's EXITING state in the last radius (PO: tangential velocity zeroed, no wall contacts) is not modelled".to_owned());
+    }
+    Ok((
+        Boundaries {
+            planes,
+            inlet_phases,
+            cg_walls,
+            outlets,
+        },
+        notes,
+    ))
+}
+
+/// Every domain face is a wall, as MFiX's default walls, except those an outlet opens and
+/// those of cyclic axes (MFiX allows no BC on them).
+fn face_walls(
+    cx: &Ctx,
+    domain: &DomainBox,
+    face_names: &[[Vec<String>; 2]; 3],
+    open_faces: &[[Option<(u32, String)>; 2]; 3],
+) -> Result<Vec<Plane>, DeckError> {
+    let mut planes = Vec::new();
+    for (a, faces) in face_names.iter().enumerate() {
+        if domain.is_periodic(a) {
+            for (s, bcs) in faces.iter().enumerate() {
+                let claimed = bcs.first().or(open_faces[a][s].as_ref().map(|(_, n)| n));
+                if let Some(name) = claimed {
+                    return Err(cx.refused(
+                        &format!("cyclic_{}", AXES[a]),
+                        &[],
+                        format!(
+                            "{name} is on the domain face {} of the cyclic {} axis (a cyclic face takes no BC)",
+                            face_name(a, s),
+                            AXES[a]
+                        ),
+                    ));
+                }
+            }
+            continue;
+        }
+        for (s, bcs) in faces.iter().enumerate() {
+            if let Some((bc, name)) = &open_faces[a][s] {
+                if !bcs.is_empty() {
+                    return Err(cx.refused(
+                        "bc_type",
+                        &[*bc],
+                        format!(
+                            "{name} opens the domain face {} that {} also claims",
+                            face_name(a, s),
+                            bcs.join(", ")
+                        ),
+                    ));
+                }
+                continue;
+            }
+            let (point, normal) = face_plane(domain.lo, domain.hi, a, s);
+            let mut name = format!("domain {}", face_name(a, s));
+            if !bcs.is_empty() {
+                name = format!("{name} ({})", bcs.join(", "));
+            }
+            planes.push(Plane {
+                name: Some(name),
+                point,
+                normal,
+            });
+        }
+    }
+    Ok(planes)
+}

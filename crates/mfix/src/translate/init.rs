@@ -1,0 +1,247 @@
+//! Initial conditions: the IC regions that carry solids (by volume fraction, count or
+//! mass), MFiX's `particle_input.dat` when `gener_part_config = .False.`, and the scene's
+//! `[[init]]` lattices.
+
+use polydem_scene::schema::{FillKw, Init, LatticeKw};
+
+use super::Noted;
+use super::context::{AXES, Corners, Ctx};
+use super::domain::DomainBox;
+use super::geometry::Walls;
+use super::phases::Solids;
+use super::psd::PsdTable;
+use crate::DeckError;
+
+/// One IC region seeding one phase.
+pub(super) struct IcPhase {
+    pub(super) ic: u32,
+    pub(super) m: u32,
+    pub(super) box_: Corners,
+    /// (`ic_ep_s`, `ic_des_np`, `ic_des_sm`): one of them is given.
+    pub(super) quantity: (Option<f64>, Option<u64>, Option<f64>),
+}
+
+/// The IC solids of the deck.
+pub(super) struct IcSolids {
+    /// `gener_part_config`: the ICs seed (else particle_input.dat holds the particles).
+    pub(super) gener: bool,
+    /// The (IC, phase) pairs that seed, in IC then phase order.
+    pub(super) phases: Vec<IcPhase>,
+}
+
+/// The ICs with solids, checked; their PSDs go into `psds` (the notes of GUI PSD files).
+pub(super) fn ic_phases(
+    cx: &Ctx,
+    solids: &Solids,
+    psds: &mut PsdTable,
+) -> Result<Noted<IcSolids>, DeckError> {
+    let mut notes = Vec::new();
+    let gener = cx.logical("gener_part_config", &[])?.unwrap_or(false);
+    let mut ic_phases = Vec::new();
+    let mut ics: Vec<u32> = Vec::new();
+    for key in [
+        "ic_x_w", "ic_x_e", "ic_y_s", "ic_y_n", "ic_z_b", "ic_z_t", "ic_ep_s",
+    ] {
+        ics.extend(cx.first_indices(key));
+    }
+    ics.sort_unstable();
+    ics.dedup();
+    for &ic in &ics {
+        let Some(b) = cx.region_box("ic", ic)? else {
+            return Err(cx.invalid(
+                "ic_x_w",
+                &[ic],
+                format!("IC {ic} has solids keywords but no region (ic_x_w … ic_z_t)"),
+            ));
+        };
+        if cx.text("ic_type", &[ic])?.is_some() {
+            return Err(cx.refused("ic_type", &[ic], "IC patches (restarts) are not supported"));
+        }
+        if cx.real("ic_ep_g", &[ic])? == Some(1.0) {
+            continue;
+        }
+        for m in 1..=solids.mmax {
+            let ep = cx.real("ic_ep_s", &[ic, m])?.filter(|x| *x > 0.0);
+            let np = cx.real("ic_des_np", &[ic, m])?.filter(|x| *x > 0.0);
+            let sm = cx.real("ic_des_sm", &[ic, m])?.filter(|x| *x > 0.0);
+            let given = [ep, np, sm].iter().filter(|x| x.is_some()).count();
+            if given == 0 {
+                continue;
+            }
+            if given > 1 {
+                return Err(cx.invalid(
+                    "ic_ep_s",
+                    &[ic, m],
+                    "give one of ic_ep_s, ic_des_np, ic_des_sm per IC and phase (MFiX Error 1005)",
+                ));
+            }
+            if let Some(e) = ep
+                && e > 0.7
+            {
+                return Err(cx.invalid(
+                    "ic_ep_s",
+                    &[ic, m],
+                    format!("must be in [0, 0.7] (MFiX Error 1012; got {e})"),
+                ));
+            }
+            if let Some(n) = np
+                && n.fract() != 0.0
+            {
+                return Err(cx.invalid("ic_des_np", &[ic, m], "must be an integer"));
+            }
+            if !gener {
+                // MFiX reads particle_input.dat instead; IC solids do not seed.
+                continue;
+            }
+            notes.extend(psds.take(cx, "ic", ic, m, solids.d_p0[m as usize - 1])?);
+            ic_phases.push(IcPhase {
+                ic,
+                m,
+                box_: b,
+                quantity: (ep, np.map(|n| n as u64), sm),
+            });
+        }
+    }
+    Ok((
+        IcSolids {
+            gener,
+            phases: ic_phases,
+        },
+        notes,
+    ))
+}
+
+/// particle_input.dat (`gener_part_config = .False.`, unless `particles = 0`).
+pub(super) fn particle_input(
+    cx: &Ctx,
+    solids: &Solids,
+    gener: bool,
+) -> Result<Noted<Option<polydem_core::ParticleTable>>, DeckError> {
+    let n_particles = cx.real("particles", &[])?;
+    if gener || n_particles == Some(0.0) {
+        return Ok((None, Vec::new()));
+    }
+    let path = cx.dir.join("particle_input.dat");
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(&path).map_err(|source| {
+        if source.kind() == std::io::ErrorKind::NotFound {
+            cx.invalid(
+                "gener_part_config",
+                &[],
+                format!(
+                    "is .False., so the particles come from {name}, which does not exist (MFiX Error 1100; set particles = 0 to start empty)"
+                ),
+            )
+        } else {
+            DeckError::Read {
+                path: name.clone(),
+                source,
+            }
+        }
+    })?;
+    let refs: Vec<crate::particles::PhaseRef> = (0..solids.mmax as usize)
+        .map(|k| crate::particles::PhaseRef {
+            d_p0: solids.d_p0[k],
+            density: solids.rho[k],
+        })
+        .collect();
+    let t = crate::particles::read_particle_input(
+        &text,
+        &name,
+        n_particles.map(|n| n.max(0.0) as u64),
+        &refs,
+    )?;
+    let note = format!(
+        "initial particles: {} from particle_input.dat (gener_part_config = .False.); a scene cannot hold them: run the TOML with --init and a particles CSV",
+        t.len()
+    );
+    Ok((Some(t), vec![note]))
+}
+
+/// The scene's `[[init]]`: one lattice per (IC, phase), inside the STL with MFiX's
+/// 1.05·MAX_RADIUS wall clearance.
+pub(super) fn section(
+    cx: &Ctx,
+    ic_phases: &[IcPhase],
+    domain: &DomainBox,
+    walls: &Walls,
+    max_radius: f64,
+) -> Result<Noted<Vec<Init>>, DeckError> {
+    let (lo, hi, tol) = (domain.lo, domain.hi, domain.tol);
+    let wall = walls.wall.as_ref();
+    let mut inits = Vec::new();
+    for icp in ic_phases {
+        let (ic, m) = (icp.ic, icp.m);
+        let lattice = match cx.text_rm("ic_des_lattice", ic, m)?.as_deref() {
+            None | Some("HEXA") => LatticeKw::Hex,
+            Some("CUBIC") => LatticeKw::Cubic,
+            Some(o) => {
+                return Err(cx.invalid(
+                    "ic_des_lattice",
+                    &[ic],
+                    format!("'{o}' is not a lattice (HEXA, CUBIC; MFiX Error 1015)"),
+                ));
+            }
+        };
+        let f3 = |stem: &str, d: f64| -> Result<[f64; 3], DeckError> {
+            let mut v = [d; 3];
+            for (a, ax) in AXES.iter().enumerate() {
+                if let Some(x) = cx.real_rm(&format!("{stem}_{ax}"), ic, m)? {
+                    v[a] = x;
+                }
+            }
+            Ok(v)
+        };
+        let (b_lo, b_hi) = icp.box_;
+        let whole =
+            (0..3).all(|a| (b_lo[a] - lo[a]).abs() <= tol && (b_hi[a] - hi[a]).abs() <= tol);
+        let mut velocity = [0.0; 3];
+        for (a, k) in ["ic_u_s", "ic_v_s", "ic_w_s"].iter().enumerate() {
+            velocity[a] = cx.real(k, &[ic, m])?.unwrap_or(0.0);
+        }
+        let theta = cx.real("ic_theta_m", &[ic, m])?;
+        if let Some(t) = theta
+            && t < 0.0
+        {
+            return Err(cx.invalid(
+                "ic_theta_m",
+                &[ic, m],
+                format!("must be ≥ 0 m²/s² (got {t})"),
+            ));
+        }
+        inits.push(Init {
+            phase: m,
+            lattice,
+            spacing: cx.real_rm("ic_des_spacing", ic, m)?.unwrap_or(0.05),
+            space_factor: f3("ic_des_space_factor", 1.0)?,
+            randomness: cx.real_rm("ic_des_rand", ic, m)?.unwrap_or(0.0),
+            rand_factor: f3("ic_des_rand_factor", 1.0)?,
+            fill: FillKw::BottomUp,
+            solids_fraction: icp.quantity.0,
+            count: icp.quantity.1,
+            mass: icp.quantity.2,
+            region_box: if whole {
+                None
+            } else {
+                Some([b_lo[0], b_lo[1], b_lo[2], b_hi[0], b_hi[1], b_hi[2]])
+            },
+            inside_geometry: wall.is_some(),
+            wall_clearance: if wall.is_some() {
+                Some(1.05 * max_radius)
+            } else {
+                None
+            },
+            region_volume: None,
+            velocity,
+            granular_temperature: theta.filter(|t| *t > 0.0),
+        });
+    }
+    let mut notes = Vec::new();
+    if !inits.is_empty() && wall.is_some() {
+        notes.push(format!(
+            "seeding: lattice sites within 1.05·MAX_RADIUS = {:e} m of the walls are dropped (MFiX's STL overlap check, MAX_RADIUS = {max_radius:e} m over D_P0 and the IC/BC PSDs); ic_ep_s is a fraction of the exact IC box ∩ STL volume (MFiX: its cut-cell volume)",
+            1.05 * max_radius
+        ));
+    }
+    Ok((inits, notes))
+}

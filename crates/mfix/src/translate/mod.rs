@@ -1,0 +1,226 @@
+//! A deck as a polydem scene.
+//!
+//! | MFiX | scene |
+//! |---|---|
+//! | `tstop`, `dtsolid_factor`, `gravity_x/y/z`, `des_intg_method = 'EULER'` | `[run]` end_time, dt_factor, `gravity`, symplectic Euler |
+//! | `x_min` … `z_max` | `[domain]`, and MFiX's default wall on every domain face (`[[geometry.plane]]`) |
+//! | `use_stl`, `geometry.stl` or the GUI's `geometry_dict` STL | `[geometry] stl` (normals into the fluid) |
+//! | `solids_model = 'DEM'`, `d_p0`, `ro_s0`, IC/BC PSD keywords | `[[phase]]` density, reference_diameter, psd (one PSD per phase) |
+//! | `des_coll_model = 'LSD'`, `kn`, `kt_fac`, `des_en_input`, `des_etat_fac`, `mew` (and `_w`) | `hooke` + `mfix` damping (D_P0 masses), `linear_history` |
+//! | `des_coll_model = 'HERTZIAN'`, `e_young`, `v_poisson`, `ew_young`, `vw_poisson` | `hertz` + `restitution` damping |
+//! | IC box with `ic_ep_s` / `ic_des_np` / `ic_des_sm`, lattice keywords, velocities, `ic_theta_m` | `[[init]]` box ∩ geometry, MFiX's 1.05·MAX_RADIUS wall clearance |
+//! | `MI` with `bc_ep_s` (or `bc_massflow_s`, `bc_volflow_s`), velocities, start/end | `[[inlet]]` on the opening of the STL in that plane (its true area), or the BC rectangle |
+//! | `NSW`/`FSW`/`PSW` on a domain face; `CG_NSW`/`CG_FSW`/`CG_PSW` | that face's plane; the STL |
+//! | `cyclic_x/y/z` | `[domain] periodic` (those faces are not walls; a BC on one is refused) |
+//! | `vtk_dt` | `[output] frame_interval` |
+
+//!
+//! One file per deck section, each a function of the shared [`context`] returning its part
+//! of the scene and its notes: [`verdict`] (every keyword known, none refused), [`gas`],
+//! [`run`], [`domain`], [`geometry`], [`phases`] (with [`psd`]), [`init`], [`bc`] (with
+//! [`inlets`] and [`outlets`]), [`contact`] (and DTSOLID), [`monitors`], [`output`];
+//! [`translate`] calls them in that order and assembles the scene.
+
+mod bc;
+mod contact;
+mod context;
+mod domain;
+mod gas;
+mod geometry;
+mod init;
+mod inlets;
+mod monitors;
+mod outlets;
+mod output;
+mod phases;
+mod psd;
+mod run;
+mod verdict;
+
+use std::path::{Path, PathBuf};
+
+use polydem_scene::Scene;
+use polydem_scene::schema::{Domain, Geometry, Output, SceneFile};
+
+use crate::DeckError;
+use crate::parse::{Deck, parse_deck};
+
+/// A section's part of the scene and the notes a run logs about it.
+type Noted<T> = (T, Vec<String>);
+
+/// A translated deck.
+#[derive(Debug, Clone)]
+pub struct Translation {
+    /// The scene; relative paths in it are relative to [`Translation::base`].
+    pub scene: SceneFile,
+    /// The initial particles of `particle_input.dat` (`gener_part_config = .False.`),
+    /// which replace the scene's seeding.
+    pub initial: Option<polydem_core::ParticleTable>,
+    /// The deck's folder.
+    pub base: PathBuf,
+    /// The deck's name, for logs.
+    pub name: String,
+    /// What a run logs once: the gas skipped, MFiX defaults applied, derived values.
+    pub notes: Vec<String>,
+    /// The irrelevant keywords the deck sets, grouped by reason (for one log line each).
+    pub irrelevant: Vec<(&'static str, Vec<String>)>,
+}
+
+impl Translation {
+    /// The validated scene.
+    ///
+    /// # Errors
+    /// [`DeckError::Scene`] if the scene refuses a translated value.
+    pub fn to_scene(&self) -> Result<Scene, DeckError> {
+        Scene::validate(self.scene.clone(), self.base.clone(), self.name.clone()).map_err(
+            |source| DeckError::Scene {
+                file: self.name.clone(),
+                source: Box::new(source),
+            },
+        )
+    }
+
+    /// The equivalent scene as TOML, with a header naming the deck.
+    ///
+    /// # Errors
+    /// As [`Translation::to_scene`].
+    pub fn scene_toml(&self) -> Result<String, DeckError> {
+        let s = self.to_scene()?;
+        let mut out = format!(
+            "# polydem scene translated from the MFiX deck {} by dem-run --print-scene.\n\
+             # Relative paths are relative to the deck's folder: save this file there.\n",
+            self.name
+        );
+        for n in &self.notes {
+            out.push_str(&format!("# {n}\n"));
+        }
+        out.push_str(&s.effective_toml());
+        Ok(out)
+    }
+}
+
+/// Read and translate a deck file.
+///
+/// # Errors
+/// Every [`DeckError`].
+pub fn load(path: &Path) -> Result<Translation, DeckError> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| DeckError::Read {
+        path: name.clone(),
+        source,
+    })?;
+    let deck = parse_deck(&text, &name)?;
+    let base = path
+        .parent()
+        .map(|p| {
+            if p.as_os_str().is_empty() {
+                PathBuf::from(".")
+            } else {
+                p.to_owned()
+            }
+        })
+        .unwrap_or_else(|| PathBuf::from("."));
+    translate(&deck, &base)
+}
+
+/// Translate a parsed deck; `dir` is its folder (STL and PSD files are found there).
+///
+/// # Errors
+/// Every [`DeckError`] but [`DeckError::Read`].
+pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
+    let cx = context::Ctx { deck, dir };
+    let irrelevant = verdict::check_keywords(&cx)?;
+    let mut notes = Vec::new();
+    notes.extend(gas::check(&cx)?);
+    run::refusals(&cx)?;
+    let periodic = domain::axes(&cx)?;
+    let (run, n) = run::section(&cx)?;
+    notes.extend(n);
+    let domain = domain::section(&cx, periodic)?;
+    let (walls, n) = geometry::section(&cx)?;
+    notes.extend(n);
+    let solids = phases::solids(&cx)?;
+    // The ICs and BCs carrying each phase give its PSD.
+    let mut psds = psd::PsdTable::new(solids.mmax);
+    let (ics, n) = init::ic_phases(&cx, &solids, &mut psds)?;
+    notes.extend(n);
+    let (initial, n) = init::particle_input(&cx, &solids, ics.gener)?;
+    notes.extend(n);
+    let (bcs, n) = bc::section(&cx, &domain, &walls, &solids, &mut psds)?;
+    notes.extend(n);
+    let (mut phase_set, n) = phases::section(&cx, &solids, &psds, initial.as_ref())?;
+    notes.extend(n);
+    let (contact, n) = contact::section(&cx, &solids, &mut phase_set.phases)?;
+    notes.extend(n);
+    let (dt, n) = contact::dtsolid(&contact, &solids, run.dt_factor);
+    notes.extend(n);
+    let (inits, n) = init::section(&cx, &ics.phases, &domain, &walls, phase_set.max_radius)?;
+    notes.extend(n);
+    let (inlets, n) = inlets::section(&cx, &bcs.inlet_phases, &domain, &walls)?;
+    notes.extend(n);
+    notes.extend(geometry::unnamed_wall_note(&bcs.cg_walls, &walls));
+    let (monitors, n) = monitors::section(&cx, solids.mmax)?;
+    notes.extend(n);
+    let (frame_interval, n) = output::section(&cx, run.tstop)?;
+    notes.extend(n);
+    if cx.real("particles", &[])? == Some(0.0) && !inits.is_empty() {
+        return Err(cx.invalid(
+            "particles",
+            &[],
+            "is 0 (start empty) but an IC seeds particles",
+        ));
+    }
+    let title = cx
+        .entry("description", &[])
+        .map(|e| e.value.to_string().trim_matches('\'').to_owned())
+        .or_else(|| cx.text("run_name", &[]).ok().flatten());
+    let scene = SceneFile {
+        title,
+        gravity: run.gravity,
+        domain: Domain {
+            lo: domain.lo,
+            hi: domain.hi,
+            periodic: domain.periodic.iter().map(|&(_, axis)| axis).collect(),
+        },
+        geometry: Geometry {
+            stl: walls.stl,
+            hopper: None,
+            one_sided: true,
+            contain: true,
+            planes: bcs.planes,
+        },
+        phases: phase_set.phases,
+        contact: contact.contact,
+        inits,
+        inlets,
+        outlets: bcs.outlets,
+        monitors,
+        output: Output {
+            frame_interval,
+            hist_bins: 20,
+            checkpoint_interval: None,
+        },
+        run: polydem_scene::schema::Run {
+            end_time: run.tstop,
+            dt,
+            dt_factor: if dt.is_some() {
+                None
+            } else {
+                Some(run.dt_factor)
+            },
+            force_dt: false,
+            integrator: run.integrator,
+            threads: 1,
+            seed: 0,
+            skin: None,
+        },
+    };
+    Ok(Translation {
+        scene,
+        initial,
+        base: dir.to_owned(),
+        name: deck.file.clone(),
+        notes,
+        irrelevant,
+    })
+}
