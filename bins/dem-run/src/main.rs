@@ -205,6 +205,8 @@ struct Loaded {
     lines: Vec<String>,
     toml: Option<String>,
     initial: Option<ParticleTable>,
+    /// The deck says `ppo = .True.` (MFiX's pre-processing only).
+    preprocess_only: bool,
 }
 
 fn load_scene(path: &Path) -> Result<Loaded> {
@@ -217,6 +219,7 @@ fn load_scene(path: &Path) -> Result<Loaded> {
             lines: Vec::new(),
             toml: None,
             initial: None,
+            preprocess_only: false,
         });
     }
     let t = polydem_mfix::load(path)?;
@@ -229,6 +232,7 @@ fn load_scene(path: &Path) -> Result<Loaded> {
         lines,
         toml: Some(t.scene_toml()?),
         initial: t.initial,
+        preprocess_only: t.preprocess_only,
     })
 }
 
@@ -270,6 +274,7 @@ fn run(
         lines: deck_lines,
         toml: deck_toml,
         initial: deck_initial,
+        preprocess_only,
     } = load_scene(&cli.scene)?;
     if cli.print_scene {
         let text = deck_toml.unwrap_or_else(|| scene.effective_toml());
@@ -278,6 +283,16 @@ fn run(
         w.write_all(text.as_bytes())
             .and_then(|()| w.flush())
             .context("writing the scene to stdout")?;
+        return Ok(());
+    }
+    if preprocess_only {
+        // MFiX's ppo: translate, report, stop.
+        if !cli.quiet {
+            for l in &deck_lines {
+                eprintln!("dem-run: {l}");
+            }
+            eprintln!("dem-run: not run (ppo = .True.)");
+        }
         return Ok(());
     }
     if cli.threads == Some(0) {

@@ -236,3 +236,34 @@ fn a_refused_deck_exits_1_naming_file_line_and_keyword() {
     );
     assert!(o.stdout.is_empty());
 }
+
+#[test]
+fn ppo_true_translates_reports_and_exits_0_without_running() {
+    let dir = scratch("ppo");
+    let deck = dir.join("ppo.mfx");
+    std::fs::write(
+        &deck,
+        "tstop = 0.01\nro_g0 = 0.0\nppo = .True.\nx_max = 0.01 y_max = 0.01 z_max = 0.01\n\
+         mmax = 1\nsolids_model(1) = 'DEM'\nd_p0(1) = 1e-3\nro_s0(1) = 2500\n\
+         kn = 100 kn_w = 100\nmew = 0.3 mew_w = 0.3\ndes_en_input(1) = 0.5\n\
+         des_en_wall_input(1) = 0.5\ngener_part_config = .T.\n\
+         ic_x_w(1) = 0 ic_x_e(1) = 0.01 ic_y_s(1) = 0 ic_y_n(1) = 0.01 ic_z_b(1) = 0 ic_z_t(1) = 0.01\n\
+         ic_ep_g(1) = 0.9\nic_des_np(1,1) = 5\nresid_string(1) = 'P0'\n",
+    )
+    .unwrap();
+    let hist = dir.join("hist.csv");
+    let o = dem_run()
+        .arg(&deck)
+        .arg("--hist")
+        .arg(&hist)
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    assert!(err.contains("deck: ppo = .True."), "{err}");
+    assert!(err.contains("not run (ppo = .True.)"), "{err}");
+    assert!(
+        err.contains("resid_string"),
+        "the report lists the irrelevant keywords: {err}"
+    );
+    assert!(!hist.exists(), "nothing ran, nothing was written");
+}

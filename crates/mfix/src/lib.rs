@@ -1,13 +1,19 @@
 //! polydem-mfix: MFiX decks (`.mfx`) as polydem scenes.
 //!
 //! - [`parse`]: the namelist-like syntax ([`parse::parse_deck`]) and the `#!MFIX-GUI` section.
-//! - [`keywords`]: every keyword the reader knows, in three lists: used by the translation,
-//!   irrelevant to a pure-DEM run (one table, with the reason), refused by name. Any other
-//!   keyword is an error naming it, its line and the nearest known keyword.
+//! - [`keywords`]: MFiX's whole keyword set (21.3's namelists and the 24.x/25.x additions) in
+//!   three lists: used by the translation, irrelevant to a pure-DEM run (one table, with the
+//!   reason), refused by name (away from its inactive value). Any other keyword is not an
+//!   MFiX keyword: an error naming it, its line and the nearest MFiX keyword; one declared in
+//!   an `usrnlst.inc` beside the deck is refused as needing MFiX's user routines.
 //! - [`particles`]: `particle_input.dat`, versions 1.0 and 2.0.
 //! - [`translate`]: the deck as a [`polydem_scene::schema::SceneFile`] ([`Translation`]), with
 //!   the notes a run logs (gas skipped, derived values). Decks that need the fluid are refused
-//!   ("CFD–DEM coupling is not supported (momentum_x_eq(0) = .True., ro_g0 = 1.2)").
+//!   first ("CFD–DEM coupling is not supported (momentum_x_eq(0) = .True., ro_g0 = 1.2)"),
+//!   then refusals, then unknown keywords.
+//! - GUI geometry (`geometry_dict`): STLs placed and combined, implicit shapes sampled into a
+//!   surface (marching tetrahedra), as MFiX's GUI builds `geometry.stl`; facets of zero area
+//!   dropped with one warning.
 //!
 //! MFiX semantics follow shared/docs/mfix-semantics.md (MFiX 21.3).
 //!
@@ -22,6 +28,22 @@ pub mod particles;
 pub mod translate;
 
 mod gui;
+mod mesh;
+
+/// The file name ending of the wall mesh a translation writes beside the deck when the mesh
+/// polydem runs differs from every file on disk (built from the GUI, placed, or cleaned):
+/// `hopper_dem_3d.mfx` → `hopper_dem_3d.polydem.stl`.
+pub const GEOMETRY_SUFFIX: &str = ".polydem.stl";
+
+/// The geometry error's message with its file named once.
+fn geometry_message(stl: &str, e: &polydem_geometry::GeometryError) -> String {
+    let s = e.to_string();
+    if s.contains(stl) {
+        s
+    } else {
+        format!("{stl}: {s}")
+    }
+}
 
 pub use translate::{Translation, load, translate};
 
@@ -125,8 +147,8 @@ pub enum DeckError {
         /// What is wrong.
         msg: String,
     },
-    /// The STL could not be read.
-    #[error("{file}: geometry {stl}: {source}")]
+    /// The STL could not be read (its path printed once).
+    #[error("{file}: geometry {}", geometry_message(.stl, .source))]
     Geometry {
         /// The deck.
         file: String,

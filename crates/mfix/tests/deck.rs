@@ -337,16 +337,17 @@ fn the_gui_section_gives_the_stl_and_the_custom_psd_file() {
 }
 
 #[test]
-fn gui_built_geometry_is_refused_by_name_with_how_to_export_it() {
+fn gui_geometry_polydem_cannot_build_is_refused_by_name_with_how_to_export_it() {
     let dir = scratch("gui-implicit");
-    let g = r#"{"geometry_dict": {"cylinder": {"geo_type": "implicit", "radius": 0.05}}, "tree": {"cylinder": []}}"#;
+    let g = r#"{"geometry_dict": {"cylinder": {"geo_type": "procedural", "type": "cylinder", "radius": 0.05}}, "tree": {"cylinder": []}}"#;
     let e = load(&gui_deck(&dir, g)).unwrap_err().to_string();
-    assert!(e.contains("`cylinder`") && e.contains("implicit"), "{e}");
-    assert!(e.contains("export it as STL"), "{e}");
+    assert!(e.contains("`cylinder`") && e.contains("procedural"), "{e}");
+    assert!(e.contains("export the geometry from the MFiX GUI"), "{e}");
+    // A GUI transform of an STL is applied (tests/gui_geometry.rs); a missing file is named.
     let g =
         r#"{"geometry_dict": {"a.stl": {"geo_type": "stl", "filename": "a.stl", "scale": 2.0}}}"#;
     let e = load(&gui_deck(&dir, g)).unwrap_err().to_string();
-    assert!(e.contains("scale = 2"), "{e}");
+    assert!(e.contains("a.stl"), "{e}");
 }
 
 /// A valid pure-DEM deck to break one line at a time.
@@ -473,12 +474,11 @@ fn each_unsupported_feature_is_refused_by_name() {
         ("mew_r = 0.01\n", &["mew_r = 0.01", "rolling"]),
         ("use_cohesion = .T.\n", &["use_cohesion"]),
         ("call_usr = .T.\n", &["call_usr", "user routines"]),
-        ("scale_stl = 0.001\n", &["scale_stl"]),
         (
             "cartesian_grid = .T.\n",
             &["cartesian_grid", "export it as STL"],
         ),
-        ("cg_stat_wt(1) = 8\n", &["CGDEM"]),
+        ("cgp_stat_wt(1) = 8\n", &["CGDEM"]),
         (
             "bc_type(1) = 'PO'\nbc_x_w(1) = 0 bc_x_e(1) = 0.005 bc_y_s(1) = 0 bc_y_n(1) = 0.01 bc_z_b(1) = 0 bc_z_t(1) = 0\n",
             &["bc_type(1) = 'PO'", "part of the domain face"],
@@ -546,7 +546,7 @@ fn one_phase_with_two_different_psds_is_refused() {
 #[test]
 fn readme_lists_exactly_the_irrelevant_keywords_table() {
     let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
-    let start = "<!-- irrelevant-table: generated from crates/mfix/src/keywords.rs, checked by its tests -->\n";
+    let start = "<!-- irrelevant-table: generated from crates/mfix/src/keywords/irrelevant.rs, checked by its tests -->\n";
     let a = readme
         .find(start)
         .expect("README has the table's start marker")

@@ -1,4 +1,5 @@
-//! Boundary conditions: wall BCs on domain faces, cut-cell walls (the STL), mass inlets
+//! Boundary conditions: wall BCs on domain faces, cut-cell walls (the STL), CG_PO/CG_MI
+//! flush with the domain box (converted to PO/MI as MFiX converts them), mass inlets
 //! (their phases; the inlets themselves in `inlets.rs`), outlets (`outlets.rs`), and MFiX's
 //! default walls on every domain face that no outlet opens and no cyclic axis takes.
 
@@ -38,6 +39,25 @@ pub(super) fn face_of(domain: &DomainBox, b: Corners) -> Option<(usize, usize)> 
     }
 }
 
+/// The domain face a cut-cell BC box is flush with: the box spans the face's plane on that
+/// axis (and not the opposite face's), the thinnest such axis.
+fn flush_face(domain: &DomainBox, b: Corners) -> Option<(usize, usize)> {
+    let tol = domain.tol;
+    (0..3)
+        .filter_map(|a| {
+            let spans = |c: f64| b.0[a] <= c + tol && b.1[a] >= c - tol;
+            match (spans(domain.lo[a]), spans(domain.hi[a])) {
+                (true, false) => Some((a, 0)),
+                (false, true) => Some((a, 1)),
+                _ => None,
+            }
+        })
+        .min_by(|x, y| {
+            let w = |a: usize| b.1[a] - b.0[a];
+            w(x.0).total_cmp(&w(y.0)).then(x.0.cmp(&y.0))
+        })
+}
+
 /// Every BC, and the domain faces' walls.
 pub(super) fn section(
     cx: &Ctx,
@@ -53,8 +73,53 @@ pub(super) fn section(
     let mut outlets: Vec<OutletSpec> = Vec::new();
     let mut open_faces: [[Option<(u32, String)>; 2]; 3] = Default::default();
     for bc in cx.first_indices("bc_type") {
-        let ty = cx.text("bc_type", &[bc])?.unwrap_or_default();
-        let box_ = cx.region_box("bc", bc)?;
+        let mut ty = cx.text("bc_type", &[bc])?.unwrap_or_default();
+        let mut box_ = cx.region_box("bc", bc)?;
+        if ty == "CG_PO" || ty == "CG_MI" {
+            // MFiX converts a cut-cell PO/MI flush with the domain box to a regular one.
+            let plain = &ty[3..];
+            let face = box_.and_then(|b| flush_face(domain, b).map(|f| (b, f)));
+            let Some((b, (axis, side))) = face else {
+                return Err(cx.refused(
+                    "bc_type",
+                    &[bc],
+                    format!(
+                        "a cut-cell {plain} inside the domain: MFiX itself refuses it with DEM solids (check_bc_dem); one flush with a domain face is converted to a regular {plain}"
+                    ),
+                ));
+            };
+            let at = if side == 0 {
+                domain.lo[axis]
+            } else {
+                domain.hi[axis]
+            };
+            let mut lo = b.0;
+            let mut hi = b.1;
+            for a in 0..3 {
+                lo[a] = lo[a].max(domain.lo[a]);
+                hi[a] = hi[a].min(domain.hi[a]);
+            }
+            lo[axis] = at;
+            hi[axis] = at;
+            if plain == "PO" {
+                // The STL closes the face around its opening: the outlet is the whole face.
+                for a in (0..3).filter(|&a| a != axis) {
+                    lo[a] = domain.lo[a];
+                    hi[a] = domain.hi[a];
+                }
+            }
+            notes.push(format!(
+                "BC {bc} CG_{plain} is flush with the domain face {}: converted to a regular {plain} there, as MFiX converts it{}",
+                face_name(axis, side),
+                if plain == "PO" {
+                    " (the whole face: the STL closes it around its opening)"
+                } else {
+                    " (particles enter through the STL's opening in that plane)"
+                }
+            ));
+            ty = plain.to_owned();
+            box_ = Some((lo, hi));
+        }
         let needs_region = || {
             box_.ok_or_else(|| {
                 cx.invalid(
@@ -129,7 +194,7 @@ pub(super) fn section(
                     outlets.push(o.spec);
                 }
             }
-            "CG_MI" | "CG_PO" | "OUTFLOW" | "P_INFLOW" | "PI" | "OF" => {
+            "OUTFLOW" | "P_INFLOW" | "PI" | "OF" => {
                 return Err(cx.refused(
                     "bc_type",
                     &[bc],

@@ -85,17 +85,8 @@ pub(super) fn section(
             return Err(cx.invalid(k, &[], format!("must be ≥ 0 (got {v})")));
         }
     }
-    for k in ["mew_r", "mew_rw"] {
-        if let Some(v) = cx.real(k, &[])?
-            && v != 0.0
-        {
-            return Err(cx.refused(
-                k,
-                &[],
-                "MFiX's rolling torque −mew_r·k_n·δ·ω̂ (a length, no radius factor) has no polydem equivalent; a scene has rolling = \"constant\" (μ_r·R*·F_n)",
-            ));
-        }
-    }
+    // mew_r / mew_rw ≠ 0 are refused by the verdict's guard (MFiX's rolling torque has no
+    // polydem equivalent).
     let etat = unit("des_etat_fac", cx.real("des_etat_fac", &[])?)?;
     let etat_w = unit("des_etat_w_fac", cx.real("des_etat_w_fac", &[])?)?;
     if etat.is_none() || etat_w.is_none() {

@@ -1,5 +1,5 @@
-//! The domain: Cartesian 3-D only, its box (`x_min` … `z_max` or the lengths), and the
-//! cyclic axes (periodic for the particles; the pressure-driven forms refused).
+//! The domain: its box (`x_min` … `z_max` or the lengths) and the cyclic axes (periodic for
+//! the particles).
 
 use polydem_scene::schema::Axis;
 
@@ -27,28 +27,13 @@ impl DomainBox {
     }
 }
 
-/// Coordinates (Cartesian, 3-D) and the cyclic axes.
+/// The cyclic axes.
 pub(super) fn axes(cx: &Ctx) -> Result<Vec<(usize, Axis)>, DeckError> {
-    if let Some(c) = cx.text("coordinates", &[])?
-        && c != "CARTESIAN"
-    {
-        return Err(cx.refused("coordinates", &[], "only CARTESIAN coordinates"));
-    }
-    if cx.logical("no_k", &[])? == Some(true) {
-        return Err(cx.refused("no_k", &[], "2-D runs are not supported (polydem is 3-D)"));
-    }
     // Cyclic axes are periodic for the particles (contacts and springs across the faces,
-    // through ghost images); the pressure-driven forms drive the gas, which is not solved.
+    // through ghost images); the pressure-driven forms, which drive the gas, and 2-D or
+    // non-Cartesian domains are refused by the verdict's guards.
     let mut periodic = Vec::new();
     for (a, axis) in [Axis::X, Axis::Y, Axis::Z].into_iter().enumerate() {
-        let pd = format!("cyclic_{}_pd", AXES[a]);
-        if cx.logical(&pd, &[])? == Some(true) {
-            return Err(cx.refused(
-                &pd,
-                &[],
-                "a pressure-driven cyclic axis drives the gas, which polydem does not solve (cyclic_x/y/z without _pd is periodic for the particles)",
-            ));
-        }
         if cx.logical(&format!("cyclic_{}", AXES[a]), &[])? == Some(true) {
             periodic.push((a, axis));
         }

@@ -4,20 +4,21 @@
 //! |---|---|
 //! | `tstop`, `dtsolid_factor`, `gravity_x/y/z`, `des_intg_method = 'EULER'` | `[run]` end_time, dt_factor, `gravity`, symplectic Euler |
 //! | `x_min` … `z_max` | `[domain]`, and MFiX's default wall on every domain face (`[[geometry.plane]]`) |
-//! | `use_stl`, `geometry.stl` or the GUI's `geometry_dict` STL | `[geometry] stl` (normals into the fluid) |
+//! | `use_stl`, `geometry.stl` or the GUI's `geometry_dict` (one STL, or built: GUI transforms, several STLs, implicit shapes), `scale_stl`/`tx_stl`…/`flip_stl_normals` | `[geometry] stl` (normals into the fluid; a built or changed mesh is written as `<deck>.polydem.stl`) |
 //! | `solids_model = 'DEM'`, `d_p0`, `ro_s0`, IC/BC PSD keywords | `[[phase]]` density, reference_diameter, psd (one PSD per phase) |
 //! | `des_coll_model = 'LSD'`, `kn`, `kt_fac`, `des_en_input`, `des_etat_fac`, `mew` (and `_w`) | `hooke` + `mfix` damping (D_P0 masses), `linear_history` |
 //! | `des_coll_model = 'HERTZIAN'`, `e_young`, `v_poisson`, `ew_young`, `vw_poisson` | `hertz` + `restitution` damping |
 //! | IC box with `ic_ep_s` / `ic_des_np` / `ic_des_sm`, lattice keywords, velocities, `ic_theta_m` | `[[init]]` box ∩ geometry, MFiX's 1.05·MAX_RADIUS wall clearance |
 //! | `MI` with `bc_ep_s` (or `bc_massflow_s`, `bc_volflow_s`), velocities, start/end | `[[inlet]]` on the opening of the STL in that plane (its true area), or the BC rectangle |
 //! | `NSW`/`FSW`/`PSW` on a domain face; `CG_NSW`/`CG_FSW`/`CG_PSW` | that face's plane; the STL |
+//! | `CG_PO`/`CG_MI` flush with a domain face | a PO/MI on that face, as MFiX converts them |
 //! | `cyclic_x/y/z` | `[domain] periodic` (those faces are not walls; a BC on one is refused) |
 //! | `vtk_dt` | `[output] frame_interval` |
 
 //!
 //! One file per deck section, each a function of the shared [`context`] returning its part
-//! of the scene and its notes: [`verdict`] (every keyword known, none refused), [`gas`],
-//! [`run`], [`domain`], [`geometry`], [`phases`] (with [`psd`]), [`init`], [`bc`] (with
+//! of the scene and its notes: [`gas`] (a coupled deck is refused first), [`verdict`]
+//! (refusals, then keywords MFiX does not have), [`run`], [`domain`], [`geometry`], [`phases`] (with [`psd`]), [`init`], [`bc`] (with
 //! [`inlets`] and [`outlets`]), [`contact`] (and DTSOLID), [`monitors`], [`output`];
 //! [`translate`] calls them in that order and assembles the scene.
 
@@ -64,6 +65,8 @@ pub struct Translation {
     pub notes: Vec<String>,
     /// The irrelevant keywords the deck sets, grouped by reason (for one log line each).
     pub irrelevant: Vec<(&'static str, Vec<String>)>,
+    /// `ppo = .True.`: MFiX's pre-processing only; a run translates, reports and stops.
+    pub preprocess_only: bool,
 }
 
 impl Translation {
@@ -129,10 +132,15 @@ pub fn load(path: &Path) -> Result<Translation, DeckError> {
 /// Every [`DeckError`] but [`DeckError::Read`].
 pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     let cx = context::Ctx { deck, dir };
-    let irrelevant = verdict::check_keywords(&cx)?;
+    // A coupled deck's one sentence first, whatever else it holds; then refusals, then
+    // keywords MFiX does not have.
     let mut notes = Vec::new();
     notes.extend(gas::check(&cx)?);
-    run::refusals(&cx)?;
+    let irrelevant = verdict::check(&cx)?;
+    let preprocess_only = cx.logical("ppo", &[])? == Some(true);
+    if preprocess_only {
+        notes.push("ppo = .True.: MFiX's pre-processing only: the deck is translated and checked, and not run".into());
+    }
     let periodic = domain::axes(&cx)?;
     let (run, n) = run::section(&cx)?;
     notes.extend(n);
@@ -222,5 +230,6 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
         name: deck.file.clone(),
         notes,
         irrelevant,
+        preprocess_only,
     })
 }

@@ -35,15 +35,10 @@ pub(super) fn solids(cx: &Ctx) -> Result<Solids, DeckError> {
     let mut d_p0 = Vec::new();
     let mut rho = Vec::new();
     for m in 1..=mmax {
-        match cx.text("solids_model", &[m])?.as_deref() {
-            Some("DEM") => {}
-            Some(other) => {
-                return Err(cx.refused(
-                    "solids_model",
-                    &[m],
-                    format!("only 'DEM' solids (got '{other}')"),
-                ));
-            }
+        // An explicit other model is refused by the verdict's guard; an absent one is MFiX's
+        // default, 'TFM'.
+        match cx.text("solids_model", &[m])? {
+            Some(_) => {}
             None => {
                 return Err(cx.refused(
                     "solids_model",

@@ -1,6 +1,11 @@
-//! What a run needs from the `#!MFIX-GUI` section (JSON values): the STL of
-//! `geometry_dict`, and the PSD names and files of `psd` / `ic_distributions` /
-//! `bc_distributions`.
+//! What a run needs from the `#!MFIX-GUI` section (JSON values): the geometry of
+//! `geometry_dict` ([`geometry`]: one STL, or the mesh MFiX's GUI would build from its items),
+//! and the PSD names and files of `psd` / `ic_distributions` / `bc_distributions`.
+
+mod expr;
+mod geometry;
+
+pub use geometry::{GuiGeometry, geometry};
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +14,7 @@ use serde_json::Value as Json;
 use crate::DeckError;
 use crate::parse::Deck;
 
-fn gui_err(deck: &Deck, name: &str, msg: String) -> DeckError {
+pub(crate) fn gui_err(deck: &Deck, name: &str, msg: String) -> DeckError {
     DeckError::Gui {
         file: deck.file.clone(),
         line: deck.gui.get(name).map_or(0, |e| e.1),
@@ -18,7 +23,7 @@ fn gui_err(deck: &Deck, name: &str, msg: String) -> DeckError {
     }
 }
 
-fn json(deck: &Deck, name: &str) -> Result<Option<Json>, DeckError> {
+pub(crate) fn json(deck: &Deck, name: &str) -> Result<Option<Json>, DeckError> {
     let Some((text, _)) = deck.gui.get(name) else {
         return Ok(None);
     };
@@ -27,78 +32,13 @@ fn json(deck: &Deck, name: &str) -> Result<Option<Json>, DeckError> {
         .map_err(|e| gui_err(deck, name, format!("not valid JSON: {e}")))
 }
 
-fn expand(file: &str, dir: &Path) -> PathBuf {
+pub(crate) fn expand(file: &str, dir: &Path) -> PathBuf {
     let f = file
         .replace("${proj_dir}/", "")
         .replace("${proj_dir}\\", "")
         .replace("${proj_dir}", "");
     let p = PathBuf::from(&f);
     if p.is_absolute() { p } else { dir.join(p) }
-}
-
-/// The STL the GUI's `geometry_dict` names, resolved against `dir` (the deck's folder).
-/// `Ok(None)` when the section has no geometry. Geometry the GUI builds procedurally
-/// (implicit or primitive shapes, boolean trees, filters, transforms) is refused by name.
-pub fn stl(deck: &Deck, dir: &Path) -> Result<Option<PathBuf>, DeckError> {
-    let Some(g) = json(deck, "geometry")? else {
-        return Ok(None);
-    };
-    let Some(dict) = g.get("geometry_dict").and_then(Json::as_object) else {
-        return Ok(None);
-    };
-    if dict.is_empty() {
-        return Ok(None);
-    }
-    let export = "export it as STL from the MFiX GUI (Geometry pane: select the shape, then export, saving geometry.stl beside the deck)";
-    let mut found = None;
-    for (name, entry) in dict {
-        let kind = entry.get("geo_type").and_then(Json::as_str).unwrap_or("?");
-        if kind != "stl" {
-            return Err(gui_err(
-                deck,
-                "geometry",
-                format!(
-                    "`{name}` is a GUI-built shape (geo_type \"{kind}\") that polydem cannot read: {export}"
-                ),
-            ));
-        }
-        for (k, default) in [
-            ("translationx", 0.0),
-            ("translationy", 0.0),
-            ("translationz", 0.0),
-            ("rotationx", 0.0),
-            ("rotationy", 0.0),
-            ("rotationz", 0.0),
-            ("scale", 1.0),
-        ] {
-            if let Some(v) = entry.get(k).and_then(Json::as_f64)
-                && v != default
-            {
-                return Err(gui_err(
-                    deck,
-                    "geometry",
-                    format!(
-                        "`{name}` is transformed in the GUI ({k} = {v}); polydem reads the file as it is: {export}"
-                    ),
-                ));
-            }
-        }
-        let file = entry
-            .get("filename")
-            .and_then(Json::as_str)
-            .ok_or_else(|| gui_err(deck, "geometry", format!("`{name}` has no filename")))?;
-        if found.is_some() {
-            return Err(gui_err(
-                deck,
-                "geometry",
-                format!(
-                    "several STL files are combined in the GUI (`{name}` is the second): {export}"
-                ),
-            ));
-        }
-        found = Some(expand(file, dir));
-    }
-    Ok(found)
 }
 
 /// A GUI PSD: the deck keywords already hold the parameters of parametric ones; custom
