@@ -166,7 +166,7 @@ pub const IRRELEVANT: &[Irrelevant] = &[
         ],
     },
     Irrelevant {
-        reason: "fluid grid, cut-cell construction and quadric parameters: polydem's walls are the STL facets and the domain faces, and its neighbour search needs no fluid grid",
+        reason: "fluid grid and cut-cell construction (and the quadric parameters): polydem's walls are the STL facets and the domain faces, and its neighbour search needs no fluid grid",
         keys: &[
             "imax",
             "jmax",
