@@ -16,6 +16,14 @@
 //!   (leaks) at every frame; outlets remove particles inside the solver and the
 //!   [`Outcome`] counts them.
 //!
+//! One job per file: `schema.rs` (the file as written; the contact parameter tables
+//! generated from the solver's one list, [`polydem_solver::contact_parameters!`]),
+//! `scene.rs` ([`Scene`]: reading, parsing, accessors), `validate.rs` (every check, once,
+//! naming the key; the contact law resolved into the solver's typed spec), `seeding.rs` (the
+//! initial particles), `solver_config.rs` (the [`polydem_solver::SolverConfig`]), `inlets.rs`
+//! (each inlet and its [`InletRng`]), `build.rs` ([`Scene::build`]), `run.rs` ([`Run`]),
+//! `resume.rs` ([`RunState`]), `monitor.rs`.
+//!
 //! Random streams (all from `[run].seed`): the first `[[init]]` samples its PSD on
 //! `"psd-sample"` and jitters on `"seed-lattice/jitter"`, the streams `psd-sample` and
 //! `seed-lattice --psd` use, so a pipeline `seed-lattice … | dem-run --init -` reproduces it;
@@ -58,14 +66,20 @@
 pub mod schema;
 
 mod build;
+mod inlets;
 pub mod monitor;
 mod run;
+mod scene;
+mod seeding;
+mod solver_config;
+mod validate;
 
 use std::path::PathBuf;
 
-pub use build::{InletRng, Scene};
+pub use inlets::InletRng;
 pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
+pub use scene::Scene;
 
 /// Why a scene could not be read, built or run.
 #[derive(Debug, thiserror::Error)]

@@ -8,7 +8,7 @@ use polydem_seed::SeedReport;
 use polydem_solver::{Inlet, InletStats, OutletStats, Solver};
 
 use crate::SceneError;
-use crate::build::InletRng;
+use crate::inlets::InletRng;
 
 /// Capture, restore and the checkpoint cadence (`resume.rs`, beside this file).
 #[path = "resume.rs"]

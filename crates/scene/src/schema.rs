@@ -14,10 +14,11 @@
 //! [contact]           normal = hooke|hertz, damping = restitution|mfix|tsuji,
 //!                     tangential = none|linear_history|mindlin (default: by friction),
 //!                     rolling = none|constant|epsd, wall_young_modulus, wall_poisson_ratio
-//! [contact.particles] kn, kt_fac, restitution, etat_fac, friction, rolling_friction
+//! [contact.particles] the contact parameters, as polydem_solver::contact_parameters! lists
+//!                     them (kn, restitution, friction, …)
 //! [contact.wall]      the same for every phase–wall pair (default: as particles)
-//! [[contact.pair]]    phases = [a, b] and any of the six above
-//! [[contact.phase_wall]] phase = m and any of the six above
+//! [[contact.pair]]    phases = [a, b] and any of the contact parameters
+//! [[contact.phase_wall]] phase = m and any of the contact parameters
 //! [[init]]            phase, lattice = hex|cubic, spacing, space_factor, randomness,
 //!                     rand_factor, fill = bottom_up|spread, solids_fraction | count | mass,
 //!                     box = [xlo, ylo, zlo, xhi, yhi, zhi] (default: the domain),
@@ -36,6 +37,8 @@
 //! [run]               end_time, dt | dt_factor, force_dt, integrator, threads, seed, skin
 //! ```
 
+use polydem_solver::Interaction;
+use polydem_solver::config::ParamRule;
 use serde::{Deserialize, Serialize};
 
 /// The whole file.
@@ -402,82 +405,93 @@ fn default_rolling() -> RollingKw {
     RollingKw::None
 }
 
-/// Contact parameters; missing ones take the solver's defaults (kt_fac 2/7, etat_fac 0.5,
-/// restitution 1, friction 0, rolling 0) or, in overrides, the table they override.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Params {
-    /// Normal stiffness, N/m (hooke).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kn: Option<f64>,
-    /// k_t / k_n.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kt_fac: Option<f64>,
-    /// Restitution.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub restitution: Option<f64>,
-    /// η_t / η_n.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub etat_fac: Option<f64>,
-    /// Coulomb friction.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub friction: Option<f64>,
-    /// Rolling resistance.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rolling_friction: Option<f64>,
+/// `Params`, `PairOverride` and `PhaseWallOverride` from the list of
+/// [`polydem_solver::contact_parameters!`]: one optional field per parameter, written only
+/// when given.
+macro_rules! scene_parameters {
+    ($( $(#[$doc:meta])* $name:ident: default $default:expr, rule $rule:expr; )*) => {
+        /// Contact parameters (those of [`polydem_solver::contact_parameters!`]); missing ones
+        /// take the solver's defaults (kt_fac 2/7, etat_fac 0.5, restitution 1, friction 0,
+        /// rolling 0) or, in overrides, the table they override.
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize, Serialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct Params {
+            $(
+                $(#[$doc])*
+                #[serde(default, skip_serializing_if = "Option::is_none")]
+                pub $name: Option<f64>,
+            )*
+        }
+
+        /// `[[contact.pair]]`: the two phases and any parameter of [`Params`].
+        #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct PairOverride {
+            /// The two phases.
+            pub phases: [u32; 2],
+            $(
+                $(#[$doc])*
+                #[serde(default, skip_serializing_if = "Option::is_none")]
+                pub $name: Option<f64>,
+            )*
+        }
+
+        /// `[[contact.phase_wall]]`: the phase and any parameter of [`Params`].
+        #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct PhaseWallOverride {
+            /// The phase.
+            pub phase: u32,
+            $(
+                $(#[$doc])*
+                #[serde(default, skip_serializing_if = "Option::is_none")]
+                pub $name: Option<f64>,
+            )*
+        }
+
+        impl Params {
+            /// Each parameter given: its name, value and rule, in the list's order.
+            pub fn given(&self) -> impl Iterator<Item = (&'static str, f64, ParamRule)> {
+                [$( (stringify!($name), self.$name, $rule), )*]
+                    .into_iter()
+                    .filter_map(|(name, v, rule)| v.map(|v| (name, v, rule)))
+            }
+
+            /// `base` with the parameters given here in place of its own.
+            pub fn over(&self, base: Interaction) -> Interaction {
+                Interaction {
+                    $( $name: self.$name.unwrap_or(base.$name), )*
+                }
+            }
+        }
+
+        impl PairOverride {
+            /// Parameters `p` for the pair `phases`.
+            pub fn new(phases: [u32; 2], p: Params) -> Self {
+                Self { phases, $( $name: p.$name, )* }
+            }
+
+            /// The parameters it gives.
+            pub fn params(&self) -> Params {
+                Params { $( $name: self.$name, )* }
+            }
+        }
+
+        impl PhaseWallOverride {
+            /// Parameters `p` for phase `phase` against the walls.
+            pub fn new(phase: u32, p: Params) -> Self {
+                Self { phase, $( $name: p.$name, )* }
+            }
+
+            /// The parameters it gives.
+            pub fn params(&self) -> Params {
+                Params { $( $name: self.$name, )* }
+            }
+        }
+    };
 }
 
-/// `[[contact.pair]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct PairOverride {
-    /// The two phases.
-    pub phases: [u32; 2],
-    /// Normal stiffness, N/m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kn: Option<f64>,
-    /// k_t / k_n.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kt_fac: Option<f64>,
-    /// Restitution.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub restitution: Option<f64>,
-    /// η_t / η_n.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub etat_fac: Option<f64>,
-    /// Friction.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub friction: Option<f64>,
-    /// Rolling resistance.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rolling_friction: Option<f64>,
-}
-
-/// `[[contact.phase_wall]]`.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct PhaseWallOverride {
-    /// The phase.
-    pub phase: u32,
-    /// Normal stiffness, N/m.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kn: Option<f64>,
-    /// k_t / k_n.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub kt_fac: Option<f64>,
-    /// Restitution.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub restitution: Option<f64>,
-    /// η_t / η_n.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub etat_fac: Option<f64>,
-    /// Friction.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub friction: Option<f64>,
-    /// Rolling resistance.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub rolling_friction: Option<f64>,
-}
+polydem_solver::contact_parameters!(scene_parameters);
 
 /// Lattices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]

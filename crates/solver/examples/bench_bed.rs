@@ -17,6 +17,7 @@
 use std::time::Instant;
 
 use polydem_core::{ParticleTable, Vec3};
+use polydem_solver::contact::registry::NormalKind;
 use polydem_solver::{
     ContactConfig, IntegratorKind, PhaseMaterial, PlaneWall, Solver, SolverConfig, TimeStepRule,
 };
@@ -156,7 +157,7 @@ fn poured_bed(
 fn lsd_mfix(dt: f64, skin: f64) -> SolverConfig {
     let mut c = lsd(0.5);
     c.phases[0].reference_diameter = Some(2e-3);
-    c.contact.damping = "mfix".into();
+    c.contact.spec.normal = NormalKind::HookeMfix;
     c.integrator = IntegratorKind::VelocityVerlet;
     c.time_step = TimeStepRule::Fixed { dt, force: false };
     c.skin = Some(skin);

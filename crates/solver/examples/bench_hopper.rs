@@ -8,6 +8,7 @@
 use std::time::Instant;
 
 use polydem_core::{ParticleTable, Vec3};
+use polydem_solver::contact::registry::NormalKind;
 use polydem_solver::{
     ContactConfig, IntegratorKind, Interaction, MeshWallConfig, PhaseMaterial, PlaneWall, Solver,
     SolverConfig, TimeStepRule,
@@ -52,10 +53,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         restitution: 0.5,
         etat_fac: 0.5,
         friction: 0.5,
-        rolling_friction: 0.0,
+        ..Interaction::default()
     };
     let mut contact = ContactConfig::lsd(1000.0, 0.5, 0.5);
-    contact.damping = "mfix".into();
+    contact.spec.normal = NormalKind::HookeMfix;
     contact.pair_default = i;
     contact.wall_default = i;
     let mut cfg = SolverConfig::new(vec![ph1, ph2], contact);

@@ -6,6 +6,9 @@
 
 use polydem_core::{MeshData, Vec3};
 
+use crate::contact::RollingModel;
+use crate::contact::registry::{ContactSpec, NormalKind, TangentialKind};
+
 /// One solids phase.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PhaseMaterial {
@@ -36,50 +39,120 @@ impl PhaseMaterial {
     }
 }
 
-/// Contact parameters of one kind of pair (phase–phase or phase–wall).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Interaction {
-    /// Linear normal stiffness, N/m (MFiX `KN` / `KN_W`; `hooke` only).
-    pub kn: f64,
-    /// Tangential stiffness as a fraction of `kn` (MFiX `KT_FAC`, default 2/7; `hooke` only).
-    pub kt_fac: f64,
-    /// Normal coefficient of restitution, in [0, 1].
-    pub restitution: f64,
-    /// Tangential damping as a fraction of the normal damping (MFiX `DES_ETAT_FAC`, default 0.5).
-    pub etat_fac: f64,
-    /// Coulomb friction coefficient μ.
-    pub friction: f64,
-    /// Rolling resistance coefficient μ_r (dimensionless: the torque arm is μ_r·R*).
-    pub rolling_friction: f64,
+/// The contact parameters, each spelled once: its doc, its name, its default and its rule.
+///
+/// Every struct and check that lists the parameters is generated from this list: the
+/// solver's [`Interaction`] (its fields, its `Default`, [`Interaction::fields`], which the
+/// solver's check walks), and the scene's `Params`, `PairOverride` and `PhaseWallOverride`
+/// (their fields, applying them over a default, the scene's range checks). The list calls
+/// the macro it is given with its entries,
+/// `/// doc` `name: default VALUE, rule RULE;` (RULE a [`ParamRule`]), so a crate generates its
+/// own struct with `polydem_solver::contact_parameters!(its_macro)`.
+///
+/// Adding a contact parameter: one entry here, and its use in the law (its field in
+/// `contact::PairParams` and `LaneParams`, resolved in `params.rs`, read in the law's file).
+#[macro_export]
+macro_rules! contact_parameters {
+    ($generate:ident) => {
+        $generate! {
+            /// Linear normal stiffness, N/m (MFiX `KN` / `KN_W`; `hooke` only).
+            kn: default 0.0, rule $crate::config::ParamRule::HookeStiffness;
+            /// Tangential stiffness as a fraction of `kn` (MFiX `KT_FAC`, default 2/7; `hooke` only).
+            kt_fac: default 2.0 / 7.0, rule $crate::config::ParamRule::Fraction;
+            /// Normal coefficient of restitution, in [0, 1].
+            restitution: default 1.0, rule $crate::config::ParamRule::Fraction;
+            /// Tangential damping as a fraction of the normal damping (MFiX `DES_ETAT_FAC`, default 0.5).
+            etat_fac: default 0.5, rule $crate::config::ParamRule::Fraction;
+            /// Coulomb friction coefficient μ.
+            friction: default 0.0, rule $crate::config::ParamRule::NonNegative;
+            /// Rolling resistance coefficient μ_r (dimensionless: the torque arm is μ_r·R*).
+            rolling_friction: default 0.0, rule $crate::config::ParamRule::NonNegative;
+        }
+    };
 }
 
-impl Default for Interaction {
-    fn default() -> Self {
-        Self {
-            kn: 0.0,
-            kt_fac: 2.0 / 7.0,
-            restitution: 1.0,
-            etat_fac: 0.5,
-            friction: 0.0,
-            rolling_friction: 0.0,
+/// The values a contact parameter may take: one rule, checked by the scene on what a file
+/// gives (naming the scene's key) and by the solver on a [`ContactConfig`] built by hand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamRule {
+    /// A stiffness > 0 N/m, used by the `hooke` normal model only.
+    HookeStiffness,
+    /// A fraction in [0, 1].
+    Fraction,
+    /// A coefficient ≥ 0.
+    NonNegative,
+}
+
+impl ParamRule {
+    /// Why a value of this rule is refused under the law `law`, or `None` where the law uses
+    /// it.
+    pub fn unused_by(self, law: &ContactSpec) -> Option<&'static str> {
+        match self {
+            ParamRule::HookeStiffness
+                if !matches!(law.normal, NormalKind::Hooke | NormalKind::HookeMfix) =>
+            {
+                Some(
+                    "applies to normal = \"hooke\" only (hertz takes its stiffness from young_modulus and poisson_ratio)",
+                )
+            }
+            _ => None,
+        }
+    }
+
+    /// What is wrong with `v` (NaN included), or `None`.
+    pub fn problem(self, v: f64) -> Option<String> {
+        match self {
+            ParamRule::HookeStiffness => {
+                (!(v.is_finite() && v > 0.0)).then(|| format!("must be > 0 N/m (got {v})"))
+            }
+            ParamRule::Fraction => {
+                (!(0.0..=1.0).contains(&v)).then(|| format!("must be in [0, 1] (got {v})"))
+            }
+            ParamRule::NonNegative => (!(v >= 0.0)).then(|| format!("must be ≥ 0 (got {v})")),
         }
     }
 }
 
-/// Which contact law, by keyword (see [`crate::contact::registry`]), and its parameters.
+/// [`Interaction`] and its field walk from the list of [`contact_parameters!`].
+macro_rules! interaction {
+    ($( $(#[$doc:meta])* $name:ident: default $default:expr, rule $rule:expr; )*) => {
+        /// The number of contact parameters.
+        pub const CONTACT_PARAMETERS: usize = [$(stringify!($name)),*].len();
+
+        /// Contact parameters of one kind of pair (phase–phase or phase–wall); the fields are
+        /// those of [`contact_parameters!`].
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Interaction {
+            $( $(#[$doc])* pub $name: f64, )*
+        }
+
+        impl Default for Interaction {
+            fn default() -> Self {
+                Self { $( $name: $default, )* }
+            }
+        }
+
+        impl Interaction {
+            /// Each parameter's name, value and rule, in the list's order.
+            pub fn fields(&self) -> [(&'static str, f64, ParamRule); CONTACT_PARAMETERS] {
+                [$( (stringify!($name), self.$name, $rule), )*]
+            }
+        }
+    };
+}
+
+contact_parameters!(interaction);
+
+/// Which contact law (the registry's typed choice, [`crate::contact::registry`]) and its
+/// parameters.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContactConfig {
-    /// Normal part: `hooke` (linear spring–dashpot) or `hertz`.
-    pub normal: String,
-    /// Damping: `restitution` (per actual pair mass, every pair recovers its e), `mfix`
-    /// (MFiX's nominal phase masses, `hooke` only) or `tsuji` (`hertz`; Tsuji form with the
-    /// coefficient mapped so e is recovered). `restitution` with `hertz` means `tsuji`.
-    pub damping: String,
-    /// Tangential part: `none`, `linear_history` (k_t = kt_fac·k_n, constant) or `mindlin`
-    /// (k_t = 8 G* √(R* δ)).
-    pub tangential: String,
-    /// Rolling resistance: `none`, `constant` (constant directional torque) or `epsd`.
-    pub rolling: String,
+    /// The law: normal part with its damping (`hooke` with damping per actual pair mass or
+    /// MFiX's nominal phase masses; `hertz` with Tsuji's damping mapped so e is recovered),
+    /// tangential part (`none`, `linear_history`: k_t = kt_fac·k_n, constant; `mindlin`:
+    /// k_t = 8 G* √(R* δ), `hertz` only) and rolling resistance (`none`, `constant`, `epsd`).
+    /// [`ContactSpec::from_keywords`] reads it from keywords.
+    pub spec: ContactSpec,
     /// Parameters of every phase pair not listed in `pairs`.
     pub pair_default: Interaction,
     /// Per phase pair overrides: `(phase a, phase b, params)`, order of a and b irrelevant.
@@ -104,14 +177,15 @@ impl ContactConfig {
             ..Interaction::default()
         };
         Self {
-            normal: "hooke".into(),
-            damping: "restitution".into(),
-            tangential: if friction > 0.0 {
-                "linear_history".into()
-            } else {
-                "none".into()
+            spec: ContactSpec {
+                normal: NormalKind::Hooke,
+                tangential: if friction > 0.0 {
+                    TangentialKind::LinearHistory
+                } else {
+                    TangentialKind::None
+                },
+                rolling: RollingModel::None,
             },
-            rolling: "none".into(),
             pair_default: i,
             pairs: Vec::new(),
             wall_default: i,
@@ -130,14 +204,15 @@ impl ContactConfig {
             ..Interaction::default()
         };
         Self {
-            normal: "hertz".into(),
-            damping: "tsuji".into(),
-            tangential: if friction > 0.0 {
-                "mindlin".into()
-            } else {
-                "none".into()
+            spec: ContactSpec {
+                normal: NormalKind::Hertz,
+                tangential: if friction > 0.0 {
+                    TangentialKind::Mindlin
+                } else {
+                    TangentialKind::None
+                },
+                rolling: RollingModel::None,
             },
-            rolling: "none".into(),
             pair_default: i,
             pairs: Vec::new(),
             wall_default: i,

@@ -13,58 +13,30 @@ pub(crate) struct ParamTable {
     pub pw: Vec<PairParams>,
 }
 
+/// Every parameter finite, `kn` > 0 for the `hooke` law, then each parameter the law uses
+/// within its rule ([`crate::config::ParamRule`], the rule the scene checks too).
 fn check_interaction(key: &str, i: &Interaction, spec: &ContactSpec) -> Result<(), SolverError> {
-    let finite = |name: &str, v: f64| {
-        if v.is_finite() {
-            Ok(())
-        } else {
-            Err(config_err(
+    let fields = i.fields();
+    for (name, v, _) in fields {
+        if !v.is_finite() {
+            return Err(config_err(
                 format!("{key}.{name}"),
                 "must be a finite number",
-            ))
+            ));
         }
-    };
-    finite("kn", i.kn)?;
-    finite("kt_fac", i.kt_fac)?;
-    finite("restitution", i.restitution)?;
-    finite("etat_fac", i.etat_fac)?;
-    finite("friction", i.friction)?;
-    finite("rolling_friction", i.rolling_friction)?;
+    }
     if matches!(spec.normal, NormalKind::Hooke | NormalKind::HookeMfix) && i.kn <= 0.0 {
         return Err(config_err(
             format!("{key}.kn"),
             format!("the `hooke` model needs kn > 0 N/m (got {})", i.kn),
         ));
     }
-    if !(0.0..=1.0).contains(&i.restitution) {
-        return Err(config_err(
-            format!("{key}.restitution"),
-            format!("must be in [0, 1] (got {})", i.restitution),
-        ));
-    }
-    if !(0.0..=1.0).contains(&i.kt_fac) {
-        return Err(config_err(
-            format!("{key}.kt_fac"),
-            format!("must be in [0, 1] (got {})", i.kt_fac),
-        ));
-    }
-    if !(0.0..=1.0).contains(&i.etat_fac) {
-        return Err(config_err(
-            format!("{key}.etat_fac"),
-            format!("must be in [0, 1] (got {})", i.etat_fac),
-        ));
-    }
-    if i.friction < 0.0 {
-        return Err(config_err(
-            format!("{key}.friction"),
-            format!("must be ≥ 0 (got {})", i.friction),
-        ));
-    }
-    if i.rolling_friction < 0.0 {
-        return Err(config_err(
-            format!("{key}.rolling_friction"),
-            format!("must be ≥ 0 (got {})", i.rolling_friction),
-        ));
+    for (name, v, rule) in fields {
+        if rule.unused_by(spec).is_none()
+            && let Some(problem) = rule.problem(v)
+        {
+            return Err(config_err(format!("{key}.{name}"), problem));
+        }
     }
     Ok(())
 }

@@ -22,7 +22,7 @@ use std::time::Instant;
 use polydem_core::ParticleTable;
 use polydem_solver::{
     ContactConfig, PhaseMaterial, Solver, SolverConfig, SolverError, TimeStepRule,
-    contact::hertz::alpha_from_restitution,
+    contact::hertz::alpha_from_restitution, contact::registry::NormalKind,
 };
 
 use crate::method::{Damping, Law, Method};
@@ -167,7 +167,7 @@ pub fn solver_config(m: &Method, mu: f64, d_p0: f64) -> SolverConfig {
         Law::Lsd => {
             let mut c = ContactConfig::lsd(KN, E_REST, mu);
             if m.damping == Damping::MfixNominal {
-                c.damping = "mfix".into();
+                c.spec.normal = NormalKind::HookeMfix;
                 phase.reference_diameter = Some(d_p0);
             }
             c

@@ -2,7 +2,10 @@
 //!
 //! Adding a model: one new file in `contact/`, one `mod` line in `contact/mod.rs`, one arm in
 //! [`ContactSpec::from_keywords`] and, for a normal or tangential part, one arm in
-//! [`ContactSpec::dispatch`]. Keywords follow LAMMPS names where one exists.
+//! [`ContactSpec::dispatch`]. Keywords follow LAMMPS names where one exists. A
+//! [`crate::ContactConfig`] carries the typed [`ContactSpec`]: a scene reads its keywords into
+//! its schema's closed enums and resolves them into one at validation (polydem-scene's
+//! `validate.rs`, one arm there too), so nothing parses a keyword twice.
 //!
 //! | part | keywords |
 //! |---|---|
@@ -99,12 +102,7 @@ impl ContactSpec {
                 ));
             }
         };
-        if tangential == TangentialKind::Mindlin && normal != NormalKind::Hertz {
-            return Err(config_err(
-                "contact.tangential",
-                "`mindlin` needs the `hertz` normal model",
-            ));
-        }
+        check_tangential(normal, tangential)?;
         let rolling = match rolling {
             "none" => RollingModel::None,
             "constant" => RollingModel::ConstantTorque,
@@ -121,6 +119,16 @@ impl ContactSpec {
             tangential,
             rolling,
         })
+    }
+
+    /// Check a choice made by type: the combinations keywords cannot express are refused in
+    /// [`ContactSpec::from_keywords`] already (a damping belongs to its normal part in
+    /// [`NormalKind`]); `mindlin` needs `hertz`.
+    ///
+    /// # Errors
+    /// [`SolverError::Config`] naming `contact.tangential`.
+    pub fn check(&self) -> Result<(), SolverError> {
+        check_tangential(self.normal, self.tangential)
     }
 
     /// Call `v` with the concrete types of this choice (static dispatch inside).
@@ -157,6 +165,16 @@ impl ContactSpec {
         };
         (n, d, t, r)
     }
+}
+
+fn check_tangential(normal: NormalKind, tangential: TangentialKind) -> Result<(), SolverError> {
+    if tangential == TangentialKind::Mindlin && normal != NormalKind::Hertz {
+        return Err(config_err(
+            "contact.tangential",
+            "`mindlin` needs the `hertz` normal model",
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -98,10 +98,7 @@ pub(super) fn laws() -> Vec<(&'static str, ContactConfig)> {
         ("hertz", "tsuji", "mindlin", "epsd"),
     ] {
         let mut c = ContactConfig::lsd(2000.0, 0.6, 0.3);
-        c.normal = normal.into();
-        c.damping = damping.into();
-        c.tangential = tangential.into();
-        c.rolling = rolling.into();
+        c.spec = ContactSpec::from_keywords(normal, damping, tangential, rolling).unwrap();
         c.pair_default.rolling_friction = 0.05;
         c.wall_default.rolling_friction = 0.05;
         c.wall_young_modulus = Some(1e7);
@@ -205,7 +202,7 @@ fn simd_kernel_matches_the_scalar_oracle_bit_for_bit() {
         // The bed must exercise the lanes this test is about.
         let contacts = r1.measure().contacts;
         assert!(contacts > 500, "{name}: only {contacts} contacts");
-        if law.tangential != "none" {
+        if law.spec.tangential != TangentialKind::None {
             let (slide, stick) = slide_stick(&r1);
             assert!(
                 slide > 20 && stick > 20,

@@ -239,8 +239,8 @@ impl Solver {
     /// [`SolverError::ThreadPool`].
     pub fn new(cfg: &SolverConfig, particles: &ParticleTable) -> Result<Self, SolverError> {
         let c = &cfg.contact;
-        let mut spec =
-            ContactSpec::from_keywords(&c.normal, &c.damping, &c.tangential, &c.rolling)?;
+        let mut spec = c.spec;
+        spec.check()?;
         let table = resolve(cfg, &spec)?;
         let mut left_out = Vec::new();
         let any_mu = table.pp.iter().chain(&table.pw).any(|p| p.mu > 0.0);

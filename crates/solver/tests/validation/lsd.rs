@@ -3,6 +3,7 @@
 
 use super::common::*;
 use polydem_solver::TimeStepRule;
+use polydem_solver::contact::registry::NormalKind;
 
 #[test]
 fn binary_head_on_recovers_restitution_and_duration_for_all_size_ratios() {
@@ -70,7 +71,7 @@ fn mfix_damping_reproduces_the_nominal_mass_restitution_spread() {
     let rho = 2500.0;
     let kn = 1000.0;
     let mut cfg = lsd_config(&[rho], kn, 0.5, 0.0);
-    cfg.contact.damping = "mfix".into();
+    cfg.contact.spec.normal = NormalKind::HookeMfix;
     cfg.phases[0].reference_diameter = Some(2e-3);
     let m_ref = 0.5 * mass(rho, 2e-3);
     let l = 0.5f64.ln();

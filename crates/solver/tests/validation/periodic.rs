@@ -5,6 +5,8 @@
 use super::common::*;
 use polydem_core::rng::stream;
 use polydem_core::{ParticleTable, Vec3};
+use polydem_solver::contact::RollingModel;
+use polydem_solver::contact::registry::TangentialKind;
 use polydem_solver::{PeriodicBox, PlaneWall, Solver, SolverConfig};
 use rand::RngExt as _;
 
@@ -220,7 +222,7 @@ fn a_periodic_bed_conserves_count_and_horizontal_momentum_and_does_not_depend_on
     // every 25 steps.
     let (particles, l) = bed(2000, 4);
     let mut base = lsd_config(&[2500.0, 1500.0], 1000.0, 0.5, 0.3);
-    base.contact.rolling = "constant".into();
+    base.contact.spec.rolling = RollingModel::ConstantTorque;
     base.contact.pair_default.rolling_friction = 0.05;
     base.contact.wall_default.friction = 0.0;
     base.contact.wall_default.rolling_friction = 0.0;
@@ -413,7 +415,7 @@ fn a_sticking_contact_keeps_its_spring_while_a_sphere_is_wrapped_across_the_face
     // after the contact must be those of the same contact in open space to 1e-9 relative
     // (a spring reset at the wrap changes the friction impulse by its whole elastic part).
     let mut cfg_open = lsd_config(&[2500.0], 1000.0, 0.5, 0.5);
-    cfg_open.contact.tangential = "linear_history".into();
+    cfg_open.contact.spec.tangential = TangentialKind::LinearHistory;
     let mut cfg = cfg_open.clone();
     cfg.periodic = Some(periodic([0.0; 3], [0.02; 3], [true, false, false]));
     // B ahead of A by 1.2 mm along x and 1.66 mm along y (2.05 mm apart), approaching along

@@ -6,6 +6,7 @@
 //! its spring is saturated, which takes a few collision times).
 
 use polydem_core::{ParticleTable, Vec3};
+use polydem_solver::contact::RollingModel;
 use polydem_solver::{PlaneWall, Solver};
 
 use super::common::*;
@@ -14,9 +15,12 @@ use super::common::*;
 fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g() {
     let g = 9.81;
     let mu_r = 0.05;
-    for model in ["constant", "epsd"] {
+    for (model, law) in [
+        ("constant", RollingModel::ConstantTorque),
+        ("epsd", RollingModel::Epsd),
+    ] {
         let mut cfg = lsd_config(&[2500.0], 1000.0, 0.3, 0.5);
-        cfg.contact.rolling = model.into();
+        cfg.contact.spec.rolling = law;
         cfg.contact.pair_default.rolling_friction = mu_r;
         cfg.contact.wall_default.rolling_friction = mu_r;
         cfg.gravity = Vec3::new(0.0, 0.0, -g);

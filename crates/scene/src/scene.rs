@@ -1,0 +1,138 @@
+//! A validated scene: reading and parsing a file, and what the run, the binaries and the
+//! checkpoints ask of it. Validation is in `validate.rs`, seeding in `seeding.rs`, the solver
+//! configuration in `solver_config.rs`, building the run in `build.rs`.
+
+use std::path::{Path, PathBuf};
+
+use polydem_core::MeshData;
+use polydem_geometry::{HopperParams, hopper, read_stl};
+use polydem_psd::Psd;
+use polydem_solver::contact::registry::ContactSpec;
+
+use crate::SceneError;
+use crate::schema::SceneFile;
+
+/// A validated scene.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    pub(crate) file: SceneFile,
+    pub(crate) name: String,
+    pub(crate) base: PathBuf,
+    pub(crate) psds: Vec<Psd>,
+    /// The contact law, resolved from the `[contact]` keywords once, at validation.
+    pub(crate) law: ContactSpec,
+}
+
+/// The largest diameter any phase can hold, m.
+pub(crate) fn largest_diameter(psds: &[Psd]) -> f64 {
+    psds.iter().map(Psd::max).fold(0.0, f64::max)
+}
+
+impl Scene {
+    /// Read and validate a scene file; relative paths in it are relative to its folder.
+    ///
+    /// # Errors
+    /// [`SceneError::Read`], [`SceneError::Parse`], [`SceneError::Invalid`],
+    /// [`SceneError::Psd`].
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.to_owned(),
+            source,
+        })?;
+        let base = path
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_owned);
+        Self::parse_named(&text, &base, &path.display().to_string())
+    }
+
+    /// Parse and validate scene text; relative paths are relative to `base`.
+    ///
+    /// # Errors
+    /// As [`Scene::load`].
+    pub fn parse(text: &str, base: &Path) -> Result<Scene, SceneError> {
+        Self::parse_named(text, base, "<scene>")
+    }
+
+    fn parse_named(text: &str, base: &Path, name: &str) -> Result<Scene, SceneError> {
+        let file: SceneFile = toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: name.to_owned(),
+            msg: e.to_string(),
+        })?;
+        Self::validate(file, base.to_owned(), name.to_owned())
+    }
+
+    /// The scene as parsed (defaults filled in).
+    pub fn file(&self) -> &SceneFile {
+        &self.file
+    }
+
+    /// The scene's name (its path).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The number-basis PSD of phase `m` (1-based).
+    ///
+    /// # Panics
+    /// If `m` is not a phase of the scene.
+    pub fn psd(&self, m: u32) -> &Psd {
+        &self.psds[m as usize - 1]
+    }
+
+    /// The number of phases.
+    pub fn phases(&self) -> usize {
+        self.psds.len()
+    }
+
+    /// Override the end time, thread count and seed (command-line flags), re-validated.
+    ///
+    /// # Errors
+    /// [`SceneError::Invalid`] for an out-of-range value.
+    pub fn set_run(
+        &mut self,
+        end_time: Option<f64>,
+        threads: Option<usize>,
+        seed: Option<u64>,
+    ) -> Result<(), SceneError> {
+        let mut f = self.file.clone();
+        if let Some(t) = end_time {
+            f.run.end_time = t;
+        }
+        if let Some(n) = threads {
+            f.run.threads = n;
+        }
+        if let Some(s) = seed {
+            f.run.seed = s;
+        }
+        *self = Scene::validate(f, self.base.clone(), self.name.clone())?;
+        Ok(())
+    }
+
+    /// The scene with every default filled in, as TOML (the recording's text document).
+    pub fn effective_toml(&self) -> String {
+        toml::to_string(&self.file)
+            .unwrap_or_else(|e| format!("# cannot serialise the scene: {e}\n"))
+    }
+
+    /// The STL path, resolved against the scene's folder.
+    pub fn stl_path(&self) -> Option<PathBuf> {
+        self.file.geometry.stl.as_ref().map(|s| self.base.join(s))
+    }
+
+    /// The wall mesh of the geometry, if any.
+    ///
+    /// # Errors
+    /// [`SceneError::Geometry`] when the STL cannot be read.
+    pub fn mesh(&self) -> Result<Option<MeshData>, SceneError> {
+        let g = &self.file.geometry;
+        if let Some(p) = self.stl_path() {
+            return read_stl(&p)
+                .map(Some)
+                .map_err(|source| SceneError::Geometry {
+                    key: "geometry.stl".into(),
+                    source: Box::new(source),
+                });
+        }
+        Ok(g.hopper.map(|_| hopper(&HopperParams::mfix_tutorial())))
+    }
+}
