@@ -1325,30 +1325,26 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     if en.iter().any(|e| *e != e_all) {
         for a in 1..=mmax {
             for b in a..=mmax {
-                pairs.push(PairOverride {
-                    phases: [a, b],
-                    kn: None,
-                    kt_fac: None,
-                    restitution: Some(en[pair_index(a, b) as usize - 1]),
-                    etat_fac: None,
-                    friction: None,
-                    rolling_friction: None,
-                });
+                pairs.push(PairOverride::new(
+                    [a, b],
+                    Params {
+                        restitution: Some(en[pair_index(a, b) as usize - 1]),
+                        ..Params::default()
+                    },
+                ));
             }
         }
     }
     let mut phase_walls = Vec::new();
     if enw.iter().any(|e| *e != ew_all) {
         for m in 1..=mmax {
-            phase_walls.push(PhaseWallOverride {
-                phase: m,
-                kn: None,
-                kt_fac: None,
-                restitution: Some(enw[m as usize - 1]),
-                etat_fac: None,
-                friction: None,
-                rolling_friction: None,
-            });
+            phase_walls.push(PhaseWallOverride::new(
+                m,
+                Params {
+                    restitution: Some(enw[m as usize - 1]),
+                    ..Params::default()
+                },
+            ));
         }
     }
     let mut contact = Contact {
@@ -1359,20 +1355,16 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
         wall_young_modulus: None,
         wall_poisson_ratio: None,
         particles: Params {
-            kn: None,
-            kt_fac: None,
             restitution: Some(e_all),
             etat_fac: Some(etat.unwrap_or(0.5)),
             friction: Some(mew),
-            rolling_friction: None,
+            ..Params::default()
         },
         wall: Some(Params {
-            kn: None,
-            kt_fac: None,
             restitution: Some(ew_all),
             etat_fac: Some(etat_w.unwrap_or(0.5)),
             friction: Some(mew_w),
-            rolling_friction: None,
+            ..Params::default()
         }),
         pairs,
         phase_walls,
