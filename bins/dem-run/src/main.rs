@@ -489,7 +489,7 @@ fn run(
                 },
             )?;
             rec.log_text(
-                "scene",
+                polydem_record::entity::SCENE,
                 &format!("```toml\n{}```\n", scene.effective_toml()),
             )?;
             if let Some(m) = scene.mesh()? {
@@ -497,7 +497,11 @@ fn run(
                     .stl_path()
                     .and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
                     .unwrap_or_else(|| "hopper".into());
-                rec.log_mesh(&format!("world/geometry/{name}"), &m, [160, 160, 170, 90])?;
+                rec.log_mesh(
+                    &polydem_record::entity::world::geometry(&name),
+                    &m,
+                    [160, 160, 170, 90],
+                )?;
             }
             rec.flush()?;
             Some(RerunObserver::new(rec, hist_specs(&scene), d_range))

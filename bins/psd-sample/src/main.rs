@@ -26,6 +26,7 @@ use polydem_psd::fit::{Family, fit};
 use polydem_psd::mfix::{self, PsdFileName, Region};
 use polydem_psd::{Psd, PsdSpec};
 use polydem_record::Recording;
+use polydem_record::entity;
 use polydem_record::layout::Layout;
 
 #[derive(Parser)]
@@ -301,7 +302,7 @@ fn write_hist(path: &Path, h: &Histogram, psd: &Psd, phase: u32) -> Result<()> {
 fn record_psd(rec: &Recording, name: &str, spec: &PsdSpec, psd: &Psd, h: &Histogram) -> Result<()> {
     let n = h.total();
     rec.set_time(0, None);
-    rec.log_histogram(&format!("psd/{name}/histogram"), h)?;
+    rec.log_histogram(&entity::psd::histogram(name), h)?;
     let expected: Vec<f64> = (0..h.bins())
         .map(|j| {
             let (a, b) = h.edges(j);
@@ -309,7 +310,7 @@ fn record_psd(rec: &Recording, name: &str, spec: &PsdSpec, psd: &Psd, h: &Histog
         })
         .collect();
     rec.log_bars(
-        &format!("psd/{name}/expected"),
+        &entity::psd::expected(name),
         h,
         &expected,
         [230, 120, 40, 160],
@@ -322,11 +323,8 @@ fn record_psd(rec: &Recording, name: &str, spec: &PsdSpec, psd: &Psd, h: &Histog
             [d * 1e3, n as f64 * psd.pdf(d) * width]
         })
         .collect();
-    rec.log_curve(&format!("psd/{name}/pdf"), &pts, [200, 30, 30, 255])?;
-    rec.log_text(
-        &format!("psd/{name}/summary"),
-        &summary_markdown(spec, psd, n),
-    )?;
+    rec.log_curve(&entity::psd::pdf(name), &pts, [200, 30, 30, 255])?;
+    rec.log_text(&entity::psd::summary(name), &summary_markdown(spec, psd, n))?;
     rec.flush()?;
     Ok(())
 }
@@ -364,7 +362,7 @@ fn sample_cmd(kind: DistKind, s: Sample) -> Result<()> {
         .rrd
         .as_deref()
         .map(|p| {
-            let group = format!("phase_{}", s.out.phase);
+            let group = entity::psd::phase_group(s.out.phase);
             Recording::create_with(
                 p,
                 "polydem-psd-sample",
@@ -399,7 +397,7 @@ fn sample_cmd(kind: DistKind, s: Sample) -> Result<()> {
         write_hist(path, h, &psd, s.out.phase)?;
     }
     if let (Some(rec), Some(h)) = (&rec, &hist) {
-        record_psd(rec, &format!("phase_{}", s.out.phase), &spec, &psd, h)?;
+        record_psd(rec, &entity::psd::phase_group(s.out.phase), &spec, &psd, h)?;
     }
     eprintln!("psd-sample: {n} diameters from {spec}");
     Ok(())
@@ -577,7 +575,10 @@ fn demo_cmd(d: Demo) -> Result<()> {
         "polydem-psd-sample",
         "psd-sample demo: the hopper tutorial's two PSDs",
         &Layout::PsdSample {
-            groups: phases.iter().map(|p| format!("phase_{}", p.0)).collect(),
+            groups: phases
+                .iter()
+                .map(|p| entity::psd::phase_group(p.0))
+                .collect(),
         },
     )?;
     let mut hist_csv = Vec::new();
@@ -599,7 +600,7 @@ fn demo_cmd(d: Demo) -> Result<()> {
         )?;
         let ex = expected_fn(&psd, n);
         h.write_rows(&mut hist_csv, None, phase, Some(&ex));
-        record_psd(&rec, &format!("phase_{phase}"), &spec, &psd, &h)?;
+        record_psd(&rec, &entity::psd::phase_group(phase), &spec, &psd, &h)?;
         report.push_str(&format!(
             "phase {phase} ({what}): {spec}\n  {n} diameters → {}\n  exact mean {:.4} mm, stdev {:.4} mm, mean volume {:.4e} m³, d10/d50/d90 {:.3}/{:.3}/{:.3} mm\n",
             path.display(),

@@ -28,6 +28,7 @@ use polydem_core::csv_schema::DiameterReader;
 use polydem_core::rng;
 use polydem_geometry::{WallMesh, read_stl};
 use polydem_record::Recording;
+use polydem_record::entity;
 use polydem_record::layout::Layout;
 use polydem_seed::{
     DEFAULT_GRAVITY, Diameters, Fill, LatticeKind, LatticeParams, PhaseSpec, Quantity, Region,
@@ -342,16 +343,22 @@ fn record(
     )?;
     rec.set_time(0, Some(0.0));
     if let Some(m) = mesh {
-        rec.log_mesh("world/geometry/stl", m, [160, 160, 170, 90])?;
+        rec.log_mesh(&entity::world::geometry("stl"), m, [160, 160, 170, 90])?;
     }
     let pos: Vec<[f64; 3]> = (0..t.len()).map(|i| t.pos(i)).collect();
     let (dlo, dhi) =
         t.d.iter()
             .fold((f64::MAX, f64::MIN), |(a, b), &d| (a.min(d), b.max(d)));
-    rec.log_particles("seed/particles", &pos, &t.d, &t.phase, (dlo.min(dhi), dhi))?;
-    rec.log_text("seed/report", &format!("```\n{report}\n```"))?;
-    rec.log_scalar("seed/count", report.count as f64)?;
-    rec.log_scalar("seed/solids_fraction", report.solids_fraction)?;
+    rec.log_particles(
+        entity::seed::PARTICLES,
+        &pos,
+        &t.d,
+        &t.phase,
+        (dlo.min(dhi), dhi),
+    )?;
+    rec.log_text(entity::seed::REPORT, &format!("```\n{report}\n```"))?;
+    rec.log_scalar(entity::seed::COUNT, report.count as f64)?;
+    rec.log_scalar(entity::seed::SOLIDS_FRACTION, report.solids_fraction)?;
     rec.flush()?;
     Ok(())
 }

@@ -14,12 +14,15 @@
 //!
 //! The blueprint is written at the start of the file and activated when it is opened
 //! (`Recording::create_with`); the side panels start collapsed, the time panel expanded.
+//! Every view names its entities through [`crate::entity`], where the loggers take them.
 
 use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
     Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };
+
+use crate::entity::{self, origin, stats};
 
 /// Which stage's layout a recording gets.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -68,34 +71,34 @@ fn panels(root: impl Into<ContainerLike>, timeline: &str) -> Blueprint {
 pub fn dem_run(phases: &[u32], monitors: &[String]) -> Blueprint {
     let world = Tabs::new([
         Spatial3DView::new("walls and particles")
-            .with_origin("/world")
+            .with_origin(origin(entity::world::ROOT))
             .into(),
         TextDocumentView::new("scene")
-            .with_origin("/scene")
+            .with_origin(origin(entity::SCENE))
             .with_contents(["$origin"])
             .into(),
     ]);
     let hists = Horizontal::new(phases.iter().map(|m| {
         BarChartView::new(format!("diameters, phase {m} (mm)"))
-            .with_origin(format!("/histograms/phase_{m}"))
+            .with_origin(origin(&entity::histograms::phase(*m)))
             .with_contents(["$origin"])
             .into()
     }));
-    let series = |entity: &str, title: &str| -> ContainerLike {
+    let series = |path: &str, title: &str| -> ContainerLike {
         TimeSeriesView::new(title)
-            .with_origin(format!("/stats/{entity}"))
+            .with_origin(origin(path))
             .with_contents(["$origin"])
             .into()
     };
     let stats = Vertical::new([
         Horizontal::new([
-            series("particles", "particles"),
-            series("contacts", "contacts"),
+            series(stats::PARTICLES, "particles"),
+            series(stats::CONTACTS, "contacts"),
         ])
         .into(),
         Horizontal::new([
-            series("kinetic_energy", "kinetic energy (J)"),
-            series("max_overlap_ratio", "largest overlap / d"),
+            series(stats::KINETIC_ENERGY, "kinetic energy (J)"),
+            series(stats::MAX_OVERLAP_RATIO, "largest overlap / d"),
         ])
         .into(),
     ]);
@@ -105,7 +108,7 @@ pub fn dem_run(phases: &[u32], monitors: &[String]) -> Blueprint {
         // One time series per monitor, all its variables, in a row below the stats.
         let mons = Horizontal::new(monitors.iter().map(|m| {
             TimeSeriesView::new(format!("monitor {m}"))
-                .with_origin(format!("/monitors/{m}"))
+                .with_origin(origin(&entity::monitors::monitor(m)))
                 .with_contents(["$origin/**"])
                 .into()
         }));
@@ -120,22 +123,21 @@ pub fn dem_run(phases: &[u32], monitors: &[String]) -> Blueprint {
 /// The `psd-sample` layout (see the module docs).
 pub fn psd_sample(groups: &[String]) -> Blueprint {
     let rows = groups.iter().map(|g| {
-        let at = |what: &str| format!("/psd/{g}/{what}");
         Horizontal::new([
             BarChartView::new(format!("{g}: sampled counts per bin (mm)"))
-                .with_origin(at("histogram"))
+                .with_origin(origin(&entity::psd::histogram(g)))
                 .with_contents(["$origin"])
                 .into(),
             BarChartView::new(format!("{g}: exact expected counts (mm)"))
-                .with_origin(at("expected"))
+                .with_origin(origin(&entity::psd::expected(g)))
                 .with_contents(["$origin"])
                 .into(),
             Spatial2DView::new(format!("{g}: exact pdf, counts per bin (mm)"))
-                .with_origin(at("pdf"))
+                .with_origin(origin(&entity::psd::pdf(g)))
                 .with_contents(["$origin"])
                 .into(),
             TextDocumentView::new(format!("{g}: summary"))
-                .with_origin(at("summary"))
+                .with_origin(origin(&entity::psd::summary(g)))
                 .with_contents(["$origin"])
                 .into(),
         ])
@@ -150,10 +152,13 @@ pub fn seed_lattice() -> Blueprint {
         Horizontal::new([
             Spatial3DView::new("seeded particles")
                 .with_origin("/")
-                .with_contents(["+ /world/**", "+ /seed/particles"])
+                .with_contents([
+                    format!("+ {}/**", origin(entity::world::ROOT)),
+                    format!("+ {}", origin(entity::seed::PARTICLES)),
+                ])
                 .into(),
             TextDocumentView::new("seeding report")
-                .with_origin("/seed/report")
+                .with_origin(origin(entity::seed::REPORT))
                 .with_contents(["$origin"])
                 .into(),
         ])

@@ -5,7 +5,7 @@
 //!   leaves a valid recording up to its last flush. Layout (design.md §4): timelines `step`
 //!   (sequence) and `sim_time` (duration, s); `world/geometry/<name>` static meshes;
 //!   `world/particles` points; `stats/<name>` scalars; `histograms/…` bar charts; stage
-//!   namespaces `psd/…`, `seed/…`.
+//!   namespaces `psd/…`, `seed/…`. Every path is spelled once, in [`entity`].
 //! - CSV histograms live in `polydem_core::histogram`; this crate logs them to Rerun too.
 //!
 //! - Each stage's recording carries a default layout (a Rerun blueprint, [`layout`]) and a
@@ -14,6 +14,7 @@
 //! Recordings carry Rerun's own chunk ids and wall-clock log times, so two runs with the
 //! same seed give recordings with the same logged data but not byte-identical files.
 
+pub mod entity;
 pub mod layout;
 pub mod monitor;
 pub mod observer;

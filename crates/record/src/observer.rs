@@ -22,6 +22,7 @@ use polydem_core::histogram::HIST_HEADER;
 use polydem_core::observer::{FrameView, MonitorSample, Observer, ObserverError, StepStats};
 use polydem_core::{Histogram, ParticleTable};
 
+use crate::entity::{self, stats};
 use crate::{RecordError, Recording};
 
 /// Exact probability of a bin [lo, hi] under a phase's distribution.
@@ -113,7 +114,7 @@ impl Observer for RerunObserver {
             .extend(frame.position.iter().map(|p| [p.x, p.y, p.z]));
         self.rec
             .log_particles(
-                "world/particles",
+                entity::world::PARTICLES,
                 &self.pos,
                 frame.diameter,
                 frame.phase,
@@ -122,7 +123,7 @@ impl Observer for RerunObserver {
             .map_err(rec_err)?;
         for (s, h) in self.specs.iter().zip(frame_histograms(&self.specs, frame)) {
             self.rec
-                .log_histogram(&format!("histograms/phase_{}", s.phase), &h)
+                .log_histogram(&entity::histograms::phase(s.phase), &h)
                 .map_err(rec_err)?;
         }
         self.rec.flush().map_err(rec_err)
@@ -131,12 +132,12 @@ impl Observer for RerunObserver {
     fn on_stats(&mut self, st: &StepStats) -> Result<(), ObserverError> {
         self.rec.set_time(st.step as i64, Some(st.time));
         for (name, v) in [
-            ("stats/particles", st.particles as f64),
-            ("stats/kinetic_energy", st.kinetic_energy),
-            ("stats/contacts", st.contacts as f64),
-            ("stats/max_overlap_ratio", st.max_overlap_ratio),
-            ("stats/dt", st.dt),
-            ("stats/wall_seconds_per_step", st.wall_seconds_per_step),
+            (stats::PARTICLES, st.particles as f64),
+            (stats::KINETIC_ENERGY, st.kinetic_energy),
+            (stats::CONTACTS, st.contacts as f64),
+            (stats::MAX_OVERLAP_RATIO, st.max_overlap_ratio),
+            (stats::DT, st.dt),
+            (stats::WALL_SECONDS_PER_STEP, st.wall_seconds_per_step),
         ] {
             self.rec.log_scalar(name, v).map_err(rec_err)?;
         }
@@ -148,7 +149,7 @@ impl Observer for RerunObserver {
         for (c, v) in m.columns.iter().zip(m.values) {
             if v.is_finite() {
                 self.rec
-                    .log_scalar(&format!("monitors/{}/{c}", m.name), *v)
+                    .log_scalar(&entity::monitors::variable(m.name, c), *v)
                     .map_err(rec_err)?;
             }
         }
