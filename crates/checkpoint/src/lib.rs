@@ -47,16 +47,17 @@ pub const VERSION: u32 = 3;
 const MAGIC: &[u8; 8] = b"PDEMCKPT";
 const HEAD: usize = 52;
 
-/// Why a checkpoint could not be written or read.
+/// Why a checkpoint could not be written or read. An I/O error is printed in the message and
+/// not chained as the [`source`](std::error::Error::source), so a chain of causes names it once.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     /// Reading or writing the file failed.
-    #[error("checkpoint {path}: {source}")]
+    #[error("checkpoint {path}: {err}")]
     Io {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        err: std::io::Error,
     },
     /// Not a polydem checkpoint.
     #[error("checkpoint {path}: not a polydem checkpoint (no PDEMCKPT header)")]
@@ -116,12 +117,12 @@ pub enum CheckpointError {
         msg: String,
     },
     /// A scene file for the hash could not be read.
-    #[error("checkpoint: reading {path} for the scene hash: {source}")]
+    #[error("checkpoint: reading {path} for the scene hash: {err}")]
     Scene {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        err: std::io::Error,
     },
 }
 
@@ -183,7 +184,7 @@ pub fn scene_hash(scene: &Scene) -> Result<[u8; 32], CheckpointError> {
     if let Some(p) = scene.stl_path() {
         let bytes = std::fs::read(&p).map_err(|source| CheckpointError::Scene {
             path: p.clone(),
-            source,
+            err: source,
         })?;
         h.update(&bytes);
     }
@@ -275,7 +276,7 @@ pub fn decode(path: &Path, bytes: &[u8], hash: &[u8; 32]) -> Result<Checkpoint, 
 pub fn read(path: &Path, hash: &[u8; 32]) -> Result<Checkpoint, CheckpointError> {
     let bytes = std::fs::read(path).map_err(|source| CheckpointError::Io {
         path: path.to_owned(),
-        source,
+        err: source,
     })?;
     decode(path, &bytes, hash)
 }
@@ -287,7 +288,7 @@ pub fn read(path: &Path, hash: &[u8; 32]) -> Result<Checkpoint, CheckpointError>
 pub fn write(path: &Path, hash: &[u8; 32], ck: &Checkpoint) -> Result<u64, CheckpointError> {
     let io = |source| CheckpointError::Io {
         path: path.to_owned(),
-        source,
+        err: source,
     };
     let bytes = encode(hash, ck);
     let mut tmp = path.as_os_str().to_owned();

@@ -175,21 +175,13 @@ pub fn is_broken_pipe(err: &anyhow::Error) -> bool {
     })
 }
 
-/// An error and its causes as one line, `outer: cause: …`, each cause once: a cause whose
-/// text the message so far already holds (a library error that prints its source in its own
-/// message, as `cannot read scene X: No such file or directory`) is not repeated.
+/// An error and its causes as one line, `outer: cause: …`, outermost first. Each cause
+/// appears once by construction: the libraries' errors print the error they wrap in their
+/// own message (`cannot read scene X: No such file or directory`) and do not return it as
+/// their `source`, so the chain holds only the binary's context and the library error.
 pub fn error_line(err: &anyhow::Error) -> String {
-    let mut line = String::new();
-    for cause in err.chain() {
-        let text = cause.to_string();
-        if line.is_empty() {
-            line = text;
-        } else if !line.contains(&text) {
-            line.push_str(": ");
-            line.push_str(&text);
-        }
-    }
-    line
+    let causes: Vec<String> = err.chain().map(ToString::to_string).collect();
+    causes.join(": ")
 }
 
 /// Run a binary's body and map the result to the exit code (0 ok or broken pipe, 1 error,
@@ -246,17 +238,18 @@ mod tests {
 
     #[test]
     fn each_cause_is_printed_once() {
+        // As the libraries' errors: the wrapped error in the message, not chained.
         #[derive(Debug, thiserror::Error)]
-        #[error("cannot read scene {path}: {source}")]
+        #[error("cannot read scene {path}: {err}")]
         struct Read {
             path: String,
-            source: std::io::Error,
+            err: std::io::Error,
         }
         let io = std::io::Error::from_raw_os_error(2);
         let os = io.to_string();
         let e = anyhow::Error::new(Read {
             path: "/nonexistent.toml".into(),
-            source: io,
+            err: io,
         });
         let line = error_line(&e);
         assert_eq!(line, format!("cannot read scene /nonexistent.toml: {os}"));

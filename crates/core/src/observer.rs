@@ -89,14 +89,23 @@ pub struct MonitorSample<'a> {
 }
 
 /// Why an observer could not take a frame. The solver stops and passes it on.
+///
+/// The I/O error is printed in the message and not chained as the
+/// [`source`](std::error::Error::source), so a chain of causes names it once.
 #[derive(Debug, thiserror::Error)]
 pub enum ObserverError {
     /// Writing an output failed.
     #[error("observer output failed: {0}")]
-    Io(#[from] std::io::Error),
+    Io(std::io::Error),
     /// Any other reason, in words.
     #[error("observer failed: {0}")]
     Other(String),
+}
+
+impl From<std::io::Error> for ObserverError {
+    fn from(e: std::io::Error) -> Self {
+        ObserverError::Io(e)
+    }
 }
 
 /// Receives frames and statistics from a running solver.

@@ -8,13 +8,13 @@
 #[non_exhaustive]
 pub enum GeometryError {
     /// Reading or writing the file failed (missing file, permissions, disk full).
-    #[error("{source_name}: {source}")]
+    #[error("{source_name}: {err}")]
     Io {
         /// File name.
         source_name: String,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        /// The underlying error (printed in the message, not chained as the source: a chain
+        /// of causes names each once).
+        err: std::io::Error,
     },
     /// An ASCII STL file does not follow the grammar
     /// `solid … { facet normal x y z / outer loop / vertex x y z ×3 / endloop / endfacet } endsolid`.
@@ -130,10 +130,10 @@ pub enum GeometryError {
 }
 
 impl GeometryError {
-    pub(crate) fn io(source_name: &str, source: std::io::Error) -> Self {
+    pub(crate) fn io(source_name: &str, err: std::io::Error) -> Self {
         Self::Io {
             source_name: source_name.to_owned(),
-            source,
+            err,
         }
     }
 

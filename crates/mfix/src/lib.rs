@@ -36,16 +36,18 @@ pub fn display_key(key: &str, idx: &[u32]) -> String {
 }
 
 /// Why a deck could not be read or translated. Every variant names the file and, where
-/// there is one, the line and keyword.
+/// there is one, the line and keyword. A variant that wraps another error prints it in its
+/// own message and does not return it as its [`source`](std::error::Error::source), so a
+/// chain of causes names each once.
 #[derive(Debug, thiserror::Error)]
 pub enum DeckError {
     /// The deck could not be read.
-    #[error("cannot read deck {path}: {source}")]
+    #[error("cannot read deck {path}: {err}")]
     Read {
         /// The file.
         path: String,
         /// Why.
-        source: std::io::Error,
+        err: std::io::Error,
     },
     /// A line does not parse.
     #[error("{file}:{line}: {msg}")]
@@ -126,32 +128,32 @@ pub enum DeckError {
         msg: String,
     },
     /// The STL could not be read.
-    #[error("{file}: geometry {stl}: {source}")]
+    #[error("{file}: geometry {stl}: {err}")]
     Geometry {
         /// The deck.
         file: String,
         /// The STL.
         stl: String,
         /// Why.
-        source: Box<polydem_geometry::GeometryError>,
+        err: Box<polydem_geometry::GeometryError>,
     },
     /// A PSD could not be built.
-    #[error("{file}: `{key}`: {source}")]
+    #[error("{file}: `{key}`: {err}")]
     Psd {
         /// The deck.
         file: String,
         /// The keyword group (`ic_psd_type(2,1)`).
         key: String,
         /// Why.
-        source: Box<polydem_psd::PsdError>,
+        err: Box<polydem_psd::PsdError>,
     },
     /// The translated scene is invalid (a bug of the translation, or a deck value the scene
     /// refuses).
-    #[error("{file}: the translated scene is invalid: {source}")]
+    #[error("{file}: the translated scene is invalid: {err}")]
     Scene {
         /// The deck.
         file: String,
         /// Why.
-        source: Box<polydem_scene::SceneError>,
+        err: Box<polydem_scene::SceneError>,
     },
 }

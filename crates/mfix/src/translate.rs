@@ -56,7 +56,7 @@ impl Translation {
         Scene::validate(self.scene.clone(), self.base.clone(), self.name.clone()).map_err(
             |source| DeckError::Scene {
                 file: self.name.clone(),
-                source: Box::new(source),
+                err: Box::new(source),
             },
         )
     }
@@ -88,7 +88,7 @@ pub fn load(path: &Path) -> Result<Translation, DeckError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| DeckError::Read {
         path: name.clone(),
-        source,
+        err: source,
     })?;
     let deck = parse_deck(&text, &name)?;
     let base = path
@@ -422,7 +422,7 @@ fn build_psd(cx: &Ctx, spec: &str, key: &str) -> Result<polydem_psd::Psd, DeckEr
     let psd_err = |source| DeckError::Psd {
         file: cx.file(),
         key: key.to_owned(),
-        source: Box::new(source),
+        err: Box::new(source),
     };
     let mut s = PsdSpec::parse(spec).map_err(psd_err)?;
     if let polydem_psd::SpecKind::Custom { file } = &s.kind
@@ -760,7 +760,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
                 WallMesh::from_stl(&p).map_err(|source| DeckError::Geometry {
                     file: cx.file(),
                     stl: p.display().to_string(),
-                    source: Box::new(source),
+                    err: Box::new(source),
                 })?,
             )
         }
@@ -935,7 +935,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             } else {
                 DeckError::Read {
                     path: name.clone(),
-                    source,
+                    err: source,
                 }
             }
         })?;

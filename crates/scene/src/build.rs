@@ -235,7 +235,7 @@ impl Scene {
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
             path: path.to_owned(),
-            source,
+            err: source,
         })?;
         let base = path
             .parent()
@@ -311,7 +311,7 @@ impl Scene {
             }
             let spec = PsdSpec::parse(&ph.psd).map_err(|source| SceneError::Psd {
                 key: format!("{key}.psd"),
-                source: Box::new(source),
+                err: Box::new(source),
             })?;
             // A custom file is relative to the scene file.
             let spec = match spec.kind {
@@ -325,7 +325,7 @@ impl Scene {
             };
             psds.push(spec.build().map_err(|source| SceneError::Psd {
                 key: format!("{key}.psd"),
-                source: Box::new(source),
+                err: Box::new(source),
             })?);
             if let Some(d) = ph.reference_diameter
                 && !(d.is_finite() && d > 0.0)
@@ -402,7 +402,7 @@ impl Scene {
             )
             .map_err(|source| SceneError::Seed {
                 key: key.clone(),
-                source: Box::new(source),
+                err: Box::new(source),
             })?;
             LatticeParams::new(
                 lattice_kind(i.lattice),
@@ -413,7 +413,7 @@ impl Scene {
             )
             .map_err(|source| SceneError::Seed {
                 key: key.clone(),
-                source: Box::new(source),
+                err: Box::new(source),
             })?;
             if let Some(b) = i.region_box
                 && !(b.iter().all(|x| x.is_finite()) && (0..3).all(|a| b[a] < b[a + 3]))
@@ -710,7 +710,7 @@ impl Scene {
                 .map(Some)
                 .map_err(|source| SceneError::Geometry {
                     key: "geometry.stl".into(),
-                    source: Box::new(source),
+                    err: Box::new(source),
                 });
         }
         Ok(g.hopper.map(|_| hopper(&HopperParams::mfix_tutorial())))
@@ -732,7 +732,7 @@ impl Scene {
             let key = format!("init[{}]", k + 1);
             let seed_err = |source| SceneError::Seed {
                 key: key.clone(),
-                source: Box::new(source),
+                err: Box::new(source),
             };
             let density = f.phases[i.phase as usize - 1].density;
             let lattice = LatticeParams::new(
@@ -1005,7 +1005,7 @@ impl Scene {
         let wall = match &mesh {
             Some(m) => Some(WallMesh::new(m).map_err(|source| SceneError::Geometry {
                 key: "geometry".into(),
-                source: Box::new(source),
+                err: Box::new(source),
             })?),
             None => None,
         };

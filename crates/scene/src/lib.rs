@@ -68,15 +68,18 @@ pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
 
 /// Why a scene could not be read, built or run.
+///
+/// A variant that wraps another error prints it in its own message and does not return it
+/// as its [`source`](std::error::Error::source), so a chain of causes names each once.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// The scene file could not be read.
-    #[error("cannot read scene {path}: {source}")]
+    #[error("cannot read scene {path}: {err}")]
     Read {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        err: std::io::Error,
     },
     /// The TOML is malformed, has an unknown key or an unknown keyword value.
     #[error("scene {path}: {msg}")]
@@ -95,28 +98,28 @@ pub enum SceneError {
         problem: String,
     },
     /// The geometry could not be read or built.
-    #[error("scene key `{key}`: {source}")]
+    #[error("scene key `{key}`: {err}")]
     Geometry {
         /// The key (`geometry.stl`).
         key: String,
         /// Why.
-        source: Box<polydem_geometry::GeometryError>,
+        err: Box<polydem_geometry::GeometryError>,
     },
     /// A PSD could not be built.
-    #[error("scene key `{key}`: {source}")]
+    #[error("scene key `{key}`: {err}")]
     Psd {
         /// The key (`phase[2].psd`).
         key: String,
         /// Why.
-        source: Box<polydem_psd::PsdError>,
+        err: Box<polydem_psd::PsdError>,
     },
     /// Seeding an initial region failed.
-    #[error("scene key `{key}`: {source}")]
+    #[error("scene key `{key}`: {err}")]
     Seed {
         /// The key (`init[1]`).
         key: String,
         /// Why.
-        source: Box<polydem_seed::SeedError>,
+        err: Box<polydem_seed::SeedError>,
     },
     /// Two initial particles overlap.
     #[error(

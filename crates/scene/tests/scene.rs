@@ -144,6 +144,26 @@ fn a_missing_stl_is_an_error_naming_the_key_and_the_path() {
 }
 
 #[test]
+fn a_wrapped_error_is_in_the_message_once_and_not_chained() {
+    use std::error::Error as _;
+    // A chain of causes (the binaries' error line) then names the OS error once.
+    let missing = Path::new("/nonexistent/polydem/scene.toml");
+    let os = std::fs::read_to_string(missing).unwrap_err().to_string();
+    let e = Scene::load(missing).unwrap_err();
+    assert!(matches!(e, SceneError::Read { .. }), "{e:?}");
+    assert_eq!(e.to_string().matches(&os).count(), 1, "{e}");
+    assert!(e.source().is_none(), "{e:?}");
+    let text = box_scene(INLET, "").replace(
+        "[[geometry.plane]]",
+        "[geometry]\nstl = \"/nonexistent/polydem/no.stl\"\n[[geometry.plane]]",
+    );
+    let e = parse(&text).unwrap().build(None).unwrap_err();
+    assert!(matches!(e, SceneError::Geometry { .. }), "{e:?}");
+    assert_eq!(e.to_string().matches(&os).count(), 1, "{e}");
+    assert!(e.source().is_none(), "{e:?}");
+}
+
+#[test]
 fn an_inlet_outside_the_domain_is_refused() {
     let text = box_scene(
         &INLET.replace(
