@@ -34,6 +34,7 @@ mod diameters;
 mod error;
 mod frame;
 mod lattice;
+mod phase;
 mod quantity;
 mod region;
 mod report;
@@ -43,13 +44,11 @@ pub use diameters::{Diameters, SizeDistribution};
 pub use error::{QuantityKind, SeedError};
 pub use frame::Frame;
 pub use lattice::{Lattice, LatticeKind, LatticeParams};
+pub use phase::{DEFAULT_GRAVITY, Fill, PhaseSpec};
 pub use quantity::Quantity;
 pub use region::{PLANAR_LOOP_TOL_REL, Region, Solid, check_closable, volume_in_box};
 pub use report::SeedReport;
-pub use seeder::{
-    CUBIC_FRACTION, DEFAULT_GRAVITY, Fill, HCP_FRACTION, MFIX_WALL_FACTOR, PhaseSpec, Seeder,
-    lattice_fraction,
-};
+pub use seeder::{CUBIC_FRACTION, HCP_FRACTION, MFIX_WALL_FACTOR, Seeder, lattice_fraction};
 
 impl SizeDistribution for polydem_psd::Sampler {
     fn max_diameter(&self) -> f64 {

@@ -1,8 +1,8 @@
 //! What a seeding achieved.
 
-use crate::lattice::{Lattice, LatticeKind};
+use crate::lattice::LatticeKind;
+use crate::phase::Fill;
 use crate::quantity::Quantity;
-use crate::seeder::{Fill, PhaseSpec};
 
 /// Requested against achieved quantity and the lattice used (MFiX prints a similar table,
 /// then "Successful seeding"; here a shortfall is an error instead).
@@ -57,34 +57,6 @@ pub struct SeedReport {
 }
 
 impl SeedReport {
-    pub(crate) fn empty(spec: &PhaseSpec, region_volume: f64, lat: Option<&Lattice>) -> Self {
-        SeedReport {
-            phase: spec.phase,
-            lattice: spec.lattice.kind(),
-            fill: spec.fill,
-            requested: spec.quantity,
-            count: 0,
-            particle_volume: 0.0,
-            mass: spec.quantity.density().or(spec.density).map(|_| 0.0),
-            solids_fraction: 0.0,
-            region_volume,
-            d_max: lat.map_or(0.0, |l| l.d_max),
-            padded_radius: lat.map_or([0.0; 3], |l| l.r),
-            periods: lat.map_or([0.0; 3], |l| l.periods()),
-            lattice_axes: [[0.0; 3]; 3],
-            wall_clearance: 0.0,
-            jitter: lat.map_or([0.0; 3], |l| l.jitter),
-            jitter_scale: lat.map_or(1.0, |l| l.jitter_scale),
-            layers_used: 0,
-            layout_dims: [0; 3],
-            sites_visited: 0,
-            capacity: None,
-            centre_lo: [0.0; 3],
-            centre_hi: [0.0; 3],
-            first_index: 0,
-        }
-    }
-
     /// The achieved value of the requested quantity, in its units (fraction, count, kg).
     pub fn achieved(&self) -> f64 {
         match self.requested {

@@ -9,66 +9,14 @@ use rand::RngExt as _;
 use crate::diameters::{Diameters, sampled_count, sphere_volume, take_stream};
 use crate::error::SeedError;
 use crate::frame::Frame;
-use crate::lattice::{Lattice, LatticeKind, LatticeParams};
+use crate::lattice::{Lattice, LatticeKind};
+use crate::phase::{Fill, PhaseSpec};
 use crate::quantity::Quantity;
 use crate::region::Region;
 use crate::report::SeedReport;
 
-/// MFiX's gravity in the hopper tutorial: −y (only the direction matters).
-pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, -9.80665, 0.0];
-
 /// MFiX's wall exclusion factor: sites closer than `1.05·r_max` to a facet are dropped.
 pub const MFIX_WALL_FACTOR: f64 = 1.05;
-
-/// How the sites are chosen among those the region offers.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Fill {
-    /// Layer by layer against gravity, rows then sites within a layer; the top layer is
-    /// partly filled (MFiX).
-    #[default]
-    BottomUp,
-    /// Evenly over every site of the region: of `M` sites, site `⌊(2i+1)M/(2N)⌋` for
-    /// `i < N`.
-    Spread,
-}
-
-/// Everything about one phase except where its diameters come from.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PhaseSpec {
-    /// Phase index written to the `phase` column (1-based as in MFiX).
-    pub phase: u32,
-    /// Lattice settings.
-    pub lattice: LatticeParams,
-    /// How much to seed.
-    pub quantity: Quantity,
-    /// Gravity direction (any length); layers stack against it.
-    pub gravity: [f64; 3],
-    /// Site selection.
-    pub fill: Fill,
-    /// Smallest distance (m) from a particle centre to any wall (box faces and mesh facets).
-    /// `None`: MFiX's `1.05 · d_max / 2`. Must be ≥ `d_max / 2`. MFiX's hopper tutorial
-    /// uses `1.05 · 4 mm` because its `MAX_RADIUS` includes the inlet PSD.
-    pub wall_clearance: Option<f64>,
-    /// Particle density, kg/m³, used for the reported mass (a [`Quantity::Mass`] carries
-    /// its own).
-    pub density: Option<f64>,
-}
-
-impl PhaseSpec {
-    /// Phase `phase` seeded by `quantity` on `lattice`, with gravity −y, bottom-up fill and
-    /// MFiX's wall clearance.
-    pub fn new(phase: u32, lattice: LatticeParams, quantity: Quantity) -> Self {
-        PhaseSpec {
-            phase,
-            lattice,
-            quantity,
-            gravity: DEFAULT_GRAVITY,
-            fill: Fill::BottomUp,
-            wall_clearance: None,
-            density: quantity.density(),
-        }
-    }
-}
 
 /// Seeds phases one after another; keeps every particle placed so far so that later phases
 /// never overlap earlier ones.
@@ -92,6 +40,37 @@ pub struct Seeder {
 struct Layout {
     origin: [f64; 3],
     top: [f64; 3],
+}
+
+impl SeedReport {
+    /// The report of a phase that seeds no particle.
+    fn empty(spec: &PhaseSpec, region_volume: f64, lat: Option<&Lattice>) -> Self {
+        SeedReport {
+            phase: spec.phase,
+            lattice: spec.lattice.kind(),
+            fill: spec.fill,
+            requested: spec.quantity,
+            count: 0,
+            particle_volume: 0.0,
+            mass: spec.quantity.density().or(spec.density).map(|_| 0.0),
+            solids_fraction: 0.0,
+            region_volume,
+            d_max: lat.map_or(0.0, |l| l.d_max),
+            padded_radius: lat.map_or([0.0; 3], |l| l.r),
+            periods: lat.map_or([0.0; 3], |l| l.periods()),
+            lattice_axes: [[0.0; 3]; 3],
+            wall_clearance: 0.0,
+            jitter: lat.map_or([0.0; 3], |l| l.jitter),
+            jitter_scale: lat.map_or(1.0, |l| l.jitter_scale),
+            layers_used: 0,
+            layout_dims: [0; 3],
+            sites_visited: 0,
+            capacity: None,
+            centre_lo: [0.0; 3],
+            centre_hi: [0.0; 3],
+            first_index: 0,
+        }
+    }
 }
 
 impl Seeder {
