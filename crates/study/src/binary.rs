@@ -280,7 +280,7 @@ fn rel(a: f64, b: f64) -> f64 {
 pub fn point(m: &Method, ratio: f64) -> Result<Point, StudyError> {
     let c = Case::new(ratio);
     let err = |source| StudyError::Solver {
-        source: Box::new(source),
+        err: Box::new(source),
         benchmark: "binary",
         method: m.label(),
     };

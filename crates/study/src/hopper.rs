@@ -17,21 +17,16 @@
 //! distance ½ Σ |p_i − q_i| of the normalised histograms; headline = max of the two.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use polydem_scene::Scene;
 use polydem_scene::schema::{DampingKw, IntegratorKw};
 use polydem_solver::IntegratorKind;
 
+use crate::benchmark::HOPPER_THRESHOLD;
 use crate::method::{Damping, Method, Rebuild};
 use crate::output::{Metric, Point};
-use crate::{HOPPER_THRESHOLD, Progress, StudyError};
-
-/// The tutorial scene in this repository.
-pub fn default_scene() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../data/scenes/hopper_mass_inflow.toml")
-}
+use crate::{Progress, StudyError};
 
 /// t_c of two D_P0 = 2 mm phase-1 particles of the tutorial (mfix-semantics.md §6.3).
 pub const TC_NOMINAL: f64 = 2.328e-4;

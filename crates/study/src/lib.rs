@@ -19,15 +19,16 @@
 //! Every point reports wall time, particle-steps per second, its errors and whether the
 //! stability guard ([`polydem_solver::SolverError::Unstable`]) tripped. A point is
 //! `unstable` when the guard tripped (its values are left empty), `inaccurate` when its
-//! headline error exceeds the benchmark's threshold ([`BINARY_THRESHOLD`],
-//! [`SETTLE_THRESHOLD`], [`HOPPER_THRESHOLD`]), else `stable`. [`output::write_csv`] writes the
-//! tidy long CSV; [`chart`] draws the Pareto charts and the stability map as PNGs (plotters,
-//! with an embedded DejaVu Sans) and [`report::write_rrd`] puts them in a Rerun recording;
-//! [`output::read_csv`] reads a study CSV back, so the charts can be redrawn from a committed
-//! CSV without running the grid again.
+//! headline error exceeds the benchmark's threshold ([`Benchmark::threshold`]:
+//! [`BINARY_THRESHOLD`], [`SETTLE_THRESHOLD`], [`HOPPER_THRESHOLD`]), else `stable`.
+//! [`output::write_csv`] writes the tidy long CSV; [`chart`] draws the Pareto charts and the
+//! stability map as PNGs (plotters, with an embedded DejaVu Sans) and [`report::write_rrd`]
+//! puts them in a Rerun recording; [`output::read_csv`] reads a study CSV back, so the charts
+//! can be redrawn from a committed CSV without running the grid again.
 //!
 //! The library never prints: progress goes through a callback.
 
+pub mod benchmark;
 pub mod binary;
 pub mod chart;
 pub mod hopper;
@@ -36,32 +37,23 @@ pub mod output;
 pub mod report;
 pub mod settle;
 
+pub use benchmark::{BINARY_THRESHOLD, Benchmark, HOPPER_THRESHOLD, SETTLE_THRESHOLD};
 pub use method::{Damping, Grid, Law, Method, Rebuild};
 pub use output::{Point, Status};
-
-/// Binary collisions: a point is inaccurate when its e or t_c misses the requested
-/// physics by more than this relative error (5 %).
-pub const BINARY_THRESHOLD: f64 = 0.05;
-/// Settling column: inaccurate when packing fraction or bed height differ from the
-/// t_c/200 reference by more than this relative error (2 %).
-pub const SETTLE_THRESHOLD: f64 = 0.02;
-/// Hopper: inaccurate when the particle count in the cone differs by more than this
-/// relative error, or the diameter histograms by more than this total-variation distance
-/// (5 %).
-pub const HOPPER_THRESHOLD: f64 = 0.05;
 
 /// Why a study could not run (a tripped guard is a result, not an error).
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
     /// The solver refused a configuration or failed otherwise than by the guard.
-    #[error("{benchmark} / {method}: {source}")]
+    #[error("{benchmark} / {method}: {err}")]
     Solver {
         /// Benchmark name.
         benchmark: &'static str,
         /// Method label.
         method: String,
-        /// The solver's error.
-        source: Box<polydem_solver::SolverError>,
+        /// The solver's error (printed in the message, not chained as the source: a chain of
+        /// causes names each once).
+        err: Box<polydem_solver::SolverError>,
     },
     /// Writing an output file failed.
     #[error("cannot write {path}: {msg}")]

@@ -335,7 +335,7 @@ impl Grid {
                 dt_factors: vec![10.0, 20.0, 50.0],
                 t_end: 0.1,
                 bed_fraction: 0.1,
-                scene: crate::hopper::default_scene(),
+                scene: crate::benchmark::Benchmark::hopper_scene(),
             }),
             seed: 1,
         }
@@ -373,7 +373,7 @@ impl Grid {
                 dt_factors: vec![10.0, 20.0, 50.0, 100.0, 200.0],
                 t_end: 0.1,
                 bed_fraction: 1.0,
-                scene: crate::hopper::default_scene(),
+                scene: crate::benchmark::Benchmark::hopper_scene(),
             }),
             seed: 1,
         }

@@ -9,6 +9,7 @@
 use std::io::Write;
 
 use crate::StudyError;
+use crate::benchmark::{Benchmark, HOPPER_THRESHOLD};
 use crate::method::{Damping, Law, Method, Rebuild, integrator_name};
 
 /// How a point came out.
@@ -270,7 +271,7 @@ pub fn read_csv(path: &std::path::Path) -> Result<Vec<Point>, StudyError> {
                 (None, _) => None,
             };
         }
-        let threshold = crate::report::threshold(bench);
+        let threshold = Benchmark::from_name(bench).map_or(HOPPER_THRESHOLD, Benchmark::threshold);
         let mut p = Point::new(
             bench,
             method,

@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use polydem_record::entity;
 use polydem_solver::IntegratorKind;
 
 use crate::chart::{
@@ -15,8 +16,9 @@ fn marker_of(i: IntegratorKind) -> Marker {
         IntegratorKind::VelocityVerlet => Marker::Square,
     }
 }
+use crate::StudyError;
+use crate::benchmark::{BINARY_THRESHOLD, Benchmark};
 use crate::output::{Point, Status};
-use crate::{BINARY_THRESHOLD, HOPPER_THRESHOLD, SETTLE_THRESHOLD, StudyError};
 
 /// A method on one benchmark, aggregated over its cases (size ratios).
 #[derive(Debug, Clone, PartialEq)]
@@ -105,15 +107,6 @@ pub fn suggestion(aggs: &[Aggregate], threshold: f64) -> Option<&Aggregate> {
         .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
 }
 
-/// The headline threshold of a benchmark.
-pub fn threshold(benchmark: &str) -> f64 {
-    match benchmark {
-        "binary" => BINARY_THRESHOLD,
-        "settle" => SETTLE_THRESHOLD,
-        _ => HOPPER_THRESHOLD,
-    }
-}
-
 /// Chart files written.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Charts {
@@ -123,17 +116,17 @@ pub struct Charts {
     pub stability: PathBuf,
 }
 
-fn describe(b: &str) -> Titles {
+fn describe(b: Benchmark) -> Titles {
     let (title, subtitle) = match b {
-        "binary" => (
+        Benchmark::Binary => (
             "Binary collisions: error against wall time",
             "head-on pairs, size ratios 1–10, e = 0.5; error = max(e error, t_c error) against the closed form",
         ),
-        "settle" => (
+        Benchmark::Settle => (
             "Settling column: error against wall time",
             "polydisperse column poured into a box; error = max(packing-fraction, bed-height error) against the t_c/200 velocity-Verlet run",
         ),
-        _ => (
+        Benchmark::Hopper => (
             "Hopper bed: error against wall time",
             "the tutorial bed falling into the hopper for 0.1 s; error = max(cone count, histogram TV distance) against the finest run",
         ),
@@ -155,7 +148,8 @@ pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> 
         msg: e.to_string(),
     })?;
     let mut pareto = Vec::new();
-    for b in ["binary", "settle", "hopper"] {
+    for bench in Benchmark::ALL {
+        let b = bench.name();
         let aggs = aggregate(points, b);
         if aggs.is_empty() {
             continue;
@@ -199,13 +193,16 @@ pub fn write_charts(points: &[Point], dir: &Path) -> Result<Charts, StudyError> 
                 })
                 .collect(),
         };
-        let (img, _) = pareto_chart(&describe(b), &legend, &pts, threshold(b))?;
+        let (img, _) = pareto_chart(&describe(bench), &legend, &pts, bench.threshold())?;
         let path = dir.join(format!("pareto_{b}.png"));
         img.write_png(&path)?;
         pareto.push((b.to_string(), path));
     }
     // Stability map of the binary collisions.
-    let bin: Vec<&Point> = points.iter().filter(|p| p.benchmark == "binary").collect();
+    let bin: Vec<&Point> = points
+        .iter()
+        .filter(|p| p.benchmark == Benchmark::Binary.name())
+        .collect();
     let mut fams: Vec<String> = Vec::new();
     let mut fam_titles: Vec<(String, String)> = Vec::new();
     let mut dts: Vec<f64> = Vec::new();
@@ -291,16 +288,16 @@ pub fn write_rrd(
     let mut images: Vec<(String, &PathBuf)> = charts
         .pareto
         .iter()
-        .map(|(b, p)| (format!("charts/pareto_{b}"), p))
+        .map(|(b, p)| (entity::study::pareto_chart(b), p))
         .collect();
-    images.push(("charts/stability_map".into(), &charts.stability));
+    images.push((entity::study::STABILITY_MAP.into(), &charts.stability));
     for (entity, file) in images {
         let img = rerun::EncodedImage::from_file(file).map_err(|e| rerr(&e))?;
         rec.stream()
             .log_static(entity.as_str(), &img)
             .map_err(|e| rerr(&e))?;
     }
-    for b in ["binary", "settle", "hopper"] {
+    for b in Benchmark::ALL.map(Benchmark::name) {
         let aggs = aggregate(points, b);
         let xy: Vec<[f32; 2]> = aggs
             .iter()
@@ -323,12 +320,12 @@ pub fn write_rrd(
             .collect();
         rec.stream()
             .log_static(
-                format!("pareto/{b}"),
+                entity::study::pareto_points(b),
                 &rerun::Points2D::new(xy).with_labels(labels),
             )
             .map_err(|e| rerr(&e))?;
     }
-    rec.log_text("summary", summary)?;
+    rec.log_text(entity::study::SUMMARY, summary)?;
     rec.flush()?;
     Ok(())
 }
@@ -336,12 +333,13 @@ pub fn write_rrd(
 /// A markdown summary: per benchmark the front and the suggested default.
 pub fn summary(points: &[Point]) -> String {
     let mut s = String::from("# polydem study\n");
-    for b in ["binary", "settle", "hopper"] {
+    for bench in Benchmark::ALL {
+        let b = bench.name();
         let aggs = aggregate(points, b);
         if aggs.is_empty() {
             continue;
         }
-        let th = threshold(b);
+        let th = bench.threshold();
         s += &format!(
             "\n## {b} (inaccurate above {}%)\n\n| method | dt | wall s | particle-steps/s | error | status | front |\n|---|---|---|---|---|---|---|\n",
             th * 100.0

@@ -18,9 +18,10 @@ use polydem_core::{ParticleTable, Vec3, rng};
 use polydem_solver::{IntegratorKind, PlaneWall, Solver, SolverError};
 use rand::RngExt as _;
 
+use crate::benchmark::SETTLE_THRESHOLD;
 use crate::method::{Damping, Law, Method, Rebuild, SettleGrid};
 use crate::output::{Metric, Point};
-use crate::{Progress, SETTLE_THRESHOLD, StudyError};
+use crate::{Progress, StudyError};
 
 /// Smallest diameter, m.
 pub const D_MIN: f64 = 1.5e-3;
@@ -83,7 +84,7 @@ pub fn column(g: &SettleGrid, seed: u64) -> (ParticleTable, f64) {
 /// [`StudyError::Solver`] when the solver refuses the configuration.
 pub fn settle(m: &Method, g: &SettleGrid, seed: u64) -> Result<Settled, StudyError> {
     let err = |source| StudyError::Solver {
-        source: Box::new(source),
+        err: Box::new(source),
         benchmark: "settle",
         method: m.label(),
     };
