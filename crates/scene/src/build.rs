@@ -22,7 +22,7 @@ impl Scene {
         let wall = match &mesh {
             Some(m) => Some(WallMesh::new(m).map_err(|source| SceneError::Geometry {
                 key: "geometry".into(),
-                source: Box::new(source),
+                err: Box::new(source),
             })?),
             None => None,
         };

@@ -37,7 +37,7 @@ impl Scene {
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
             path: path.to_owned(),
-            source,
+            err: source,
         })?;
         let base = path
             .parent()
@@ -130,7 +130,7 @@ impl Scene {
                 .map(Some)
                 .map_err(|source| SceneError::Geometry {
                     key: "geometry.stl".into(),
-                    source: Box::new(source),
+                    err: Box::new(source),
                 });
         }
         Ok(g.hopper.map(|_| hopper(&HopperParams::mfix_tutorial())))

@@ -33,7 +33,7 @@ impl Scene {
             let key = format!("init[{}]", k + 1);
             let seed_err = |source| SceneError::Seed {
                 key: key.clone(),
-                source: Box::new(source),
+                err: Box::new(source),
             };
             let density = f.phases[i.phase as usize - 1].density;
             let lattice = LatticeParams::new(

@@ -137,7 +137,7 @@ fn phases(f: &SceneFile, base: &std::path::Path) -> Result<Vec<Psd>, SceneError>
         }
         let spec = PsdSpec::parse(&ph.psd).map_err(|source| SceneError::Psd {
             key: format!("{key}.psd"),
-            source: Box::new(source),
+            err: Box::new(source),
         })?;
         // A custom file is relative to the scene file.
         let spec = match spec.kind {
@@ -151,7 +151,7 @@ fn phases(f: &SceneFile, base: &std::path::Path) -> Result<Vec<Psd>, SceneError>
         };
         psds.push(spec.build().map_err(|source| SceneError::Psd {
             key: format!("{key}.psd"),
-            source: Box::new(source),
+            err: Box::new(source),
         })?);
         if let Some(d) = ph.reference_diameter
             && !(d.is_finite() && d > 0.0)
@@ -277,7 +277,7 @@ fn inits(f: &SceneFile) -> Result<(), SceneError> {
         )
         .map_err(|source| SceneError::Seed {
             key: key.clone(),
-            source: Box::new(source),
+            err: Box::new(source),
         })?;
         LatticeParams::new(
             lattice_kind(i.lattice),
@@ -288,7 +288,7 @@ fn inits(f: &SceneFile) -> Result<(), SceneError> {
         )
         .map_err(|source| SceneError::Seed {
             key: key.clone(),
-            source: Box::new(source),
+            err: Box::new(source),
         })?;
         if let Some(b) = i.region_box
             && !(b.iter().all(|x| x.is_finite()) && (0..3).all(|a| b[a] < b[a + 3]))

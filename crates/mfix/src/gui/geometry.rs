@@ -270,7 +270,7 @@ impl Builder<'_> {
                     polydem_geometry::read_stl(&path).map_err(|source| DeckError::Geometry {
                         file: self.deck.file.clone(),
                         stl: path.display().to_string(),
-                        source: Box::new(source),
+                        err: Box::new(source),
                     })?;
                 if self.flag(name, "flipnormals", false)? {
                     mesh::flip(&mut m);

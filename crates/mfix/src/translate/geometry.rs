@@ -37,7 +37,7 @@ fn geometry_err(cx: &Ctx, stl: &str, source: GeometryError) -> DeckError {
     DeckError::Geometry {
         file: cx.file(),
         stl: stl.to_owned(),
-        source: Box::new(source),
+        err: Box::new(source),
     }
 }
 
@@ -50,7 +50,7 @@ fn read(cx: &Ctx, path: &Path) -> Result<MeshData, DeckError> {
         Err(GeometryError::DegenerateTriangle { .. }) => {
             let bytes = std::fs::read(path).map_err(|source| DeckError::Read {
                 path: name.clone(),
-                source,
+                err: source,
             })?;
             stl_read::read_lenient(&bytes).map_err(|msg| DeckError::Gui {
                 file: cx.file(),
@@ -100,7 +100,7 @@ fn write_generated(cx: &Ctx, bytes: &[u8]) -> Result<(String, PathBuf), DeckErro
             .and_then(|()| std::fs::write(&path, bytes))
             .map_err(|source| DeckError::Read {
                 path: path.display().to_string(),
-                source,
+                err: source,
             })?;
     }
     Ok((path.display().to_string(), path))

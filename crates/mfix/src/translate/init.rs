@@ -135,7 +135,7 @@ pub(super) fn particle_input(
         } else {
             DeckError::Read {
                 path: name.clone(),
-                source,
+                err: source,
             }
         }
     })?;

@@ -78,7 +78,7 @@ impl Translation {
         Scene::validate(self.scene.clone(), self.base.clone(), self.name.clone()).map_err(
             |source| DeckError::Scene {
                 file: self.name.clone(),
-                source: Box::new(source),
+                err: Box::new(source),
             },
         )
     }
@@ -110,7 +110,7 @@ pub fn load(path: &Path) -> Result<Translation, DeckError> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|source| DeckError::Read {
         path: name.clone(),
-        source,
+        err: source,
     })?;
     let deck = parse_deck(&text, &name)?;
     let base = path

@@ -162,7 +162,7 @@ pub(super) fn build(cx: &Ctx, spec: &str, key: &str) -> Result<polydem_psd::Psd,
     let psd_err = |source| DeckError::Psd {
         file: cx.file(),
         key: key.to_owned(),
-        source: Box::new(source),
+        err: Box::new(source),
     };
     let mut s = PsdSpec::parse(spec).map_err(psd_err)?;
     if let polydem_psd::SpecKind::Custom { file } = &s.kind

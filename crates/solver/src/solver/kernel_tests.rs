@@ -5,6 +5,7 @@ use polydem_core::{ParticleTable, Vec3};
 use rand::RngExt as _;
 
 use crate::config::{ContactConfig, KernelChoice, PhaseMaterial, PlaneWall, SolverConfig};
+use crate::contact::registry::{ContactSpec, TangentialKind};
 
 use super::Solver;
 
