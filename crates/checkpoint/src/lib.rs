@@ -34,9 +34,6 @@ use std::fs::File;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use polydem_record::Recording;
-use polydem_record::observer::{HistogramCsv, SnapshotCsv};
-use polydem_record::vtk::VtkOutput;
 use polydem_scene::{RunState, Scene};
 use serde::{Deserialize, Serialize};
 use sha2::Digest as _;
@@ -125,7 +122,8 @@ pub enum CheckpointError {
     },
 }
 
-/// Where each output stood when the checkpoint was written.
+/// Where each output stood when the checkpoint was written (polydem-output's
+/// `OutputSet::positions` fills it in and continues each output from it).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Outputs {
     /// Bytes of the histogram CSV (`--hist`).
@@ -138,24 +136,6 @@ pub struct Outputs {
     pub rrd: Option<(u64, String)>,
     /// Monitor CSVs (`--monitors`): per monitor, its file and bytes written.
     pub monitors: Option<Vec<(String, u64)>>,
-}
-
-impl Outputs {
-    /// Where the given outputs stand now.
-    pub fn of(
-        rrd: Option<&Recording>,
-        hist: Option<&HistogramCsv>,
-        snapshots: Option<&SnapshotCsv>,
-        vtk: Option<&VtkOutput>,
-    ) -> Self {
-        Outputs {
-            hist_bytes: hist.map(HistogramCsv::bytes_written),
-            snapshots: snapshots.map(|s| (s.frames(), s.index_bytes())),
-            vtk: vtk.map(|v| v.frame_list().to_vec()),
-            rrd: rrd.map(|r| (r.bytes_flushed(), r.recording_id())),
-            monitors: None,
-        }
-    }
 }
 
 /// The content of a checkpoint.

@@ -7,6 +7,7 @@
 //! - [`rng`]: named random streams derived from one `--seed`, stable across releases.
 //! - [`MeshData`]: plain triangle-mesh data, so crates that only draw or record a mesh need
 //!   not depend on the geometry crate.
+//! - [`stats`]: sample statistics (count, mean, sd, range), e.g. of one phase's diameters.
 
 pub mod csv_schema;
 pub mod histogram;
@@ -14,11 +15,13 @@ pub mod mesh;
 pub mod observer;
 pub mod particles;
 pub mod rng;
+pub mod stats;
 
 pub use histogram::Histogram;
 pub use mesh::MeshData;
 pub use nalgebra;
 pub use particles::ParticleTable;
+pub use stats::SampleStats;
 
 /// The floating-point type of all physics.
 pub type Real = f64;

@@ -4,6 +4,7 @@
 use std::io::{Read, Write};
 
 use crate::csv_schema::{self, CsvError, PARTICLE_COLUMNS, SPIN_COLUMNS};
+use crate::stats::SampleStats;
 
 /// Particles as a struct of arrays. All columns have the same length.
 ///
@@ -54,6 +55,19 @@ impl ParticleTable {
     /// True when the table holds no particle.
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
+    }
+
+    /// The diameters of phase `phase`, in table order, as [`SampleStats`]; None when the
+    /// phase has no particle.
+    pub fn diameter_stats(&self, phase: u32) -> Option<SampleStats> {
+        let ds: Vec<f64> = self
+            .d
+            .iter()
+            .zip(&self.phase)
+            .filter(|(_, p)| **p == phase)
+            .map(|(d, _)| *d)
+            .collect();
+        SampleStats::of(&ds)
     }
 
     /// Append one particle at rest.
@@ -365,6 +379,20 @@ mod tests {
         let text = String::from_utf8(out).unwrap();
         assert!(text.starts_with("id,phase,d,x,y,z,vx,vy,vz,tag\n"));
         assert!(text.contains("0,1,0.002,0.1,0.2,0.30000000000000004,0.0,0.0,0.0,a"));
+    }
+
+    #[test]
+    fn diameter_stats_take_one_phase() {
+        let mut t = ParticleTable::default();
+        t.push(0, 1, 1e-3, [0.0; 3]);
+        t.push(1, 2, 5e-3, [0.0; 3]);
+        t.push(2, 1, 3e-3, [0.0; 3]);
+        let s = t.diameter_stats(1).unwrap();
+        assert_eq!((s.count, s.min, s.max), (2, 1e-3, 3e-3));
+        assert_eq!(s.mean, (1e-3 + 3e-3) / 2.0);
+        let s2 = t.diameter_stats(2).unwrap();
+        assert_eq!((s2.count, s2.mean, s2.sd), (1, 5e-3, 0.0));
+        assert_eq!(t.diameter_stats(3), None);
     }
 
     #[test]

@@ -15,6 +15,9 @@
 //!   [`polydem_core::observer::Observer`] and counting particles outside the geometry
 //!   (leaks) at every frame; outlets remove particles inside the solver and the
 //!   [`Outcome`] counts them.
+//! - [`Run::totals`]: the run's particles and counts over every rank ([`Totals`]), for a
+//!   summary and the final particles file; [`Scene::left_out`]: what a run leaves out of the
+//!   physics, and why ([`LeftOut`]).
 //!
 //! Random streams (all from `[run].seed`): the first `[[init]]` samples its PSD on
 //! `"psd-sample"` and jitters on `"seed-lattice/jitter"`, the streams `psd-sample` and
@@ -58,14 +61,18 @@
 pub mod schema;
 
 mod build;
+mod left_out;
 pub mod monitor;
 mod run;
+mod totals;
 
 use std::path::PathBuf;
 
 pub use build::{InletRng, Scene};
 pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
+pub use left_out::LeftOut;
+pub use totals::Totals;
 
 /// Why a scene could not be read, built or run.
 #[derive(Debug, thiserror::Error)]

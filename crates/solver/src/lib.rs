@@ -56,4 +56,4 @@ pub use error::SolverError;
 pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletStats};
 pub use outlet::{OutletConfig, OutletShape, OutletStats};
 pub use solver::checkpoint::{InletState, SolverState, WallSpring};
-pub use solver::{Kin, ModelSummary, Solver, SolverWarning};
+pub use solver::{Kin, LeftOut, ModelSummary, Solver, SolverWarning};

@@ -51,7 +51,7 @@ use pairs::*;
 use particle_pass::*;
 use periodic::check_periodic;
 use simd::Lanes;
-pub use summary::{ModelSummary, SolverWarning};
+pub use summary::{LeftOut, ModelSummary, SolverWarning};
 
 /// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
 /// default splitting leaves about four pieces for two threads, too few to even out a bed
@@ -247,16 +247,16 @@ impl Solver {
         let any_mur = table.pp.iter().chain(&table.pw).any(|p| p.mu_roll > 0.0);
         if spec.tangential != TangentialKind::None && !any_mu {
             spec.tangential = TangentialKind::None;
-            left_out.push("tangential springs (every friction coefficient is 0)".to_owned());
+            left_out.push(LeftOut::TangentialSprings);
         }
         if spec.rolling != RollingModel::None && !any_mur {
             spec.rolling = RollingModel::None;
-            left_out.push("rolling resistance (every rolling coefficient is 0)".to_owned());
+            left_out.push(LeftOut::RollingResistance);
         }
         let rotation =
             spec.tangential != TangentialKind::None || spec.rolling != RollingModel::None;
         if !rotation {
-            left_out.push("rotation (no torque can arise)".to_owned());
+            left_out.push(LeftOut::Rotation);
         }
         let history = spec.tangential != TangentialKind::None || spec.rolling.has_history();
         if !cfg.gravity.iter().all(|g| g.is_finite()) {

@@ -1,4 +1,4 @@
-//! What the solver tells its caller: warnings and the active model.
+//! What the solver tells its caller: warnings, the active model and what it leaves out.
 
 /// Something the solver wants the caller to know, without stopping.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,6 +51,28 @@ impl std::fmt::Display for SolverWarning {
     }
 }
 
+/// A part of the model the solver leaves out of a run because the scene's parameters make it
+/// do nothing; its `Display` is the reason as the log prints it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LeftOut {
+    /// Tangential springs: every friction coefficient is 0.
+    TangentialSprings,
+    /// Rolling resistance: every rolling coefficient is 0.
+    RollingResistance,
+    /// Rotation: with neither friction nor rolling resistance no torque can arise.
+    Rotation,
+}
+
+impl std::fmt::Display for LeftOut {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            LeftOut::TangentialSprings => "tangential springs (every friction coefficient is 0)",
+            LeftOut::RollingResistance => "rolling resistance (every rolling coefficient is 0)",
+            LeftOut::Rotation => "rotation (no torque can arise)",
+        })
+    }
+}
+
 /// Which parts of the model are active, for logs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelSummary {
@@ -80,8 +102,8 @@ pub struct ModelSummary {
     pub kernel: &'static str,
     /// Verlet skin, m.
     pub skin: f64,
-    /// What was left out and why, in words.
-    pub left_out: Vec<String>,
+    /// What was left out, and why (in the order the solver decided).
+    pub left_out: Vec<LeftOut>,
 }
 
 impl std::fmt::Display for ModelSummary {
