@@ -25,8 +25,8 @@ impl SampleStats {
         }
         let n = values.len() as f64;
         let mean = values.iter().sum::<f64>() / n;
-        let sd = (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0))
-            .sqrt();
+        let sd =
+            (values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
         let (min, max) = values
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
@@ -61,7 +61,10 @@ mod tests {
     #[test]
     fn one_value_has_zero_spread_and_none_has_no_stats() {
         let s = SampleStats::of(&[1.5e-3]).unwrap();
-        assert_eq!((s.count, s.mean, s.sd, s.min, s.max), (1, 1.5e-3, 0.0, 1.5e-3, 1.5e-3));
+        assert_eq!(
+            (s.count, s.mean, s.sd, s.min, s.max),
+            (1, 1.5e-3, 0.0, 1.5e-3, 1.5e-3)
+        );
         assert_eq!(SampleStats::of(&[]), None);
     }
 

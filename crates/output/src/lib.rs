@@ -279,7 +279,10 @@ impl OutputSet {
         };
         let monitors = match &paths.monitors {
             Some(d) => {
-                let files = from.monitors.as_deref().ok_or_else(|| not_in("--monitors"))?;
+                let files = from
+                    .monitors
+                    .as_deref()
+                    .ok_or_else(|| not_in("--monitors"))?;
                 Some(MonitorCsv::resume(d, files).map_err(|source| {
                     OutputError::ContinueMonitors {
                         dir: d.clone(),
@@ -309,7 +312,10 @@ impl OutputSet {
         }
         Ok(Outputs {
             hist_bytes: self.hist.as_ref().map(HistogramCsv::bytes_written),
-            snapshots: self.snapshots.as_ref().map(|s| (s.frames(), s.index_bytes())),
+            snapshots: self
+                .snapshots
+                .as_ref()
+                .map(|s| (s.frames(), s.index_bytes())),
             vtk: self.vtk.as_ref().map(|v| v.frame_list().to_vec()),
             rrd: self.rrd.as_ref().map(|r| {
                 let r = r.recording();

@@ -97,7 +97,10 @@ fn an_output_the_checkpoint_lacks_is_refused_by_its_flag_in_order() {
     let scene = Scene::parse(SCENE, Path::new(".")).unwrap();
     let mut p = paths(&d);
     let e = OutputSet::resume(&scene, &p, &Outputs::default()).unwrap_err();
-    assert!(matches!(e, OutputError::NotInCheckpoint { flag: "--hist" }), "{e:?}");
+    assert!(
+        matches!(e, OutputError::NotInCheckpoint { flag: "--hist" }),
+        "{e:?}"
+    );
     assert_eq!(
         e.to_string(),
         "--hist: the checkpoint was written by a run without --hist, so its earlier frames do not exist to continue"
@@ -105,10 +108,16 @@ fn an_output_the_checkpoint_lacks_is_refused_by_its_flag_in_order() {
     p.hist = None;
     p.snapshots = None;
     let e = OutputSet::resume(&scene, &p, &Outputs::default()).unwrap_err();
-    assert!(matches!(e, OutputError::NotInCheckpoint { flag: "--vtk" }), "{e:?}");
+    assert!(
+        matches!(e, OutputError::NotInCheckpoint { flag: "--vtk" }),
+        "{e:?}"
+    );
     p.rrd = Some(d.join("run.rrd"));
     let e = OutputSet::resume(&scene, &p, &Outputs::default()).unwrap_err();
-    assert!(matches!(e, OutputError::NotInCheckpoint { flag: "--rrd" }), "{e:?}");
+    assert!(
+        matches!(e, OutputError::NotInCheckpoint { flag: "--rrd" }),
+        "{e:?}"
+    );
 }
 
 #[test]
@@ -123,6 +132,9 @@ fn a_file_that_cannot_be_created_is_named_with_its_cause() {
     };
     let e = OutputSet::create(&scene, &p).unwrap_err();
     assert!(matches!(e, OutputError::Create { .. }), "{e:?}");
-    assert_eq!(e.to_string(), format!("creating {}", d.join("file/snaps").display()));
+    assert_eq!(
+        e.to_string(),
+        format!("creating {}", d.join("file/snaps").display())
+    );
     assert!(std::error::Error::source(&e).is_some());
 }

@@ -69,9 +69,9 @@ mod totals;
 use std::path::PathBuf;
 
 pub use build::{InletRng, Scene};
+pub use left_out::LeftOut;
 pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
-pub use left_out::LeftOut;
 pub use totals::Totals;
 
 /// Why a scene could not be read, built or run.

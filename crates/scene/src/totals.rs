@@ -140,7 +140,10 @@ end_time = 0.08
         let s = run.solver();
         assert_eq!(t.ranks, 1);
         assert_eq!(t.particles.len(), s.len());
-        assert_eq!((t.most_per_rank, t.mean_per_rank), (s.len() as u64, s.len() as f64));
+        assert_eq!(
+            (t.most_per_rank, t.mean_per_rank),
+            (s.len() as u64, s.len() as f64)
+        );
         assert_eq!(u128::from(t.particle_steps), out.particle_steps);
         assert_eq!(t.listed_pairs, s.listed_pairs() as u64);
         assert_eq!((t.wraps, t.migrations, t.ghosts), (0, 0, 0));

@@ -131,3 +131,40 @@ impl std::fmt::Display for ModelSummary {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn left_out_reasons_print_in_the_summary_as_the_log_shows_them() {
+        let s = ModelSummary {
+            normal: "hooke",
+            damping: "mfix",
+            tangential: "none",
+            rolling: "none",
+            rotation: false,
+            contact_history: false,
+            integrator: "symplectic_euler",
+            planes: 1,
+            meshes: 0,
+            mesh_triangles: 0,
+            threads: 1,
+            kernel: "scalar",
+            skin: 4e-4,
+            left_out: vec![
+                LeftOut::TangentialSprings,
+                LeftOut::RollingResistance,
+                LeftOut::Rotation,
+            ],
+        };
+        assert_eq!(
+            s.to_string(),
+            "contact hooke/mfix + none + rolling none; rotation off; history off; symplectic_euler; \
+             1 planes, 0 meshes (0 triangles); 1 threads; kernel scalar; skin 4e-4 m; \
+             left out: tangential springs (every friction coefficient is 0); \
+             left out: rolling resistance (every rolling coefficient is 0); \
+             left out: rotation (no torque can arise)"
+        );
+    }
+}
