@@ -15,6 +15,9 @@
 //!   [`polydem_core::observer::Observer`] and counting particles outside the geometry
 //!   (leaks) at every frame; outlets remove particles inside the solver and the
 //!   [`Outcome`] counts them.
+//! - [`Run::totals`]: the run's particles and counts over every rank ([`Totals`]), for a
+//!   summary and the final particles file; [`Scene::left_out`]: what a run leaves out of the
+//!   physics, and why ([`LeftOut`]).
 //!
 //! One job per file: `schema.rs` (the file as written; the contact parameter tables
 //! generated from the solver's one list, [`polydem_solver::contact_parameters!`]),
@@ -67,19 +70,23 @@ pub mod schema;
 
 mod build;
 mod inlets;
+mod left_out;
 pub mod monitor;
 mod run;
 mod scene;
 mod seeding;
 mod solver_config;
+mod totals;
 mod validate;
 
 use std::path::PathBuf;
 
 pub use inlets::InletRng;
+pub use left_out::LeftOut;
 pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
 pub use scene::Scene;
+pub use totals::Totals;
 
 /// Why a scene could not be read, built or run.
 ///

@@ -60,4 +60,4 @@ pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletSta
 pub use kin::Kin;
 pub use outlet::{OutletConfig, OutletShape, OutletStats};
 pub use solver::checkpoint::{SolverState, WallSpring};
-pub use solver::{ModelSummary, Solver, SolverWarning};
+pub use solver::{LeftOut, ModelSummary, Solver, SolverWarning};

@@ -49,7 +49,7 @@ use periodic::check_periodic;
 use rebuild::Lists;
 use simd::Lanes;
 use springs::PairSprings;
-pub use summary::{ModelSummary, SolverWarning};
+pub use summary::{LeftOut, ModelSummary, SolverWarning};
 use wall_contacts::WallContacts;
 
 /// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
@@ -167,16 +167,16 @@ impl Solver {
         let any_mur = table.pp.iter().chain(&table.pw).any(|p| p.mu_roll > 0.0);
         if spec.tangential != TangentialKind::None && !any_mu {
             spec.tangential = TangentialKind::None;
-            left_out.push("tangential springs (every friction coefficient is 0)".to_owned());
+            left_out.push(LeftOut::TangentialSprings);
         }
         if spec.rolling != RollingModel::None && !any_mur {
             spec.rolling = RollingModel::None;
-            left_out.push("rolling resistance (every rolling coefficient is 0)".to_owned());
+            left_out.push(LeftOut::RollingResistance);
         }
         let rotation =
             spec.tangential != TangentialKind::None || spec.rolling != RollingModel::None;
         if !rotation {
-            left_out.push("rotation (no torque can arise)".to_owned());
+            left_out.push(LeftOut::Rotation);
         }
         let history = spec.tangential != TangentialKind::None || spec.rolling.has_history();
         if !cfg.gravity.iter().all(|g| g.is_finite()) {
