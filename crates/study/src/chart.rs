@@ -43,8 +43,8 @@ pub const PALETTE: [Rgb; 10] = [
     [23, 190, 207],
 ];
 
-const INK: RGBColor = RGBColor(20, 20, 20);
-const MUTED: RGBColor = RGBColor(90, 90, 90);
+pub(crate) const INK: RGBColor = RGBColor(20, 20, 20);
+pub(crate) const MUTED: RGBColor = RGBColor(90, 90, 90);
 
 /// Charts are drawn at this many times their size and averaged down (anti-aliasing).
 pub const SUPERSAMPLE: u32 = 2;
@@ -72,16 +72,16 @@ fn register() -> Result<(), StudyError> {
     }
 }
 
-fn rgb(c: Rgb) -> RGBColor {
+pub(crate) fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
 /// Final-size pixels → drawing pixels.
-fn s(v: f64) -> i32 {
+pub(crate) fn s(v: f64) -> i32 {
     (v * SUPERSAMPLE as f64).round() as i32
 }
 
-fn font(size: f64, c: RGBColor) -> TextStyle<'static> {
+pub(crate) fn font(size: f64, c: RGBColor) -> TextStyle<'static> {
     (FONT_FAMILY, size * SUPERSAMPLE as f64)
         .into_font()
         .color(&c)
@@ -124,11 +124,11 @@ impl Image {
     }
 }
 
-type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(crate) type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
 
 /// Draw on a white `w` × `h` canvas (final pixels) at [`SUPERSAMPLE`]× and average down.
-fn render(
+pub(crate) fn render(
     w: u32,
     h: u32,
     draw: impl FnOnce(&Area<'_>) -> DrawResult<()>,
@@ -215,7 +215,7 @@ pub fn rich_segments(t: &str) -> Vec<(String, Script)> {
 
 /// Horizontal anchor of a label.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Anchor {
+pub(crate) enum Anchor {
     Left,
     Centre,
     Right,
@@ -225,7 +225,7 @@ enum Anchor {
 ///
 /// plotters' ab_glyph backend puts the baseline of top-anchored text half a font size
 /// below the anchor; the pieces are placed from that.
-fn label(
+pub(crate) fn label(
     area: &Area<'_>,
     t: &str,
     (x, y): (i32, i32),
@@ -639,7 +639,7 @@ pub fn pareto_chart(
 }
 
 /// The title and subtitle lines at the top left of a chart.
-fn draw_titles(root: &Area<'_>, titles: &Titles) -> DrawResult<()> {
+pub(crate) fn draw_titles(root: &Area<'_>, titles: &Titles) -> DrawResult<()> {
     label(
         root,
         &titles.title,

@@ -35,6 +35,7 @@ pub mod method;
 pub mod output;
 pub mod report;
 pub mod settle;
+pub mod validation;
 
 pub use method::{Damping, Grid, Law, Method, Rebuild};
 pub use output::{Point, Status};

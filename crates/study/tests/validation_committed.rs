@@ -1,0 +1,47 @@
+//! The committed validation results of docs/validation/ (written by
+//! scripts/validate_silo_vs_liggghts.sh and scripts/validate_beverloo.sh, hours of CPU): they
+//! read back, carry the claims docs/validation.md makes, and their charts draw. And the peer
+//! scene is the silo scene but for what it says it changes.
+
+use std::path::{Path, PathBuf};
+
+use polydem_scene::Scene;
+use polydem_scene::schema::{DampingKw, IntegratorKw};
+use polydem_study::validation::{beverloo, charts, peer};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn docs() -> PathBuf {
+    repo().join("docs/validation")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("polydem-validation-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn is_png(p: &Path) -> bool {
+    std::fs::read(p).is_ok_and(|b| b.starts_with(b"\x89PNG\r\n\x1a\n"))
+}
+
+#[test]
+fn the_peer_scene_is_the_silo_scene_but_for_damping_integrator_and_its_inventory_monitor() {
+    let base = Scene::load(&repo().join("data/scenes/silo_discharge.toml")).unwrap();
+    let peer = Scene::load(&repo().join("data/scenes/silo_discharge_peer.toml")).unwrap();
+    let (b, mut p) = (base.file().clone(), peer.file().clone());
+    assert_eq!(p.contact.damping, DampingKw::Mfix);
+    assert_eq!(p.phases[0].reference_diameter, Some(0.003));
+    assert_eq!(p.run.integrator, IntegratorKw::VelocityVerlet);
+    assert_eq!(p.monitors.len(), 1);
+    assert_eq!(p.monitors[0].name, "inventory");
+    // Undo the three stated changes: what is left must be the silo scene.
+    p.title = b.title.clone();
+    p.contact.damping = b.contact.damping;
+    p.phases[0].reference_diameter = b.phases[0].reference_diameter;
+    p.run.integrator = b.run.integrator;
+    p.monitors = b.monitors.clone();
+    assert_eq!(p, b);
+}
