@@ -36,6 +36,7 @@ pub mod method;
 pub mod output;
 pub mod report;
 pub mod settle;
+pub mod validation;
 
 pub use benchmark::{BINARY_THRESHOLD, Benchmark, HOPPER_THRESHOLD, SETTLE_THRESHOLD};
 pub use method::{Damping, Grid, Law, Method, Rebuild};

@@ -36,7 +36,7 @@ pub const PALETTE: [Rgb; 10] = [
     [23, 190, 207],
 ];
 
-pub(super) const INK: RGBColor = RGBColor(20, 20, 20);
+pub(crate) const INK: RGBColor = RGBColor(20, 20, 20);
 pub(super) const MUTED: RGBColor = RGBColor(90, 90, 90);
 
 /// Charts are drawn at this many times their size and averaged down (anti-aliasing).
@@ -65,16 +65,16 @@ fn register() -> Result<(), StudyError> {
     }
 }
 
-pub(super) fn rgb(c: Rgb) -> RGBColor {
+pub(crate) fn rgb(c: Rgb) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
 /// Final-size pixels → drawing pixels.
-pub(super) fn s(v: f64) -> i32 {
+pub(crate) fn s(v: f64) -> i32 {
     (v * SUPERSAMPLE as f64).round() as i32
 }
 
-pub(super) fn font(size: f64, c: RGBColor) -> TextStyle<'static> {
+pub(crate) fn font(size: f64, c: RGBColor) -> TextStyle<'static> {
     (FONT_FAMILY, size * SUPERSAMPLE as f64)
         .into_font()
         .color(&c)
@@ -117,11 +117,11 @@ impl Image {
     }
 }
 
-pub(super) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
-pub(super) type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
+pub(crate) type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
+pub(crate) type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
 
 /// Draw on a white `w` × `h` canvas (final pixels) at [`SUPERSAMPLE`]× and average down.
-pub(super) fn render(
+pub(crate) fn render(
     w: u32,
     h: u32,
     draw: impl FnOnce(&Area<'_>) -> DrawResult<()>,

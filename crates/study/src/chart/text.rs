@@ -60,7 +60,7 @@ pub fn rich_segments(t: &str) -> Vec<(String, Script)> {
 
 /// Horizontal anchor of a label.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum Anchor {
+pub(crate) enum Anchor {
     Left,
     Centre,
     Right,
@@ -70,7 +70,7 @@ pub(super) enum Anchor {
 ///
 /// plotters' ab_glyph backend puts the baseline of top-anchored text half a font size
 /// below the anchor; the pieces are placed from that.
-pub(super) fn label(
+pub(crate) fn label(
     area: &Area<'_>,
     t: &str,
     (x, y): (i32, i32),
@@ -138,7 +138,7 @@ pub struct Titles {
 }
 
 /// The title and subtitle lines at the top left of a chart.
-pub(super) fn draw_titles(root: &Area<'_>, titles: &Titles) -> DrawResult<()> {
+pub(crate) fn draw_titles(root: &Area<'_>, titles: &Titles) -> DrawResult<()> {
     label(
         root,
         &titles.title,
