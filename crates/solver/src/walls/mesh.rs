@@ -2,8 +2,8 @@
 //! polydem-geometry's [`TriangleMesh`] (welded with the solver's exact weld), its bin grid,
 //! and a place for its pose.
 
-use polydem_core::nalgebra::Isometry3;
 use polydem_core::Vec3;
+use polydem_core::nalgebra::Isometry3;
 use polydem_geometry::{GeometryError, TriangleMesh};
 
 use super::bins::BinGrid;

@@ -17,9 +17,9 @@ mod pareto;
 mod stability;
 mod text;
 
+pub(crate) use canvas::{Area, DrawResult, INK, font, render, rgb, s};
 pub use canvas::{FONT_FAMILY, GREEN, Image, ORANGE, PALETTE, RED, Rgb, SUPERSAMPLE, THRESHOLD};
 pub use pareto::{ERROR_FLOOR, Legend, Marker, ParetoLayout, ParetoPoint, pareto_chart};
 pub use stability::{MapPanel, map_cell, stability_map};
-pub use text::{Script, Titles, decade_label, decade_unicode, rich_segments};
-pub(crate) use canvas::{Area, DrawResult, INK, font, render, rgb, s};
 pub(crate) use text::{Anchor, draw_titles, label};
+pub use text::{Script, Titles, decade_label, decade_unicode, rich_segments};
