@@ -41,6 +41,7 @@ pub mod exact;
 pub mod inlet;
 mod kin;
 pub mod lanes;
+pub mod motion;
 mod neighbor;
 pub mod outlet;
 mod params;
