@@ -8,6 +8,7 @@ use polydem_core::{MeshData, Vec3};
 
 use crate::contact::RollingModel;
 use crate::contact::registry::{ContactSpec, NormalKind, TangentialKind};
+use crate::motion::{MotionChain, SurfaceVelocity};
 use crate::outlet::OutletConfig;
 
 /// One solids phase.
@@ -418,8 +419,35 @@ pub struct SolverConfig {
     pub planes: Vec<PlaneWall>,
     /// Triangle-mesh walls.
     pub meshes: Vec<MeshWallConfig>,
+    /// Prescribed motions and surface velocities of walls (at most one entry per wall; a
+    /// wall without one stays where it is given, with a surface at rest).
+    pub wall_motion: Vec<WallMotion>,
     /// Outlets: regions that remove the particles reaching them.
     pub outlets: Vec<OutletConfig>,
+}
+
+/// Which wall a [`WallMotion`] moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WallRef {
+    /// `planes[k]`.
+    Plane(usize),
+    /// `meshes[k]`.
+    Mesh(usize),
+}
+
+/// How one wall moves: its geometry follows `motion` (pose a closed-form function of time;
+/// the wall's configured geometry is its pose at rest, the identity), and its surface may
+/// move along itself without moving the geometry (`surface`: a belt, a drum shell).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallMotion {
+    /// The wall.
+    pub wall: WallRef,
+    /// The motions, composed in order (empty: the geometry stays).
+    pub motion: MotionChain,
+    /// The surface's own velocity field (its tangential part enters the contacts).
+    pub surface: Option<SurfaceVelocity>,
+    /// The point the reported torque on the wall is taken about, m (lab frame).
+    pub torque_center: Vec3,
 }
 
 impl SolverConfig {
@@ -441,6 +469,7 @@ impl SolverConfig {
             periodic: None,
             planes: Vec::new(),
             meshes: Vec::new(),
+            wall_motion: Vec::new(),
             outlets: Vec::new(),
         }
     }

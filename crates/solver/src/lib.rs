@@ -53,7 +53,7 @@ pub use solver::time_step as timestep;
 
 pub use config::{
     ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
-    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
+    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule, WallMotion, WallRef,
 };
 pub use domain::{Domain, Ghost, GhostSource, GhostTable, OwnedFrame, PeriodicDomain};
 pub use error::SolverError;
@@ -61,4 +61,4 @@ pub use inlet::{Inlet, InletConfig, InletRandom, InletRate, InletShape, InletSta
 pub use kin::Kin;
 pub use outlet::{OutletConfig, OutletShape, OutletStats};
 pub use solver::checkpoint::{SolverState, WallSpring};
-pub use solver::{LeftOut, ModelSummary, Solver, SolverWarning};
+pub use solver::{LeftOut, ModelSummary, Solver, SolverWarning, WallLoad};

@@ -17,7 +17,8 @@
 //! the wall springs `walls.hist`; `kin` (v, w; m and phase are re-derived from `mass` and
 //! `phase1`), `kp`, `v_max`; the pair list `lists.pairs` (`start pi pj rev_start rev_pos`)
 //! with its springs and touch flags (`springs.xi roll touch`); the wall candidates
-//! (`walls.start obj tri`); the lists' `skin look_ahead need_rebuild pending_gap rebuilds
+//! (`walls.start obj tri`) and when they were found (`walls.built_at`: a moving wall's pose
+//! then is a function of it); the lists' `skin look_ahead need_rebuild pending_gap rebuilds
 //! last_sort`, `forces_valid next_frame`, and what left through each outlet (`outlets`).
 //! Re-derived on restore: `ids` (the id set), `summary.skin`, `partner_out` (sized to the
 //! pair list), the lists' ids and owned count.
@@ -124,6 +125,9 @@ pub struct SolverState {
     pub energy_scale: f64,
     pub energy_ready: bool,
     pub rebuilds: u64,
+    /// When the wall candidates were found (a moving mesh's pose then bounds how far it has
+    /// moved since), s.
+    pub wall_built_at: f64,
     pub last_sort: Option<u64>,
     pub next_frame: Option<f64>,
     /// What left through each outlet.
@@ -219,6 +223,7 @@ impl Solver {
             energy_scale: self.guard.scale,
             energy_ready: self.guard.ready,
             rebuilds: self.lists.rebuilds,
+            wall_built_at: self.walls.built_at,
             last_sort: self.lists.last_sort,
             next_frame: self.next_frame,
             outlets: self.outlets.iter().map(|o| o.1.clone()).collect(),
@@ -251,6 +256,8 @@ impl Solver {
         self.guard.scale = s.energy_scale;
         self.guard.ready = s.energy_ready;
         self.lists.rebuilds = s.rebuilds;
+        self.walls.mark_built(s.wall_built_at, s.skin);
+        self.walls.set_time(s.time);
         self.lists.last_sort = s.last_sort;
         self.next_frame = s.next_frame;
         for (o, st) in self.outlets.iter_mut().zip(&s.outlets) {

@@ -205,6 +205,11 @@ impl Solver {
         if extra && m.elastic > 1e-3 * self.guard.scale {
             return Ok(());
         }
+        // A moving wall or surface works on the particles: no energy budget holds. The
+        // overlap check above still catches a blow-up.
+        if self.walls.any_kinematics() {
+            return Ok(());
+        }
         let e = m.kinetic + m.potential + m.elastic;
         self.guard.scale = self.guard.scale.max(m.internal_kinetic + m.elastic);
         let growth = e - self.guard.budget;

@@ -131,6 +131,14 @@ impl Solver {
         if !(excess <= 0.0) {
             self.lists.need_rebuild = true;
         }
+        // A moving mesh that may have moved beyond the skin its candidates leave it: found
+        // again at this step's pose, before its forces (the same on every rank).
+        if self.walls.any_moving {
+            self.walls.set_time(self.time);
+            if self.walls.outran_skin() {
+                self.lists.need_rebuild = true;
+            }
+        }
         // Outlets remove what reached them; the lists are rebuilt below.
         self.apply_outlets();
         // On several ranks: one reduction decides the rebuild and gives the largest speeds.

@@ -50,6 +50,7 @@ use rebuild::Lists;
 use simd::Lanes;
 use springs::PairSprings;
 pub use summary::{LeftOut, ModelSummary, SolverWarning};
+pub use wall_contacts::WallLoad;
 use wall_contacts::WallContacts;
 
 /// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
@@ -320,6 +321,18 @@ impl Solver {
     /// True without particles.
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
+    }
+    /// The load of the particles on each wall that moves or has a moving surface, at the
+    /// last force computation: (wall object — planes first, then meshes — and its load),
+    /// summed exactly over every particle and rank. Empty when no wall moves.
+    pub fn wall_loads(&self) -> &[(u32, WallLoad)] {
+        &self.walls.loads
+    }
+    /// The pose of wall object `obj` (planes first, then meshes) at the last force
+    /// computation: where its configured geometry stands now (the identity for a wall at
+    /// rest).
+    pub fn wall_pose(&self, obj: usize) -> crate::motion::Pose {
+        self.walls.pose(obj)
     }
     /// Neighbour-list rebuilds so far.
     pub fn rebuilds(&self) -> u64 {

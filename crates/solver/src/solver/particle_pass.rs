@@ -8,6 +8,15 @@ use crate::walls::{RawBuf, WallContact};
 use super::wall_contacts::{PairHist, WallHist, take_wall_hist, wall_force};
 use super::{GRAIN, Solver};
 
+/// The terms of one contact's load on its wall: the force on the wall, its torque about the
+/// wall's torque centre, and the power the wall gives the particle (F·v_wall).
+fn load_terms(s: &Solver, wc: &WallContact, f_particle: &polydem_core::Vec3) -> [f64; 7] {
+    let c0 = s.walls.torque_center(wc.obj);
+    let fw = -f_particle;
+    let t = (wc.point - c0).cross(&fw);
+    [fw.x, fw.y, fw.z, t.x, t.y, t.z, f_particle.dot(&wc.vel)]
+}
+
 /// Sum per particle, in a fixed order, with gravity and walls; with `kick > 0`, also advance
 /// v += kick·F/m (and ω) with the new forces (the second half-kick of velocity Verlet, fused
 /// into this last pass).
@@ -24,7 +33,8 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
     let mut wall_hist = std::mem::take(&mut s.walls.hist);
     let mut vel = std::mem::take(&mut s.vel);
     let mut omega = std::mem::take(&mut s.omega);
-    {
+    let loads = s.walls.any_kinematics();
+    let parts: Vec<Vec<(u32, [f64; 7])>> = {
         let sr: &Solver = s;
         let keep_hist = sr.history;
         // Runs of GRAIN particles, each a plain loop over slices of one length.
@@ -36,7 +46,8 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
             .zip(omega.par_chunks_mut(GRAIN))
             .enumerate()
             .with_max_len(1)
-            .for_each(|(b, ((((fs, ts), whs), vs), ws))| {
+            .map(|(b, ((((fs, ts), whs), vs), ws))| {
+                let mut part = Vec::new();
                 let (i0, m) = (b * GRAIN, fs.len());
                 let (ts, whs, vs, ws) = (&mut ts[..m], &mut whs[..m], &mut vs[..m], &mut ws[..m]);
                 let mass = &sr.mass[i0..i0 + m];
@@ -82,13 +93,27 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
                             } else {
                                 PairHist::default()
                             };
+                            // A moving wall's springs are kept in its own frame (they turn
+                            // with it): into the world for the law, back after.
+                            let pose = sr.walls.rotation_of(wc.obj);
+                            if let Some(ps) = pose {
+                                h.xi = ps.rotate(&h.xi);
+                                h.roll = ps.rotate(&h.roll);
+                            }
                             let (fw, tw) = wall_force(sr, nm, tm, rolling, rot, i, vw, wc, &mut h);
                             fi += fw;
                             ti += tw;
+                            if loads && sr.walls.kin[wc.obj as usize].is_some() {
+                                part.push((wc.obj, load_terms(sr, wc, &fw)));
+                            }
                             if keep_hist {
+                                if let Some(ps) = pose {
+                                    h.xi = ps.inverse_rotate(&h.xi);
+                                    h.roll = ps.inverse_rotate(&h.roll);
+                                }
                                 newh.push(WallHist {
                                     obj: wc.obj,
-                                    point: wc.point,
+                                    point: wc.key,
                                     h,
                                 });
                             }
@@ -108,7 +133,12 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
                         }
                     }
                 }
-            });
+                part
+            })
+            .collect()
+    };
+    if loads {
+        s.walls.sum_loads(&parts, s.domain.as_deref());
     }
     s.force = force;
     s.torque = torque;

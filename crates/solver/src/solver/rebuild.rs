@@ -247,6 +247,9 @@ impl Solver {
         // where the pair touched last step): mark the carried ones.
         self.springs.mark_carried(self.lists.pairs.pj.len());
         self.lists.x_build.clone_from(&self.pos);
+        // Moving meshes: found in their poses now, with the run's skin to move in before
+        // the next search (`WallContacts::outran_skin`).
+        self.walls.mark_built(self.time, self.lists.skin);
         self.find_wall_candidates();
         self.lists.need_rebuild = false;
         self.lists.pending_gap = f64::INFINITY;

@@ -19,6 +19,9 @@ impl Solver {
     /// `kin_fresh`: the step's drift pass already wrote `kin`/`kp`; `kick`: velocity
     /// Verlet's second half-kick, applied with the new forces (0: none).
     pub(super) fn compute_forces_with(&mut self, kin_fresh: bool, kick: f64) {
+        if self.walls.any_kinematics() {
+            self.walls.set_time(self.time);
+        }
         if self.lists.need_rebuild {
             // Sorts only here, inside a step: particles just added stay last until then.
             let sort = self.lists.sort_every > 0

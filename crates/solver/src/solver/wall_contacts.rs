@@ -6,9 +6,12 @@
 use polydem_core::Vec3;
 use rayon::prelude::*;
 
-use crate::config::SolverConfig;
+use crate::config::{SolverConfig, WallRef};
+use crate::domain::Domain;
+use crate::exact::{ExactSum, LIMBS};
 use crate::contact::{ContactGeometry, NormalModel, RollingModel, TangentialModel};
 use crate::error::{SolverError, config_err};
+use crate::motion::{MotionChain, Pose, SurfaceVelocity, Twist};
 use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
 use super::{GRAIN, Solver};
@@ -43,6 +46,52 @@ pub(super) struct WallContacts {
     pub(super) tri: Vec<u32>,
     /// Per particle, the springs of its wall contacts.
     pub(super) hist: Vec<Vec<WallHist>>,
+    /// Per wall object, its prescribed motion and surface velocity (None: at rest).
+    pub(super) kin: Vec<Option<WallKin>>,
+    /// Some wall's geometry moves (not only its surface).
+    pub(super) any_moving: bool,
+    /// The time the candidates were found at (every moving wall's pose then is
+    /// `pose_build`), s, and the skin they leave a moving mesh, m.
+    pub(super) built_at: f64,
+    pub(super) built_skin: f64,
+    /// The load of the particles on each wall that moves or has a moving surface, at the
+    /// last force computation (summed exactly over every rank).
+    pub(super) loads: Vec<(u32, WallLoad)>,
+}
+
+/// A wall's prescribed motion and where it stands.
+#[derive(Debug, Clone)]
+pub(super) struct WallKin {
+    chain: MotionChain,
+    surface: Option<SurfaceVelocity>,
+    /// The wall's reference geometry lies in this sphere (a mesh; a plane is unbounded), m.
+    center: Vec3,
+    radius: f64,
+    torque_center: Vec3,
+    /// The pose at `built_at` (the candidates were found in it).
+    pose_build: Pose,
+    /// The pose and velocity field at `time` (the forces' time).
+    pose: Pose,
+    twist: Twist,
+    time: f64,
+}
+
+impl WallKin {
+    fn moves(&self) -> bool {
+        !self.chain.is_static()
+    }
+}
+
+/// The load of the particles on one wall: force, torque about its torque centre, and the
+/// power it gives the particles (Σ F·v_wall at the contact points), summed exactly.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallLoad {
+    /// Force on the wall, N.
+    pub force: Vec3,
+    /// Torque on the wall about its torque centre, N·m.
+    pub torque: Vec3,
+    /// Power the wall gives the particles, W (what drives it).
+    pub power: f64,
 }
 
 impl WallContacts {
@@ -65,14 +114,191 @@ impl WallContacts {
         for (k, m) in cfg.meshes.iter().enumerate() {
             meshes.push(TriMesh::new(m).map_err(|source| SolverError::Mesh { index: k, source })?);
         }
-        Ok(Self {
+        let np = planes.len();
+        let mut kin: Vec<Option<WallKin>> = vec![None; np + meshes.len()];
+        for (k, wm) in cfg.wall_motion.iter().enumerate() {
+            let (obj, center, radius) = match wm.wall {
+                WallRef::Plane(p) if p < np => (p, planes[p].point, f64::INFINITY),
+                WallRef::Mesh(m) if m < meshes.len() => {
+                    let (c, r) = meshes[m].bounding_sphere();
+                    (np + m, c, r)
+                }
+                _ => {
+                    return Err(config_err(
+                        format!("wall_motion[{k}]"),
+                        "names a wall that does not exist",
+                    ));
+                }
+            };
+            if kin[obj].is_some() {
+                return Err(config_err(
+                    format!("wall_motion[{k}]"),
+                    "a second motion for the same wall (compose motions in one chain)",
+                ));
+            }
+            kin[obj] = Some(WallKin {
+                chain: wm.motion.clone(),
+                surface: wm.surface.clone(),
+                center,
+                radius,
+                torque_center: wm.torque_center,
+                pose_build: Pose::IDENTITY,
+                pose: Pose::IDENTITY,
+                twist: Twist::ZERO,
+                time: 0.0,
+            });
+        }
+        let any_moving = kin.iter().flatten().any(WallKin::moves);
+        let mut w = Self {
             planes,
             meshes,
             start: vec![0],
             obj: Vec::new(),
             tri: Vec::new(),
             hist: Vec::new(),
-        })
+            kin,
+            any_moving,
+            built_at: 0.0,
+            built_skin: 0.0,
+            loads: Vec::new(),
+        };
+        w.set_time(0.0);
+        w.mark_built(0.0, 0.0);
+        Ok(w)
+    }
+
+    /// Whether any wall moves or has a moving surface.
+    pub(super) fn any_kinematics(&self) -> bool {
+        self.kin.iter().any(Option::is_some)
+    }
+
+    /// Every moving wall's pose and velocity at time `t` (before the forces at `t`).
+    pub(super) fn set_time(&mut self, t: f64) {
+        for k in self.kin.iter_mut().flatten() {
+            if k.moves() {
+                (k.pose, k.twist) = k.chain.pose_and_twist(t);
+            }
+            k.time = t;
+        }
+    }
+
+    /// The candidates are found now, at time `t`, leaving moving meshes `skin` to move in.
+    pub(super) fn mark_built(&mut self, t: f64, skin: f64) {
+        self.built_at = t;
+        self.built_skin = skin;
+        for k in self.kin.iter_mut().flatten() {
+            k.pose_build = if k.moves() {
+                k.chain.pose(t)
+            } else {
+                Pose::IDENTITY
+            };
+        }
+    }
+
+    /// Whether a moving mesh may have moved, since the candidates were found, by more than
+    /// the skin they leave it (its poses at the forces' time and at the build, bounded over
+    /// its reference geometry): the candidates must be found again before the forces.
+    pub(super) fn outran_skin(&self) -> bool {
+        self.any_moving
+            && self.kin.iter().flatten().any(|k| {
+                k.moves()
+                    && k.radius.is_finite()
+                    && k.pose.displacement_bound(&k.pose_build, &k.center, k.radius)
+                        > self.built_skin
+            })
+    }
+
+    /// The rotation of wall object `obj` at the forces' time, when it moves.
+    #[inline]
+    pub(super) fn rotation_of(&self, obj: u32) -> Option<&Pose> {
+        match self.kin.get(obj as usize) {
+            Some(Some(k)) if k.moves() => Some(&k.pose),
+            _ => None,
+        }
+    }
+
+    /// Wall objects that move or have a moving surface, in order.
+    pub(super) fn kinematic_objects(&self) -> impl Iterator<Item = (u32, Vec3)> + '_ {
+        self.kin
+            .iter()
+            .enumerate()
+            .filter_map(|(o, k)| k.as_ref().map(|k| (o as u32, k.torque_center)))
+    }
+
+    /// The point wall object `obj`'s torque is reported about.
+    #[inline]
+    pub(super) fn torque_center(&self, obj: u32) -> Vec3 {
+        self.kin[obj as usize]
+            .as_ref()
+            .map_or_else(Vec3::zeros, |k| k.torque_center)
+    }
+
+    /// The loads from the per-run terms `parts` (each a contact's wall object and its
+    /// [`load_terms`](super::particle_pass)), summed exactly (so in any order, on any rank
+    /// count, the same bits), over every rank of `domain`.
+    pub(super) fn sum_loads(&mut self, parts: &[Vec<(u32, [f64; 7])>], domain: Option<&dyn Domain>) {
+        let objs: Vec<u32> = self.kinematic_objects().map(|(o, _)| o).collect();
+        let mut sums: Vec<[ExactSum; 7]> = objs
+            .iter()
+            .map(|_| std::array::from_fn(|_| ExactSum::new()))
+            .collect();
+        for (o, terms) in parts.iter().flatten() {
+            if let Ok(k) = objs.binary_search(o) {
+                for (acc, x) in sums[k].iter_mut().zip(terms) {
+                    acc.add(*x);
+                }
+            }
+        }
+        let mut wire: Vec<i64> = Vec::new();
+        for e in sums.iter().flatten() {
+            wire.extend(e.to_wire());
+        }
+        if let Some(d) = domain
+            && d.ranks() > 1
+        {
+            d.sum_i64(&mut wire);
+        }
+        let w = LIMBS + 1;
+        let total = |k: usize| ExactSum::from_wire(&wire[k * w..(k + 1) * w]).value();
+        self.loads = objs
+            .iter()
+            .enumerate()
+            .map(|(k, &o)| {
+                let b = 7 * k;
+                (
+                    o,
+                    WallLoad {
+                        force: Vec3::new(total(b), total(b + 1), total(b + 2)),
+                        torque: Vec3::new(total(b + 3), total(b + 4), total(b + 5)),
+                        power: total(b + 6),
+                    },
+                )
+            })
+            .collect();
+    }
+
+    /// The pose of wall object `obj` at the forces' time (the identity for one at rest).
+    pub fn pose(&self, obj: usize) -> Pose {
+        match self.kin.get(obj) {
+            Some(Some(k)) if k.moves() => k.pose,
+            _ => Pose::IDENTITY,
+        }
+    }
+
+    /// The wall's velocity at `c` (world) for the contact normal `n`: its rigid motion's
+    /// velocity there, plus the tangential part of its surface velocity.
+    fn velocity_at(k: &WallKin, c: &Vec3, n: &Vec3) -> (Vec3, Vec3) {
+        let mut v = Vec3::zeros();
+        let mut w = Vec3::zeros();
+        if k.moves() {
+            v = k.twist.velocity_at(c);
+            w = k.twist.omega;
+        }
+        if let Some(sv) = &k.surface {
+            let u = sv.velocity_at(k.time, c);
+            v += u - n * u.dot(n);
+        }
+        (v, w)
     }
 
     /// Wall objects (planes and meshes).
@@ -97,12 +323,21 @@ impl WallContacts {
         let np = self.planes.len() as u32;
         let mut out = Vec::new();
         for (k, pl) in self.planes.iter().enumerate() {
-            if pl.signed_distance(p) < r + skin {
+            // A moving plane is every particle's candidate (one distance a step).
+            let moving = matches!(&self.kin[k], Some(w) if w.moves());
+            if moving || pl.signed_distance(p) < r + skin {
                 out.push((k as u32, 0));
             }
         }
         for (m, mesh) in self.meshes.iter().enumerate() {
-            mesh.triangles_within(p, r + skin, buf);
+            match &self.kin[np as usize + m] {
+                Some(w) if w.moves() => {
+                    // In the mesh's frame at the build, with the skin it may move in.
+                    let q = w.pose_build.inverse_apply(p);
+                    mesh.triangles_within(&q, r + skin + self.built_skin, buf);
+                }
+                _ => mesh.triangles_within(p, r + skin, buf),
+            }
             out.extend(buf.iter().map(|&t| (np + m as u32, t)));
         }
         out
@@ -110,12 +345,17 @@ impl WallContacts {
 
     /// Whether a sphere of radius `r` centred at `p` touches a wall.
     pub(super) fn touch(&self, p: &Vec3, r: f64) -> bool {
-        if self.planes.iter().any(|pl| pl.signed_distance(p) < r) {
-            return true;
+        let np = self.planes.len();
+        for (k, pl) in self.planes.iter().enumerate() {
+            let q = self.pose(k).inverse_apply(p);
+            if pl.signed_distance(&q) < r {
+                return true;
+            }
         }
         let mut buf = Vec::new();
-        for m in &self.meshes {
-            m.triangles_within(p, r, &mut buf);
+        for (m, mesh) in self.meshes.iter().enumerate() {
+            let q = self.pose(np + m).inverse_apply(p);
+            mesh.triangles_within(&q, r, &mut buf);
             if !buf.is_empty() {
                 return true;
             }
@@ -174,16 +414,21 @@ impl WallContacts {
         let mut k = ws;
         while k < we {
             let obj = self.obj[k];
+            let first = out.len();
+            let wk = self.kin[obj as usize].as_ref();
+            let pose = wk.filter(|w| w.moves()).map(|w| &w.pose);
+            // A moving wall's contacts are found in its own frame.
+            let q = pose.map_or(p, |ps| ps.inverse_apply(&p));
             if obj < np {
                 let pl = &self.planes[obj as usize];
-                let sd = pl.signed_distance(&p);
+                let sd = pl.signed_distance(&q);
                 if sd < r + margin {
-                    out.push(WallContact {
+                    out.push(WallContact::at_rest(
                         obj,
-                        normal: -pl.normal,
-                        overlap: r - sd,
-                        point: p - pl.normal * sd,
-                    });
+                        -pl.normal,
+                        r - sd,
+                        q - pl.normal * sd,
+                    ));
                 }
                 k += 1;
             } else {
@@ -194,7 +439,7 @@ impl WallContacts {
                 mesh_contacts(
                     &self.meshes[(obj - np) as usize],
                     obj,
-                    &p,
+                    &q,
                     r,
                     margin,
                     &self.tri[k..e],
@@ -203,19 +448,30 @@ impl WallContacts {
                 );
                 k = e;
             }
+            if let Some(w) = wk {
+                for c in &mut out[first..] {
+                    if let Some(ps) = pose {
+                        c.normal = ps.rotate(&c.normal);
+                        c.point = ps.apply(&c.key);
+                    }
+                    (c.vel, c.spin) = Self::velocity_at(w, &c.point, &c.normal);
+                }
+            }
         }
     }
 }
 
 /// Take the spring of the previous contact with the same wall nearest to this one (within the
-/// radius), so a sphere rolling across triangles keeps its spring as on one plane.
+/// radius), so a sphere rolling across triangles keeps its spring as on one plane. Points are
+/// compared in the wall's own frame (`WallContact::key`), so a moving wall's springs stay with
+/// the facet they formed on.
 pub(super) fn take_wall_hist(old: &mut [WallHist], wc: &WallContact, r: f64) -> PairHist {
     let mut best: Option<(usize, f64)> = None;
     for (k, o) in old.iter().enumerate() {
         if o.obj != wc.obj {
             continue;
         }
-        let d2 = (o.point - wc.point).norm_squared();
+        let d2 = (o.point - wc.key).norm_squared();
         if d2 < r * r && best.is_none_or(|(_, b)| d2 < b) {
             best = Some((k, d2));
         }
@@ -248,7 +504,9 @@ pub(super) fn wall_force<N: NormalModel, T: TangentialModel>(
     let pw = &s.table.pw[s.phase1[i] as usize - 1];
     let n = wc.normal;
     let arm = s.radius[i] - wc.overlap;
-    let mut v = vi;
+    // The relative velocity at the contact point: the wall's own there is zero for a wall at
+    // rest (x − 0 = x bit for bit).
+    let mut v = vi - wc.vel;
     if rot {
         v += (wi * arm).cross(&n);
     }
@@ -282,7 +540,7 @@ pub(super) fn wall_force<N: NormalModel, T: TangentialModel>(
             nf.total.abs(),
             nf.stiffness,
             &n,
-            &wi,
+            &(wi - wc.spin),
             g.dt,
             &mut h.roll,
         );

@@ -140,12 +140,12 @@ pub(crate) fn mesh_contacts(
         }
     }
     for rw in raws.iter().filter(|r| r.0.valid) {
-        out.push(WallContact {
+        out.push(WallContact::at_rest(
             obj,
-            normal: rw.0.normal,
-            overlap: rw.0.overlap,
-            point: rw.0.point,
-        });
+            rw.0.normal,
+            rw.0.overlap,
+            rw.0.point,
+        ));
     }
 }
 

@@ -1,9 +1,9 @@
 //! The solver's mesh wall: the flat arrays the contact code reads, copied once from
 //! polydem-geometry's [`TriangleMesh`] (welded with the solver's exact weld), its bin grid,
-//! and a place for its pose.
+//! in the wall's own frame (a moving wall's pose is kept beside it, by the solver's
+//! `WallContacts`: the contact search takes the particle into this frame).
 
 use polydem_core::Vec3;
-use polydem_core::nalgebra::Isometry3;
 use polydem_geometry::{GeometryError, TriangleMesh};
 
 use super::bins::BinGrid;
@@ -25,21 +25,6 @@ pub(crate) struct TriMesh {
     pub vert_dir_start: Vec<u32>,
     pub vert_dirs: Vec<Vec3>,
     pub one_sided: bool,
-    /// Where the wall stands: the rigid map from its reference geometry `X₀` (the arrays
-    /// above and the bin grid, as built) to the world, `world = R·X₀ + t`. The identity: walls
-    /// do not move yet, so the reference geometry is the world's.
-    ///
-    /// Moving walls (issue 23) set it every step from the wall's prescribed motion and keep
-    /// the arrays as they are: the contact search takes the particle centre into the wall's
-    /// frame, `X₀ = Rᵀ·(x − t)`, and turns the contact's normal and point back with `R` and
-    /// `t`; the wall's velocity at the contact point `c` is `v + ω × (c − c₀)` for the
-    /// motion's velocity `v`, angular velocity `ω` and centre `c₀` at that instant, and
-    /// enters the relative velocity of the contact law.
-    #[expect(
-        dead_code,
-        reason = "read once walls move (issue 23); the identity until then"
-    )]
-    world_from_wall: Isometry3<f64>,
     grid: BinGrid,
 }
 
@@ -92,7 +77,6 @@ impl TriMesh {
             vert_dir_start,
             vert_dirs,
             one_sided,
-            world_from_wall: Isometry3::identity(),
             grid,
         }
     }
@@ -108,6 +92,20 @@ impl TriMesh {
     }
 
     /// Triangles within distance `r` of `p`, sorted, into `out` (cleared first).
+    /// The centre and radius of a sphere holding every vertex (the vertices' bounding box's
+    /// centre and its farthest vertex), m: how far a moving wall's points can have moved is
+    /// bounded over it.
+    pub fn bounding_sphere(&self) -> (Vec3, f64) {
+        let (mut lo, mut hi) = (self.verts[0], self.verts[0]);
+        for v in &self.verts {
+            lo = lo.inf(v);
+            hi = hi.sup(v);
+        }
+        let c = 0.5 * (lo + hi);
+        let r = self.verts.iter().map(|v| (v - c).norm()).fold(0.0, f64::max);
+        (c, r)
+    }
+
     pub fn triangles_within(&self, p: &Vec3, r: f64, out: &mut Vec<u32>) {
         out.clear();
         self.grid.gather(p, r, out);

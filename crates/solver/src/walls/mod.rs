@@ -86,6 +86,30 @@ pub(crate) struct WallContact {
     pub overlap: f64,
     /// Contact point on the wall, m.
     pub point: Vec3,
+    /// The contact point in the wall's own frame (where its springs are matched; `point`
+    /// for a wall that does not move), m.
+    pub key: Vec3,
+    /// The wall's velocity at the contact point (its rigid motion, plus the tangential part
+    /// of its surface velocity), m/s.
+    pub vel: Vec3,
+    /// The wall's angular velocity, rad/s.
+    pub spin: Vec3,
+}
+
+impl WallContact {
+    /// A contact with a wall at rest.
+    #[inline]
+    pub fn at_rest(obj: u32, normal: Vec3, overlap: f64, point: Vec3) -> Self {
+        Self {
+            obj,
+            normal,
+            overlap,
+            point,
+            key: point,
+            vel: Vec3::zeros(),
+            spin: Vec3::zeros(),
+        }
+    }
 }
 
 #[cfg(test)]

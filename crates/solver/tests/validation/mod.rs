@@ -3,6 +3,7 @@ mod hertz;
 mod inject;
 mod integrate;
 mod lsd;
+mod moving;
 mod outlet;
 mod periodic;
 mod rolling;
