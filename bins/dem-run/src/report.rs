@@ -208,6 +208,20 @@ pub fn summary(scene: &Scene, run: &Run, out: &Outcome, tot: &Totals, cli: &Cli)
                 .map_or(String::new(), |t| format!("; last at t = {t:.6} s"))
         );
     }
+    // The load on each wall that moves (sums over every rank; the same on each).
+    let planes = s.model_summary().planes;
+    for (obj, l) in s.wall_loads() {
+        let o = *obj as usize;
+        let name = if o < planes {
+            format!("plane {}", o + 1)
+        } else {
+            format!("mesh {}", o - planes + 1)
+        };
+        eprintln!(
+            "dem-run: moving wall {name} at the end: force ({:.4e}, {:.4e}, {:.4e}) N, torque ({:.4e}, {:.4e}, {:.4e}) N·m, power to the particles {:.4e} W",
+            l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z, l.power
+        );
+    }
     if out.monitor_samples > 0 {
         eprintln!(
             "dem-run: {} monitor samples written ({})",

@@ -16,7 +16,7 @@
 //! }
 //! let mut c = CountFrames(0);
 //! let f = FrameView { time: 0.0, step: 0, ids: &[], phase: &[], diameter: &[],
-//!     position: &[], velocity: &[], angular_velocity: None };
+//!     position: &[], velocity: &[], angular_velocity: None, walls: &[] };
 //! c.on_frame(&f).unwrap();
 //! c.on_stats(&StepStats::default()).unwrap();
 //! assert_eq!(c.0, 1);
@@ -44,6 +44,36 @@ pub struct FrameView<'a> {
     pub velocity: &'a [Vec3],
     /// Angular velocities, rad/s, when the run integrates rotation.
     pub angular_velocity: Option<&'a [Vec3]>,
+    /// The walls that move or whose surface moves: where each stands and its load (empty
+    /// when none does).
+    pub walls: &'a [WallFrame],
+}
+
+/// A moving wall at one instant: its pose (a point X of its configured geometry is at
+/// `rotation · X + translation`) and the load of the particles on it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct WallFrame {
+    /// The wall's number in the solver (planes first, then meshes).
+    pub wall: u32,
+    /// Rotation, row-major.
+    pub rotation: [[f64; 3]; 3],
+    /// Translation, m.
+    pub translation: [f64; 3],
+    /// Force of the particles on the wall, N.
+    pub force: [f64; 3],
+    /// Torque of the particles on the wall about its torque centre, N·m.
+    pub torque: [f64; 3],
+    /// Power the wall gives the particles, W.
+    pub power: f64,
+}
+
+impl WallFrame {
+    /// Where the configured point `x` of the wall stands.
+    pub fn apply(&self, x: [f64; 3]) -> [f64; 3] {
+        let r = &self.rotation;
+        let t = &self.translation;
+        [0, 1, 2].map(|i| r[i][0] * x[0] + r[i][1] * x[1] + r[i][2] * x[2] + t[i])
+    }
 }
 
 /// Summary numbers of one step (the `stats/<name>` scalars of the recording layout).

@@ -41,7 +41,10 @@ pub use closest::{TriFeature, closest_point_triangle};
 pub use error::GeometryError;
 pub use mesh::{EdgeRef, MERGE_TOLERANCE_REL, TriangleMesh};
 pub use polydem_core::{MeshData, Point3, Vec3};
-pub use shapes::{HopperParams, HopperSpec, MFIX_HOPPER_STL_NAME, box_mesh, hopper};
+pub use shapes::{
+    HopperParams, HopperSpec, MFIX_HOPPER_STL_NAME, POLYDEM_DRUM, POLYDEM_DRUM_STL_NAME, box_mesh,
+    drum, hopper,
+};
 pub use stl::{
     StlData, StlFormat, parse_stl_bytes, read_stl, read_stl_data, write_stl_ascii,
     write_stl_ascii_to, write_stl_binary, write_stl_binary_to,

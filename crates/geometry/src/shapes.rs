@@ -47,6 +47,52 @@ pub fn box_mesh(lo: [f64; 3], hi: [f64; 3], inward_normals: bool) -> MeshData {
     }
 }
 
+/// A closed drum: a cylinder of `radius` and `length` about the axis parallel to y through
+/// `center`, its curved shell a regular `segments`-gon (circumradius `radius`), both ends
+/// capped by fans, normals inward (particles live inside). Shell quads are split along one
+/// diagonal; the caps' centres are vertices.
+pub fn drum(center: [f64; 3], radius: f64, length: f64, segments: u32) -> MeshData {
+    let n = segments.max(3);
+    let (y0, y1) = (center[1] - 0.5 * length, center[1] + 0.5 * length);
+    let mut vertices = Vec::with_capacity(2 * n as usize + 2);
+    for y in [y0, y1] {
+        for k in 0..n {
+            let a = std::f64::consts::TAU * f64::from(k) / f64::from(n);
+            vertices.push([
+                center[0] + radius * a.cos(),
+                y,
+                center[2] + radius * a.sin(),
+            ]);
+        }
+    }
+    let (c0, c1) = (2 * n, 2 * n + 1);
+    vertices.push([center[0], y0, center[2]]);
+    vertices.push([center[0], y1, center[2]]);
+    let mut triangles = Vec::with_capacity(4 * n as usize);
+    for k in 0..n {
+        let k1 = (k + 1) % n;
+        let (a0, b0, a1, b1) = (k, k1, n + k, n + k1);
+        // Shell (inward: (b0 − a0) × (b1 − a0) points to the axis), then the caps: +y at
+        // the low end, −y at the high end.
+        triangles.push([a0, b0, b1]);
+        triangles.push([a0, b1, a1]);
+        triangles.push([c0, b0, a0]);
+        triangles.push([c1, a1, b1]);
+    }
+    MeshData {
+        vertices,
+        triangles,
+    }
+}
+
+/// The drum of `data/scenes/rotating_drum.toml` (`data/geometry/drum.stl`, see
+/// `examples/gen_drum.rs`): centre, radius, length (m) and shell segments.
+pub const POLYDEM_DRUM: ([f64; 3], f64, f64, u32) = ([0.0, 0.0, 0.0], 0.05, 0.03, 60);
+
+/// Solid name written into `data/geometry/drum.stl`.
+pub const POLYDEM_DRUM_STL_NAME: &str =
+    "polydem drum, radius 50 mm, length 30 mm, axis y through the origin, 60-gon, inward normals";
+
 /// Solid name written into `data/geometry/hopper.stl` (see `examples/gen_hopper.rs`).
 pub const MFIX_HOPPER_STL_NAME: &str =
     "polydem hopper, MFiX hopper_massinflow_psd dimensions, 52-gon, inward normals";

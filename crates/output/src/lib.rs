@@ -16,9 +16,10 @@
 //!
 //! A new per-frame output plugs in here: a field of the set, its arm in [`OutputSet::create`]
 //! and [`OutputSet::resume`], its entry in the fan-out (`members`) and in
-//! [`OutputSet::positions`] (with its field in the checkpoint's [`Outputs`]). New per-frame
-//! data (a moving wall's pose, the force on a wall) comes as a new [`Observer`] method (with
-//! a default that ignores it), which the set's fan-out passes on like the others.
+//! [`OutputSet::positions`] (with its field in the checkpoint's [`Outputs`]). Moving walls
+//! come with each frame ([`FrameView::walls`]: pose and load): the recording moves the
+//! wall's mesh by a transform per frame and logs its load, the ParaView folder writes the
+//! moving walls per frame.
 
 use std::path::{Path, PathBuf};
 
@@ -27,7 +28,7 @@ use polydem_core::MeshData;
 use polydem_core::observer::{FrameView, MonitorSample, Observer, ObserverError, StepStats};
 use polydem_record::layout::Layout;
 use polydem_record::monitor::MonitorCsv;
-use polydem_record::observer::{HistSpec, HistogramCsv, RerunObserver, SnapshotCsv};
+use polydem_record::observer::{HistSpec, HistogramCsv, RerunObserver, SnapshotCsv, WallEntity};
 use polydem_record::vtk::{VtkOutput, plane_patch};
 use polydem_record::{RecordError, Recording};
 use polydem_scene::{Scene, SceneError};
@@ -159,17 +160,69 @@ fn diameter_range(scene: &Scene) -> (f64, f64) {
     })
 }
 
-/// The walls for ParaView: the scene's mesh and each plane cut to the domain box.
-fn wall_meshes(scene: &Scene) -> Result<Vec<MeshData>, SceneError> {
+/// The walls for ParaView: the scene's meshes and each plane cut to the domain box; those at
+/// rest, then the moving ones with their number in the solver (planes first, then the
+/// `[geometry]` mesh, then the `[[geometry.mesh]]` ones).
+#[allow(clippy::type_complexity)]
+fn wall_meshes(scene: &Scene) -> Result<(Vec<MeshData>, Vec<(u32, MeshData)>), SceneError> {
     let f = scene.file();
-    let mut walls: Vec<_> = scene.mesh()?.into_iter().collect();
-    walls.extend(
-        f.geometry
-            .planes
-            .iter()
-            .filter_map(|p| plane_patch(p.point, p.normal, f.domain.lo, f.domain.hi)),
-    );
-    Ok(walls)
+    let moving: Vec<u32> = scene.kinematic_walls().collect();
+    let np = f.geometry.planes.len() as u32;
+    let mut numbered: Vec<(u32, MeshData)> = Vec::new();
+    let main = scene.mesh()?;
+    let first_extra = np + u32::from(main.is_some());
+    if let Some(m) = main {
+        numbered.push((np, m));
+    }
+    for (j, m) in scene.extra_meshes()?.into_iter().enumerate() {
+        numbered.push((first_extra + j as u32, m));
+    }
+    for (k, p) in f.geometry.planes.iter().enumerate() {
+        if let Some(m) = plane_patch(p.point, p.normal, f.domain.lo, f.domain.hi) {
+            numbered.push((k as u32, m));
+        }
+    }
+    let (moves, at_rest): (Vec<_>, Vec<_>) =
+        numbered.into_iter().partition(|(w, _)| moving.contains(w));
+    Ok((at_rest.into_iter().map(|(_, m)| m).collect(), moves))
+}
+
+/// The recording's name of the scene's mesh (`world/geometry/<name>`).
+fn mesh_name(scene: &Scene) -> String {
+    scene
+        .stl_path()
+        .and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .unwrap_or_else(|| "hopper".into())
+}
+
+/// How the moving walls show in the recording: planes by name (`plane_<k>` unnamed), the
+/// meshes by their entities (moved by a transform per frame).
+fn wall_entities(scene: &Scene) -> Vec<WallEntity> {
+    let f = scene.file();
+    let np = f.geometry.planes.len() as u32;
+    let main = u32::from(f.geometry.stl.is_some() || f.geometry.hopper.is_some());
+    scene
+        .kinematic_walls()
+        .map(|w| {
+            let (name, mesh) = if w < np {
+                let p = &f.geometry.planes[w as usize];
+                let name = p.name.clone().unwrap_or_else(|| format!("plane_{}", w + 1));
+                (name, false)
+            } else if main == 1 && w == np {
+                (mesh_name(scene), true)
+            } else {
+                (
+                    f.geometry.meshes[(w - np - main) as usize].name.clone(),
+                    true,
+                )
+            };
+            WallEntity {
+                wall: w,
+                mesh: mesh.then(|| polydem_record::entity::world::geometry(&name)),
+                name,
+            }
+        })
+        .collect()
 }
 
 /// A new recording of `scene`: its layout, the scene as TOML, its mesh; flushed.
@@ -189,14 +242,18 @@ fn new_recording(path: &Path, scene: &Scene) -> Result<Recording, OutputError> {
         &format!("```toml\n{}```\n", scene.effective_toml()),
     )?;
     if let Some(m) = scene.mesh()? {
-        let name = scene
-            .stl_path()
-            .and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-            .unwrap_or_else(|| "hopper".into());
+        let name = mesh_name(scene);
         rec.log_mesh(
             &polydem_record::entity::world::geometry(&name),
             &m,
             [160, 160, 170, 90],
+        )?;
+    }
+    for (m, spec) in scene.extra_meshes()?.iter().zip(&f.geometry.meshes) {
+        rec.log_mesh(
+            &polydem_record::entity::world::geometry(&spec.name),
+            m,
+            [170, 150, 120, 160],
         )?;
     }
     rec.flush()?;
@@ -210,11 +267,14 @@ impl OutputSet {
     /// The first output, in the set's order, that cannot be created.
     pub fn create(scene: &Scene, paths: &OutputPaths) -> Result<Self, OutputError> {
         let rrd = match &paths.rrd {
-            Some(p) => Some(RerunObserver::new(
-                new_recording(p, scene)?,
-                hist_specs(scene),
-                diameter_range(scene),
-            )),
+            Some(p) => Some(
+                RerunObserver::new(
+                    new_recording(p, scene)?,
+                    hist_specs(scene),
+                    diameter_range(scene),
+                )
+                .with_walls(wall_entities(scene)),
+            ),
             None => None,
         };
         let hist = match &paths.hist {
@@ -226,7 +286,14 @@ impl OutputSet {
             None => None,
         };
         let vtk = match &paths.vtk {
-            Some(d) => Some(VtkOutput::create(d, &wall_meshes(scene)?).map_err(create(d))?),
+            Some(d) => {
+                let (at_rest, moving) = wall_meshes(scene)?;
+                Some(
+                    VtkOutput::create(d, &at_rest)
+                        .and_then(|v| v.with_moving_walls(moving))
+                        .map_err(create(d))?,
+                )
+            }
             None => None,
         };
         let monitors = match &paths.monitors {
@@ -252,11 +319,10 @@ impl OutputSet {
             Some(p) => {
                 let (len, id) = from.rrd.clone().ok_or_else(|| not_in("--rrd"))?;
                 let rec = Recording::resume(p, APP_ID, &id, len)?;
-                Some(RerunObserver::new(
-                    rec,
-                    hist_specs(scene),
-                    diameter_range(scene),
-                ))
+                Some(
+                    RerunObserver::new(rec, hist_specs(scene), diameter_range(scene))
+                        .with_walls(wall_entities(scene)),
+                )
             }
             None => None,
         };
@@ -277,7 +343,12 @@ impl OutputSet {
         let vtk = match &paths.vtk {
             Some(d) => {
                 let frames = from.vtk.clone().ok_or_else(|| not_in("--vtk"))?;
-                Some(VtkOutput::resume(d, frames).map_err(cont(d))?)
+                let (_, moving) = wall_meshes(scene)?;
+                Some(
+                    VtkOutput::resume(d, frames)
+                        .and_then(|v| v.with_moving_walls(moving))
+                        .map_err(cont(d))?,
+                )
             }
             None => None,
         };

@@ -6,7 +6,7 @@
 //!
 //! | stage | entities |
 //! |---|---|
-//! | `dem-run` | [`SCENE`]; [`world`]: `world/geometry/<name>`, `world/particles`; [`stats`]`/…`; [`histograms`]: `histograms/phase_<m>`; [`monitors`]: `monitors/<name>/<variable>` |
+//! | `dem-run` | [`SCENE`]; [`world`]: `world/geometry/<name>` (a moving one with a transform per frame), `world/particles`; [`walls`]: `walls/<name>/<quantity>`; [`stats`]`/…`; [`histograms`]: `histograms/phase_<m>`; [`monitors`]: `monitors/<name>/<variable>` |
 //! | `psd-sample` | [`psd`]: `psd/phase_<m>/{histogram, expected, pdf, summary}` |
 //! | `seed-lattice` | `world/geometry/stl`; [`seed`]: `seed/{particles, report, count, solids_fraction}` |
 //! | `dem-study` | [`study`]: `charts/pareto_<benchmark>`, `charts/stability_map`, `pareto/<benchmark>`, `summary` |
@@ -30,6 +30,18 @@ pub mod world {
     /// procedural one, `stl` in `seed-lattice`).
     pub fn geometry(name: &str) -> String {
         format!("world/geometry/{name}")
+    }
+}
+
+/// `dem-run`: the walls that move, their loads at each frame (scalars).
+pub mod walls {
+    /// Every wall's loads: `walls`.
+    pub const ROOT: &str = "walls";
+
+    /// Quantity `q` (`force_x`, …, `torque_z`, `power`) of the wall `name`:
+    /// `walls/<name>/<q>`.
+    pub fn quantity(name: &str, q: &str) -> String {
+        format!("walls/{name}/{q}")
     }
 }
 

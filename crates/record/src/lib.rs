@@ -252,6 +252,30 @@ impl Recording {
             .map_err(|e| self.log_err(e))
     }
 
+    /// Where a logged entity (a wall mesh) stands now: a point X of it is drawn at
+    /// `rotation · X + translation` (`rotation` row-major).
+    pub fn log_transform(
+        &self,
+        entity: &str,
+        rotation: &[[f64; 3]; 3],
+        translation: [f64; 3],
+    ) -> Result<(), RecordError> {
+        let col = |j: usize| {
+            rerun::datatypes::Vec3D([
+                rotation[0][j] as f32,
+                rotation[1][j] as f32,
+                rotation[2][j] as f32,
+            ])
+        };
+        let m = rerun::datatypes::Mat3x3::from([col(0), col(1), col(2)]);
+        self.rec
+            .log(
+                entity,
+                &rerun::Transform3D::from_translation_mat3x3(translation.map(|x| x as f32), m),
+            )
+            .map_err(|e| self.log_err(e))
+    }
+
     /// Spheres as points: positions (m), radii (m), colour by diameter over [d_lo, d_hi],
     /// class id = phase.
     pub fn log_particles(

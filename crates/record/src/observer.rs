@@ -86,6 +86,20 @@ pub struct RerunObserver {
     specs: Vec<HistSpec>,
     d_range: (f64, f64),
     pos: Vec<[f64; 3]>,
+    walls: Vec<WallEntity>,
+}
+
+/// How a moving wall shows in the recording: its name (for its load scalars,
+/// `walls/<name>/…`) and the entity of its mesh, if one is logged (it gets a transform per
+/// frame; the mesh itself is logged once).
+#[derive(Debug, Clone, PartialEq)]
+pub struct WallEntity {
+    /// The wall's number in the solver (planes first, then meshes).
+    pub wall: u32,
+    /// Its name.
+    pub name: String,
+    /// The entity of its logged mesh.
+    pub mesh: Option<String>,
 }
 
 impl RerunObserver {
@@ -97,7 +111,15 @@ impl RerunObserver {
             specs,
             d_range,
             pos: Vec::new(),
+            walls: Vec::new(),
         }
+    }
+
+    /// Name the moving walls (their frames' transforms and loads are logged).
+    #[must_use]
+    pub fn with_walls(mut self, walls: Vec<WallEntity>) -> Self {
+        self.walls = walls;
+        self
     }
 
     /// The recording (to log geometry or text before the run).
@@ -125,6 +147,31 @@ impl Observer for RerunObserver {
             self.rec
                 .log_histogram(&entity::histograms::phase(s.phase), &h)
                 .map_err(rec_err)?;
+        }
+        for w in frame.walls {
+            let Some(e) = self.walls.iter().find(|e| e.wall == w.wall) else {
+                continue;
+            };
+            if let Some(mesh) = &e.mesh {
+                self.rec
+                    .log_transform(mesh, &w.rotation, w.translation)
+                    .map_err(rec_err)?;
+            }
+            let [fx, fy, fz] = w.force;
+            let [tx, ty, tz] = w.torque;
+            for (q, v) in [
+                ("force_x", fx),
+                ("force_y", fy),
+                ("force_z", fz),
+                ("torque_x", tx),
+                ("torque_y", ty),
+                ("torque_z", tz),
+                ("power", w.power),
+            ] {
+                self.rec
+                    .log_scalar(&entity::walls::quantity(&e.name, q), v)
+                    .map_err(rec_err)?;
+            }
         }
         self.rec.flush().map_err(rec_err)
     }
@@ -413,6 +460,7 @@ mod tests {
             position: p,
             velocity: v,
             angular_velocity: None,
+            walls: &[],
         }
     }
 

@@ -10,7 +10,11 @@
 //!   order (as the snapshot CSVs);
 //! - `particles.pvd`: the collection of the particle files with their simulated times,
 //!   rewritten after each frame through a temporary file and a rename, so it always lists
-//!   complete frames only. Open it in ParaView (and `walls.vtp` beside it); a Glyph filter
+//!   complete frames only;
+//! - with walls that move ([`VtkOutput::with_moving_walls`]): `walls.vtp` holds the walls at
+//!   rest only, and `walls_00000.vtp`, … the moving ones where each frame finds them (their
+//!   `wall` cell array is the solver's wall number), collected in `walls.pvd` as the
+//!   particles are. Open it in ParaView (and `walls.vtp` beside it); a Glyph filter
 //!   with sphere glyphs scaled by `diameter` draws the particles to scale.
 //!
 //! Files are little-endian "appended raw" binary (the format ParaView's own writer uses by
@@ -186,6 +190,8 @@ pub fn plane_patch(
 pub struct VtkOutput {
     dir: PathBuf,
     frames: Vec<(f64, String)>,
+    /// The moving walls: the solver's wall number and the mesh at rest.
+    moving: Vec<(u32, MeshData)>,
 }
 
 impl VtkOutput {
@@ -202,6 +208,7 @@ impl VtkOutput {
         let out = VtkOutput {
             dir: dir.to_owned(),
             frames: Vec::new(),
+            moving: Vec::new(),
         };
         out.write_pvd()?;
         Ok(out)
@@ -216,9 +223,34 @@ impl VtkOutput {
         let out = VtkOutput {
             dir: dir.to_owned(),
             frames,
+            moving: Vec::new(),
         };
         out.write_pvd()?;
         Ok(out)
+    }
+
+    /// Write the walls `moving` (the solver's wall number and the mesh at rest) per frame,
+    /// where the frame finds them, into `walls_NNNNN.vtp` and `walls.pvd` (the frames so far
+    /// are listed there too: a resumed run's earlier files were written by the same rule).
+    ///
+    /// # Errors
+    /// The collection cannot be written.
+    pub fn with_moving_walls(mut self, moving: Vec<(u32, MeshData)>) -> std::io::Result<Self> {
+        self.moving = moving;
+        if !self.moving.is_empty() {
+            self.write_walls_pvd()?;
+        }
+        Ok(self)
+    }
+
+    fn write_walls_pvd(&self) -> std::io::Result<()> {
+        let files: Vec<(f64, String)> = self
+            .frames
+            .iter()
+            .enumerate()
+            .map(|(k, (t, _))| (*t, wall_file(k)))
+            .collect();
+        write_collection(&self.dir, "walls.pvd", &files)
     }
 
     /// Frames written so far.
@@ -232,30 +264,50 @@ impl VtkOutput {
     }
 
     fn write_pvd(&self) -> std::io::Result<()> {
-        let mut s = String::from(
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n",
-        );
-        for (t, f) in &self.frames {
-            let mut ts = Vec::new();
-            push_f64(&mut ts, *t);
-            s.push_str(&format!(
-                "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{f}\"/>\n",
-                String::from_utf8_lossy(&ts)
-            ));
-        }
-        s.push_str("  </Collection>\n</VTKFile>\n");
-        let tmp = self.dir.join("particles.pvd.tmp");
-        std::fs::write(&tmp, s)?;
-        std::fs::rename(&tmp, self.dir.join("particles.pvd"))
+        write_collection(&self.dir, "particles.pvd", &self.frames)
     }
 }
 
+/// The moving walls' file of frame `k`.
+fn wall_file(k: usize) -> String {
+    format!("walls_{k:05}.vtp")
+}
+
+/// A `.pvd` collection `name` in `dir` of `frames` (time, file), through a temporary file
+/// and a rename.
+fn write_collection(dir: &Path, name: &str, frames: &[(f64, String)]) -> std::io::Result<()> {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, f) in frames {
+        let mut ts = Vec::new();
+        push_f64(&mut ts, *t);
+        s.push_str(&format!(
+            "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{f}\"/>\n",
+            String::from_utf8_lossy(&ts)
+        ));
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    let tmp = dir.join(format!("{name}.tmp"));
+    std::fs::write(&tmp, s)?;
+    std::fs::rename(&tmp, dir.join(name))
+}
+
 fn write_walls(path: &Path, walls: &[MeshData]) -> std::io::Result<()> {
+    let numbered: Vec<(i64, &MeshData)> = walls
+        .iter()
+        .enumerate()
+        .map(|(w, m)| (w as i64, m))
+        .collect();
+    write_numbered_walls(path, &numbered)
+}
+
+fn write_numbered_walls(path: &Path, walls: &[(i64, &MeshData)]) -> std::io::Result<()> {
     let mut pts = Vec::new();
     let mut conn = Vec::new();
     let mut offs = Vec::new();
     let mut wall = Vec::new();
-    for (w, m) in walls.iter().enumerate() {
+    for (w, m) in walls {
         let base = (pts.len() / 3) as i64;
         for v in &m.vertices {
             pts.extend_from_slice(v);
@@ -263,7 +315,7 @@ fn write_walls(path: &Path, walls: &[MeshData]) -> std::io::Result<()> {
         for t in &m.triangles {
             conn.extend(t.iter().map(|&k| base + i64::from(k)));
             offs.push(conn.len() as i64);
-            wall.push(w as i64);
+            wall.push(*w);
         }
     }
     let n_points = pts.len() / 3;
@@ -319,8 +371,29 @@ impl Observer for VtkOutput {
             n_cells: n,
         };
         write_piece(&self.dir.join(&name), &piece)?;
+        if !self.moving.is_empty() {
+            // The moving walls where this frame finds them (at rest when it names none).
+            let placed: Vec<(i64, MeshData)> = self
+                .moving
+                .iter()
+                .map(|(w, m)| {
+                    let mut m = m.clone();
+                    if let Some(f) = frame.walls.iter().find(|f| f.wall == *w) {
+                        for v in &mut m.vertices {
+                            *v = f.apply(*v);
+                        }
+                    }
+                    (i64::from(*w), m)
+                })
+                .collect();
+            let refs: Vec<(i64, &MeshData)> = placed.iter().map(|(w, m)| (*w, m)).collect();
+            write_numbered_walls(&self.dir.join(wall_file(self.frames.len())), &refs)?;
+        }
         self.frames.push((frame.time, name));
         self.write_pvd()?;
+        if !self.moving.is_empty() {
+            self.write_walls_pvd()?;
+        }
         Ok(())
     }
 }

@@ -31,7 +31,8 @@ impl Scene {
             None => self.seed_initial(wall.as_ref())?,
         };
         self.check_initial(&particles)?;
-        let cfg = self.solver_config(mesh.as_ref());
+        let extra = self.extra_meshes()?;
+        let cfg = self.solver_config(mesh.as_ref(), &extra);
         let solver = Solver::new(&cfg, &particles)?;
         let next_id = particles.id.iter().max().map_or(0, |m| m + 1);
         let inlets = self

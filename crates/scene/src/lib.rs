@@ -72,6 +72,7 @@ mod build;
 mod inlets;
 mod left_out;
 pub mod monitor;
+mod motion;
 mod run;
 mod scene;
 mod seeding;

@@ -356,6 +356,7 @@ mod tests {
             position: &p,
             velocity: &v,
             angular_velocity: None,
+            walls: &[],
         };
         let rho = [1000.0, 3000.0];
         let b = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
@@ -409,6 +410,7 @@ mod tests {
             position: &p,
             velocity: &v,
             angular_velocity: None,
+            walls: &[],
         };
         let rho = [2500.0];
         let b = [-0.01, -0.01, 0.0, 0.01, 0.01, 0.0];

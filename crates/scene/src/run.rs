@@ -230,16 +230,18 @@ impl Run {
     pub fn count_outside(&self) -> usize {
         let (lo, hi) = self.domain;
         let periodic = self.solver.periodic_axes();
+        // A moving mesh contains its particles where it stands now: test in its own frame.
+        let pose = self.solver.wall_pose(self.solver.model_summary().planes);
         let local = self
             .solver
             .positions()
             .iter()
             .filter(|p| {
                 !(0..3).all(|a| periodic[a] || (p[a] >= lo[a] && p[a] <= hi[a]))
-                    || self
-                        .wall
-                        .as_ref()
-                        .is_some_and(|w| !w.is_inside(&Point3::new(p.x, p.y, p.z)))
+                    || self.wall.as_ref().is_some_and(|w| {
+                        let q = pose.inverse_apply(p);
+                        !w.is_inside(&Point3::new(q.x, q.y, q.z))
+                    })
             })
             .count();
         self.solver.sum_over_ranks(local as u64) as usize

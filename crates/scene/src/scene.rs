@@ -7,7 +7,10 @@ use std::path::{Path, PathBuf};
 use polydem_core::MeshData;
 use polydem_geometry::{HopperParams, hopper, read_stl};
 use polydem_psd::Psd;
+use polydem_solver::WallRef;
 use polydem_solver::contact::registry::ContactSpec;
+
+use crate::motion::{SceneWall, WallKinematics};
 
 use crate::SceneError;
 use crate::schema::SceneFile;
@@ -21,6 +24,8 @@ pub struct Scene {
     pub(crate) psds: Vec<Psd>,
     /// The contact law, resolved from the `[contact]` keywords once, at validation.
     pub(crate) law: ContactSpec,
+    /// The walls that move or have a moving surface, translated once, at validation.
+    pub(crate) wall_motion: Vec<(SceneWall, WallKinematics)>,
 }
 
 /// The largest diameter any phase can hold, m.
@@ -117,6 +122,50 @@ impl Scene {
     /// The STL path, resolved against the scene's folder.
     pub fn stl_path(&self) -> Option<PathBuf> {
         self.file.geometry.stl.as_ref().map(|s| self.base.join(s))
+    }
+
+    /// The solver's wall for a wall of the scene: planes in order, then the `[geometry]`
+    /// mesh (when there is one), then the `[[geometry.mesh]]` ones.
+    pub(crate) fn solver_wall(&self, w: SceneWall) -> Option<WallRef> {
+        let g = &self.file.geometry;
+        let main = usize::from(g.stl.is_some() || g.hopper.is_some());
+        match w {
+            SceneWall::Plane(k) => Some(WallRef::Plane(k)),
+            SceneWall::Main => (main == 1).then_some(WallRef::Mesh(0)),
+            SceneWall::Extra(j) => Some(WallRef::Mesh(main + j)),
+        }
+    }
+
+    /// The walls that move or whose surface moves, by their number in the solver (planes
+    /// first, then the meshes: the `[geometry]` one, then `[[geometry.mesh]]`).
+    pub fn kinematic_walls(&self) -> impl Iterator<Item = u32> + '_ {
+        let np = self.file.geometry.planes.len() as u32;
+        self.wall_motion
+            .iter()
+            .filter_map(|(w, _)| self.solver_wall(*w))
+            .map(move |w| match w {
+                WallRef::Plane(k) => k as u32,
+                WallRef::Mesh(m) => np + m as u32,
+            })
+    }
+
+    /// The `[[geometry.mesh]]` walls, read from their STLs.
+    ///
+    /// # Errors
+    /// [`SceneError::Geometry`] naming the mesh's `stl` key.
+    pub fn extra_meshes(&self) -> Result<Vec<MeshData>, SceneError> {
+        self.file
+            .geometry
+            .meshes
+            .iter()
+            .enumerate()
+            .map(|(j, m)| {
+                read_stl(&self.base.join(&m.stl)).map_err(|source| SceneError::Geometry {
+                    key: format!("geometry.mesh[{}].stl", j + 1),
+                    err: Box::new(source),
+                })
+            })
+            .collect()
     }
 
     /// The wall mesh of the geometry, if any.

@@ -41,6 +41,8 @@ use polydem_solver::Interaction;
 use polydem_solver::config::ParamRule;
 use serde::{Deserialize, Serialize};
 
+pub use crate::motion::{InterpKw, MotionKw, SignalKw, SurfaceKw, TableKw};
+
 /// The whole file.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -257,6 +259,42 @@ pub struct Geometry {
     /// Plane walls.
     #[serde(default, rename = "plane", skip_serializing_if = "Vec::is_empty")]
     pub planes: Vec<Plane>,
+    /// The mesh's motions, composed in order (`crate::motion`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motion: Vec<MotionKw>,
+    /// The mesh's surface velocity (the geometry stays).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceKw>,
+    /// The point the mesh's torque is reported about, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_center: Option<[f64; 3]>,
+    /// More mesh walls (`[[geometry.mesh]]`: paddles, belts, baffles), each its own STL,
+    /// motion and surface; walls only (the `stl`/`hopper` mesh above is the one seeding and
+    /// containment use).
+    #[serde(default, rename = "mesh", skip_serializing_if = "Vec::is_empty")]
+    pub meshes: Vec<ExtraMesh>,
+}
+
+/// `[[geometry.mesh]]`: one more mesh wall.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExtraMesh {
+    /// Name for logs, the recording (`world/geometry/<name>`) and its loads.
+    pub name: String,
+    /// The STL file, relative to the scene file's folder.
+    pub stl: String,
+    /// Particles live on the side the normals point to (`false`: both sides solid).
+    #[serde(default = "yes")]
+    pub one_sided: bool,
+    /// Its motions, composed in order (`crate::motion`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motion: Vec<MotionKw>,
+    /// Its surface velocity (the geometry stays).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceKw>,
+    /// The point its torque is reported about, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_center: Option<[f64; 3]>,
 }
 
 impl Default for Geometry {
@@ -267,6 +305,10 @@ impl Default for Geometry {
             one_sided: true,
             contain: true,
             planes: Vec::new(),
+            motion: Vec::new(),
+            surface: None,
+            torque_center: None,
+            meshes: Vec::new(),
         }
     }
 }
@@ -294,6 +336,29 @@ pub struct Plane {
     pub point: [f64; 3],
     /// Normal into the particles' side.
     pub normal: [f64; 3],
+    /// The plane's motions, composed in order (`crate::motion`).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub motion: Vec<MotionKw>,
+    /// The plane's surface velocity (the plane stays: a belt).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<SurfaceKw>,
+    /// The point the plane's torque is reported about, m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_center: Option<[f64; 3]>,
+}
+
+impl Plane {
+    /// A plane at rest.
+    pub fn at_rest(name: Option<String>, point: [f64; 3], normal: [f64; 3]) -> Self {
+        Self {
+            name,
+            point,
+            normal,
+            motion: Vec::new(),
+            surface: None,
+            torque_center: None,
+        }
+    }
 }
 
 /// `[[phase]]`.

@@ -5,15 +5,16 @@
 use polydem_core::{MeshData, Vec3};
 use polydem_solver::{
     ContactConfig, IntegratorKind, Interaction, MeshWallConfig, OutletConfig, OutletShape,
-    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule,
+    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule, WallMotion, WallRef,
 };
 
 use crate::scene::{Scene, largest_diameter};
 use crate::schema::{IntegratorKw, OutletShapeKw};
 
 impl Scene {
-    /// The solver configuration (walls from `mesh`).
-    pub fn solver_config(&self, mesh: Option<&MeshData>) -> SolverConfig {
+    /// The solver configuration (walls from `mesh`, the `[geometry]` one, and `extra`, the
+    /// `[[geometry.mesh]]` ones in order: [`Scene::extra_meshes`]).
+    pub fn solver_config(&self, mesh: Option<&MeshData>, extra: &[MeshData]) -> SolverConfig {
         let f = &self.file;
         let phases = f
             .phases
@@ -94,6 +95,30 @@ impl Scene {
                 one_sided: f.geometry.one_sided,
             });
         }
+        for (m, spec) in extra.iter().zip(&f.geometry.meshes) {
+            cfg.meshes.push(MeshWallConfig {
+                mesh: m.clone(),
+                one_sided: spec.one_sided,
+            });
+        }
+        let present = cfg.meshes.len();
+        cfg.wall_motion = self
+            .wall_motion
+            .iter()
+            .filter_map(|(w, k)| {
+                let wall = self.solver_wall(*w)?;
+                // The meshes not given here (a configuration without its meshes) have no
+                // motion either.
+                (!matches!((wall, mesh.is_some()), (WallRef::Mesh(0), false))
+                    && !matches!(wall, WallRef::Mesh(m) if m >= present))
+                .then(|| WallMotion {
+                    wall,
+                    motion: k.motion.clone(),
+                    surface: k.surface.clone(),
+                    torque_center: k.torque_center,
+                })
+            })
+            .collect();
         cfg.outlets = f
             .outlets
             .iter()
@@ -202,7 +227,7 @@ end_time = 0.01
     fn every_contact_parameter_reaches_the_solver_from_each_table_and_prints_back() {
         let text = scene(&table(0), &table(1), &table(2), &table(3));
         let s = Scene::parse(&text, Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
-        let c = s.solver_config(None).contact;
+        let c = s.solver_config(None, &[]).contact;
         assert_eq!(values(&c.pair_default), expected(0));
         assert_eq!(values(&c.wall_default), expected(1));
         assert_eq!(c.pairs.len(), 1);

@@ -14,6 +14,7 @@ use polydem_solver::contact::registry::{ContactSpec, NormalKind, TangentialKind}
 use polydem_solver::{InletShape, Interaction};
 
 use crate::inlets::inlet_shape;
+use crate::motion::{SceneWall, WallKinematics, wall_kinematics};
 use crate::scene::{Scene, largest_diameter};
 use crate::schema::{
     Contact, DampingKw, NormalKw, OutletShapeKw, Output, Params, RollingKw, Run, SceneFile,
@@ -39,12 +40,14 @@ impl Scene {
         output(&f.output)?;
         run(&f.run)?;
         check_periodic(f, &psds)?;
+        let wall_motion = wall_motion(f, &base)?;
         Ok(Scene {
             file,
             name,
             base,
             psds,
             law,
+            wall_motion,
         })
     }
 }
@@ -108,6 +111,55 @@ fn space(f: &SceneFile) -> Result<(), SceneError> {
         }
     }
     Ok(())
+}
+
+/// The walls that move or have a moving surface: each plane, then the mesh.
+fn wall_motion(
+    f: &SceneFile,
+    base: &std::path::Path,
+) -> Result<Vec<(SceneWall, WallKinematics)>, SceneError> {
+    let mut out = Vec::new();
+    for (k, p) in f.geometry.planes.iter().enumerate() {
+        let key = format!("geometry.plane[{}]", k + 1);
+        if let Some(w) =
+            wall_kinematics(&key, &p.motion, p.surface.as_ref(), p.torque_center, base)?
+        {
+            out.push((SceneWall::Plane(k), w));
+        }
+    }
+    let g = &f.geometry;
+    if let Some(w) = wall_kinematics(
+        "geometry",
+        &g.motion,
+        g.surface.as_ref(),
+        g.torque_center,
+        base,
+    )? {
+        if g.stl.is_none() && g.hopper.is_none() {
+            return Err(invalid(
+                "geometry.motion",
+                "moves the mesh, but the scene has none (`stl` or `hopper`)",
+            ));
+        }
+        out.push((SceneWall::Main, w));
+    }
+    let mut names: Vec<&str> = Vec::new();
+    for (j, m) in g.meshes.iter().enumerate() {
+        let key = format!("geometry.mesh[{}]", j + 1);
+        if m.name.is_empty() || names.contains(&m.name.as_str()) {
+            return Err(invalid(
+                format!("{key}.name"),
+                format!("must be non-empty and unique (got `{}`)", m.name),
+            ));
+        }
+        names.push(&m.name);
+        if let Some(w) =
+            wall_kinematics(&key, &m.motion, m.surface.as_ref(), m.torque_center, base)?
+        {
+            out.push((SceneWall::Extra(j), w));
+        }
+    }
+    Ok(out)
 }
 
 /// Each phase: its number, density, PSD (built; a custom file relative to the scene's

@@ -231,7 +231,7 @@ fn a_time_step_above_the_stability_limit_is_refused() {
 /// Step an inlet alone through a solver built from the scene, checking every injected
 /// particle against every other one and the walls at the moment it appears.
 fn drive(scene: &Scene, t_end: f64) -> (Inlet, Solver, usize) {
-    let cfg = scene.solver_config(None);
+    let cfg = scene.solver_config(None, &[]);
     let mut solver = Solver::new(&cfg, &ParticleTable::default()).unwrap();
     let run = scene.build(None).unwrap();
     let mut inlet = run.inlets().next().unwrap().clone();
@@ -344,7 +344,7 @@ fn periodic_axes_reach_the_solver_and_bad_ones_are_refused_by_name() {
         )
     };
     let s = parse(&periodic("[0.02, 0.05, 0.02]", r#"["x", "z"]"#)).unwrap();
-    let b = s.solver_config(None).periodic.expect("a periodic box");
+    let b = s.solver_config(None, &[]).periodic.expect("a periodic box");
     assert_eq!(b.periodic, [true, false, true]);
     assert_eq!(b.max_diameter, Some(0.002));
     assert!(s.build(None).is_ok());
@@ -376,6 +376,6 @@ fn periodic_axes_reach_the_solver_and_bad_ones_are_refused_by_name() {
 fn the_periodic_box_scene_is_valid() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/scenes/periodic_box.toml");
     let s = Scene::load(&path).unwrap();
-    let b = s.solver_config(None).periodic.expect("a periodic box");
+    let b = s.solver_config(None, &[]).periodic.expect("a periodic box");
     assert_eq!(b.periodic, [true, true, false]);
 }

@@ -125,6 +125,8 @@ pub struct OwnedFrame {
     pub velocity: Vec<Vec3>,
     /// Angular velocities, rad/s (when the run has them).
     pub angular_velocity: Option<Vec<Vec3>>,
+    /// The moving walls (the same on every rank).
+    pub walls: Vec<polydem_core::observer::WallFrame>,
 }
 
 /// Words per particle of a frame on the wire (id, phase, d, x, v, ω).
@@ -142,6 +144,7 @@ impl OwnedFrame {
             position: &self.position,
             velocity: &self.velocity,
             angular_velocity: self.angular_velocity.as_deref(),
+            walls: &self.walls,
         }
     }
 
@@ -194,6 +197,7 @@ impl OwnedFrame {
             position: rows.iter().map(|r| v3(r, 3)).collect(),
             velocity: rows.iter().map(|r| v3(r, 6)).collect(),
             angular_velocity: spin.then(|| rows.iter().map(|r| v3(r, 9)).collect()),
+            walls: Vec::new(),
         }
     }
 }

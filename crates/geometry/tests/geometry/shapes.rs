@@ -1,11 +1,26 @@
 //! Procedural shapes: exact volumes, orientation, parameter validation, the committed hopper.stl.
 
 use polydem_geometry::{
-    GeometryError, HopperParams, HopperSpec, MFIX_HOPPER_STL_NAME, Orientation, WallMesh, box_mesh,
-    hopper, write_stl_ascii_to,
+    GeometryError, HopperParams, HopperSpec, MFIX_HOPPER_STL_NAME, Orientation, POLYDEM_DRUM,
+    POLYDEM_DRUM_STL_NAME, Point3, WallMesh, box_mesh, drum, hopper, write_stl_ascii_to,
 };
 
 use crate::common::{rng, uniform};
+
+#[test]
+fn the_drum_is_closed_inward_and_holds_its_polygon_prism() {
+    // Volume of a prism on a regular n-gon of circumradius R: n/2 R² sin(2π/n) L, to the
+    // rounding of the signed-volume sum (1e-12 relative).
+    let (c, r, l, n) = ([0.1, 0.02, -0.3], 0.05, 0.04, 48u32);
+    let w = WallMesh::new(&drum(c, r, l, n)).unwrap();
+    let d = w.diagnostics();
+    assert!(d.is_closed() && d.is_clean(), "{d:?}");
+    assert_eq!(d.orientation, Orientation::Inward);
+    let exact = 0.5 * f64::from(n) * r * r * (std::f64::consts::TAU / f64::from(n)).sin() * l;
+    assert!((w.enclosed_volume() / exact - 1.0).abs() < 1e-12);
+    assert!(w.is_inside(&Point3::new(c[0], c[1], c[2] + 0.9 * r)));
+    assert!(!w.is_inside(&Point3::new(c[0], c[1] + 0.6 * l, c[2])));
+}
 
 #[test]
 fn box_volume_is_exact_and_orientation_follows_the_flag() {
@@ -222,6 +237,22 @@ fn mfix_tutorial_hopper_has_the_documented_layout() {
 /// `data/geometry/hopper.stl` is exactly what `examples/gen_hopper.rs` writes now. If this
 /// fails after an intended change, regenerate with
 /// `cargo run --release -p polydem-geometry --example gen_hopper` and commit the file.
+#[test]
+fn committed_drum_stl_is_regenerated_byte_identically() {
+    let committed = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/geometry/drum.stl"
+    ))
+    .expect("data/geometry/drum.stl is committed");
+    let (c, r, l, n) = POLYDEM_DRUM;
+    let mut now = Vec::new();
+    write_stl_ascii_to(&mut now, &drum(c, r, l, n), POLYDEM_DRUM_STL_NAME).unwrap();
+    assert!(
+        committed == now,
+        "data/geometry/drum.stl is stale: run the gen_drum example"
+    );
+}
+
 #[test]
 fn committed_hopper_stl_is_regenerated_byte_identically() {
     let committed = std::fs::read(concat!(

@@ -286,11 +286,7 @@ fn face_walls(
             if !bcs.is_empty() {
                 name = format!("{name} ({})", bcs.join(", "));
             }
-            planes.push(Plane {
-                name: Some(name),
-                point,
-                normal,
-            });
+            planes.push(Plane::at_rest(Some(name), point, normal));
         }
     }
     Ok(planes)

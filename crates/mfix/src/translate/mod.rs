@@ -196,6 +196,7 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             one_sided: true,
             contain: true,
             planes: bcs.planes,
+            ..Geometry::default()
         },
         phases: phase_set.phases,
         contact: contact.contact,

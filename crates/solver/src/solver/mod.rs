@@ -50,8 +50,8 @@ use rebuild::Lists;
 use simd::Lanes;
 use springs::PairSprings;
 pub use summary::{LeftOut, ModelSummary, SolverWarning};
-pub use wall_contacts::WallLoad;
 use wall_contacts::WallContacts;
+pub use wall_contacts::WallLoad;
 
 /// Largest run of particles one thread takes at a time in the per-particle passes (rayon's
 /// default splitting leaves about four pieces for two threads, too few to even out a bed
@@ -216,6 +216,7 @@ impl Solver {
             planes: walls.planes.len(),
             meshes: walls.meshes.len(),
             mesh_triangles: walls.triangles(),
+            moving_walls: walls.kinematic_objects().count(),
             threads,
             kernel: lanes.name(),
             skin: 0.0,
@@ -462,7 +463,9 @@ impl Solver {
             Some(d) if d.ranks() > 1 => d.gather_frame(&local)?,
             _ => local,
         };
-        Some(OwnedFrame::decode(self.time, self.step, spin, &all))
+        let mut f = OwnedFrame::decode(self.time, self.step, spin, &all);
+        f.walls.clone_from(&self.walls.frames);
+        Some(f)
     }
 
     /// The borrowed frame of the current state (this rank's particles).
@@ -476,6 +479,7 @@ impl Solver {
             position: &self.pos,
             velocity: &self.vel,
             angular_velocity: (self.rotation || self.has_spin).then_some(&self.omega[..]),
+            walls: &self.walls.frames,
         }
     }
 }

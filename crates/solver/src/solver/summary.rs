@@ -96,6 +96,8 @@ pub struct ModelSummary {
     pub meshes: usize,
     /// Total triangles over all meshes.
     pub mesh_triangles: usize,
+    /// Walls that move or whose surface moves (prescribed motion).
+    pub moving_walls: usize,
     /// Threads of the solver's pool.
     pub threads: usize,
     /// The contact kernel in use (`scalar`, `avx2 (4 lanes)`, `avx512 (8 lanes)`).
@@ -125,6 +127,13 @@ impl std::fmt::Display for ModelSummary {
             self.kernel,
             self.skin
         )?;
+        if self.moving_walls > 0 {
+            write!(
+                f,
+                "; {} moving walls (energy guard off: they work on the particles)",
+                self.moving_walls
+            )?;
+        }
         for l in &self.left_out {
             write!(f, "; left out: {l}")?;
         }
@@ -149,6 +158,7 @@ mod tests {
             planes: 1,
             meshes: 0,
             mesh_triangles: 0,
+            moving_walls: 0,
             threads: 1,
             kernel: "scalar",
             skin: 4e-4,

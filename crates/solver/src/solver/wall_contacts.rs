@@ -7,10 +7,10 @@ use polydem_core::Vec3;
 use rayon::prelude::*;
 
 use crate::config::{SolverConfig, WallRef};
-use crate::domain::Domain;
-use crate::exact::{ExactSum, LIMBS};
 use crate::contact::{ContactGeometry, NormalModel, RollingModel, TangentialModel};
+use crate::domain::Domain;
 use crate::error::{SolverError, config_err};
+use crate::exact::{ExactSum, LIMBS};
 use crate::motion::{MotionChain, Pose, SurfaceVelocity, Twist};
 use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
@@ -57,6 +57,8 @@ pub(super) struct WallContacts {
     /// The load of the particles on each wall that moves or has a moving surface, at the
     /// last force computation (summed exactly over every rank).
     pub(super) loads: Vec<(u32, WallLoad)>,
+    /// Each kinematic wall's pose and load at the last force computation, for frames.
+    pub(super) frames: Vec<polydem_core::observer::WallFrame>,
 }
 
 /// A wall's prescribed motion and where it stands.
@@ -161,6 +163,7 @@ impl WallContacts {
             built_at: 0.0,
             built_skin: 0.0,
             loads: Vec::new(),
+            frames: Vec::new(),
         };
         w.set_time(0.0);
         w.mark_built(0.0, 0.0);
@@ -179,6 +182,9 @@ impl WallContacts {
                 (k.pose, k.twist) = k.chain.pose_and_twist(t);
             }
             k.time = t;
+        }
+        if self.any_kinematics() {
+            self.refresh_frames();
         }
     }
 
@@ -203,7 +209,8 @@ impl WallContacts {
             && self.kin.iter().flatten().any(|k| {
                 k.moves()
                     && k.radius.is_finite()
-                    && k.pose.displacement_bound(&k.pose_build, &k.center, k.radius)
+                    && k.pose
+                        .displacement_bound(&k.pose_build, &k.center, k.radius)
                         > self.built_skin
             })
     }
@@ -236,7 +243,11 @@ impl WallContacts {
     /// The loads from the per-run terms `parts` (each a contact's wall object and its
     /// [`load_terms`](super::particle_pass)), summed exactly (so in any order, on any rank
     /// count, the same bits), over every rank of `domain`.
-    pub(super) fn sum_loads(&mut self, parts: &[Vec<(u32, [f64; 7])>], domain: Option<&dyn Domain>) {
+    pub(super) fn sum_loads(
+        &mut self,
+        parts: &[Vec<(u32, [f64; 7])>],
+        domain: Option<&dyn Domain>,
+    ) {
         let objs: Vec<u32> = self.kinematic_objects().map(|(o, _)| o).collect();
         let mut sums: Vec<[ExactSum; 7]> = objs
             .iter()
@@ -273,6 +284,33 @@ impl WallContacts {
                         power: total(b + 6),
                     },
                 )
+            })
+            .collect();
+        self.refresh_frames();
+    }
+
+    /// Each kinematic wall's pose now and its load at the last force computation (zero
+    /// before the first), for frames.
+    fn refresh_frames(&mut self) {
+        let objs: Vec<u32> = self.kinematic_objects().map(|(o, _)| o).collect();
+        self.frames = objs
+            .iter()
+            .map(|&o| {
+                let p = self.pose(o as usize);
+                let r = p.rotation;
+                let l = self
+                    .loads
+                    .iter()
+                    .find(|(x, _)| *x == o)
+                    .map_or_else(WallLoad::default, |(_, l)| *l);
+                polydem_core::observer::WallFrame {
+                    wall: o,
+                    rotation: [0, 1, 2].map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]),
+                    translation: p.translation.into(),
+                    force: l.force.into(),
+                    torque: l.torque.into(),
+                    power: l.power,
+                }
             })
             .collect();
     }

@@ -102,7 +102,11 @@ impl TriMesh {
             hi = hi.sup(v);
         }
         let c = 0.5 * (lo + hi);
-        let r = self.verts.iter().map(|v| (v - c).norm()).fold(0.0, f64::max);
+        let r = self
+            .verts
+            .iter()
+            .map(|v| (v - c).norm())
+            .fold(0.0, f64::max);
         (c, r)
     }
 

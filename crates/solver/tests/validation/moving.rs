@@ -190,12 +190,7 @@ fn a_sphere_on_a_translating_plate_stays_at_rest_relative_to_it() {
 /// Two triangles: the square [0, L]² in the plane x = x0 (a baffle, both sides solid).
 fn plate(x0: f64, l: f64) -> MeshData {
     let mut m = MeshData::default();
-    m.vertices = vec![
-        [x0, -l, -l],
-        [x0, l, -l],
-        [x0, l, l],
-        [x0, -l, l],
-    ];
+    m.vertices = vec![[x0, -l, -l], [x0, l, -l], [x0, l, l], [x0, -l, l]];
     m.triangles = vec![[0, 1, 2], [0, 2, 3]];
     m
 }
@@ -232,7 +227,10 @@ fn a_fast_plate_pushes_a_small_sphere_and_never_passes_through_it() {
     let plate_x = -0.01 + speed * s.time();
     let x = s.positions()[0].x;
     assert!(plate_x > 0.0, "the plate has passed the start");
-    assert!(x > plate_x, "the sphere ({x}) is behind the plate ({plate_x})");
+    assert!(
+        x > plate_x,
+        "the sphere ({x}) is behind the plate ({plate_x})"
+    );
     assert!(s.velocities()[0].x >= speed, "{:?}", s.velocities()[0]);
     assert!((s.wall_pose(0).translation.x - speed * s.time()).abs() < 1e-15);
 }
@@ -277,7 +275,10 @@ fn a_wiggling_wall_returns_to_its_start_every_period() {
     for (t, x) in &at_period {
         let exact = 2e-3 * (std::f64::consts::TAU * t / period).sin();
         assert!((x - exact).abs() < 1e-15, "{t}: {x} vs {exact}");
-        assert!(x.abs() < 2e-3 * std::f64::consts::TAU * s.dt() / period, "{t}: {x}");
+        assert!(
+            x.abs() < 2e-3 * std::f64::consts::TAU * s.dt() / period,
+            "{t}: {x}"
+        );
     }
     assert!((peak / 2e-3 - 1.0).abs() < 1e-3, "{peak}");
 }

@@ -1,0 +1,147 @@
+//! Moving walls end to end: `data/scenes/rotating_drum.toml` (the whole drum mesh turning).
+//!
+//! - Killed with SIGKILL after a checkpoint and restarted, it ends with `-o`, `--hist`, the
+//!   snapshots and every ParaView file (the moving drum per frame, `walls.pvd`) byte-identical
+//!   to an uninterrupted run's: the drum's pose is a function of time, and the checkpoint holds
+//!   when its wall candidates were found.
+//! - The recording moves the drum's mesh by a transform per frame and logs its load
+//!   (`walls/drum/…`), as `rerun rrd print` reads them back; the log's summary gives the drive
+//!   torque and power.
+
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{dem_run, ok, rerun, rrd_rows, scratch};
+
+const DRUM: &str = "data/scenes/rotating_drum.toml";
+
+fn outputs(dir: &Path) -> Vec<String> {
+    let p = |s: &str| dir.join(s).display().to_string();
+    vec![
+        "-o".into(),
+        p("final.csv"),
+        "--hist".into(),
+        p("hist.csv"),
+        "--snapshots".into(),
+        p("snaps"),
+        "--vtk".into(),
+        p("vtk"),
+    ]
+}
+
+fn bytes(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_turning_drum_killed_and_restarted_gives_the_uninterrupted_outputs() {
+    let root = scratch("drum_kill");
+    let (full, cut) = (root.join("full"), root.join("cut"));
+    std::fs::create_dir_all(&full).unwrap();
+    std::fs::create_dir_all(&cut).unwrap();
+    let end = ["--end-time", "0.15", "-q"];
+    ok(&dem_run()
+        .arg(DRUM)
+        .args(end)
+        .args(outputs(&full))
+        .output()
+        .unwrap());
+    let ck = cut.join("run.ck");
+    let run = |restart: bool| {
+        let mut c = dem_run();
+        c.arg(DRUM)
+            .args(end)
+            .args(outputs(&cut))
+            .arg("--checkpoint")
+            .arg(&ck)
+            .args(["--checkpoint-interval", "0.02"]);
+        if restart {
+            c.arg("--restart").arg(&ck);
+        }
+        c
+    };
+    // Kill it once a checkpoint exists (and some time after it), then restart to the end.
+    let mut child = run(false)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while !ck.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(300), "no checkpoint");
+        assert!(child.try_wait().unwrap().is_none(), "ended before the kill");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    std::thread::sleep(Duration::from_millis(700));
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    ok(&run(true).output().unwrap());
+
+    for f in ["final.csv", "hist.csv"] {
+        assert_eq!(bytes(&cut.join(f)), bytes(&full.join(f)), "{f}");
+    }
+    for folder in ["snaps", "vtk"] {
+        let n = names(&full.join(folder));
+        assert_eq!(names(&cut.join(folder)), n, "{folder}");
+        for f in &n {
+            let p = Path::new(folder).join(f);
+            assert_eq!(
+                bytes(&cut.join(&p)),
+                bytes(&full.join(&p)),
+                "{}",
+                p.display()
+            );
+        }
+    }
+    // The drum moves in the ParaView files: one walls file per frame, the first at rest.
+    let v = names(&full.join("vtk"));
+    let frames = v.iter().filter(|f| f.starts_with("particles_")).count();
+    let walls = v.iter().filter(|f| f.starts_with("walls_")).count();
+    assert!(frames >= 4 && walls == frames, "{v:?}");
+    assert!(v.contains(&"walls.pvd".to_owned()));
+    assert!(
+        !v.contains(&"walls.vtp".to_owned()),
+        "no wall is at rest: {v:?}"
+    );
+    assert_ne!(
+        bytes(&full.join("vtk/walls_00000.vtp")),
+        bytes(&full.join("vtk/walls_00001.vtp"))
+    );
+}
+
+#[test]
+fn the_recording_turns_the_drum_and_logs_its_load() {
+    let dir = scratch("drum_rrd");
+    let rrd = dir.join("drum.rrd");
+    let err = ok(&dem_run()
+        .arg(DRUM)
+        .args(["--end-time", "0.1", "--rrd"])
+        .arg(&rrd)
+        .output()
+        .unwrap());
+    let v = rerun(&["rrd", "verify", rrd.to_str().unwrap()]);
+    assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+    let rows = rrd_rows(&rrd);
+    let count = |e: &str| rows.iter().filter(|(x, _)| x == e).count();
+    let frames = count("/world/particles");
+    assert!(frames >= 3, "{frames} frames");
+    // The mesh once (static), its transform at every frame; the load at every frame.
+    assert!(count("/world/geometry/drum") >= frames + 1, "{rows:?}");
+    for q in ["torque_y", "power", "force_z"] {
+        assert_eq!(count(&format!("/walls/drum/{q}")), frames, "{q}");
+    }
+    assert!(err.contains("1 moving walls"), "{err}");
+    assert!(
+        err.contains("moving wall mesh 1 at the end: force"),
+        "{err}"
+    );
+}
