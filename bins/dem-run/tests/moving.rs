@@ -139,6 +139,8 @@ fn the_recording_turns_the_drum_and_logs_its_load() {
     for q in ["torque_y", "power", "force_z"] {
         assert_eq!(count(&format!("/walls/drum/{q}")), frames, "{q}");
     }
+    // The wall monitor `drive`: every 10 ms into the recording too.
+    assert!(count("/monitors/drive/torque_y") >= 10, "{rows:?}");
     assert!(err.contains("1 moving walls"), "{err}");
     assert!(
         err.contains("moving wall mesh 1 at the end: force"),

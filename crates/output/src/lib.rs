@@ -195,32 +195,17 @@ fn mesh_name(scene: &Scene) -> String {
         .unwrap_or_else(|| "hopper".into())
 }
 
-/// How the moving walls show in the recording: planes by name (`plane_<k>` unnamed), the
-/// meshes by their entities (moved by a transform per frame).
+/// How the moving walls show in the recording: by name (`walls/<name>/…`); the meshes by
+/// their entities too (moved by a transform per frame; planes are not drawn).
 fn wall_entities(scene: &Scene) -> Vec<WallEntity> {
-    let f = scene.file();
-    let np = f.geometry.planes.len() as u32;
-    let main = u32::from(f.geometry.stl.is_some() || f.geometry.hopper.is_some());
+    let np = scene.file().geometry.planes.len() as u32;
     scene
-        .kinematic_walls()
-        .map(|w| {
-            let (name, mesh) = if w < np {
-                let p = &f.geometry.planes[w as usize];
-                let name = p.name.clone().unwrap_or_else(|| format!("plane_{}", w + 1));
-                (name, false)
-            } else if main == 1 && w == np {
-                (mesh_name(scene), true)
-            } else {
-                (
-                    f.geometry.meshes[(w - np - main) as usize].name.clone(),
-                    true,
-                )
-            };
-            WallEntity {
-                wall: w,
-                mesh: mesh.then(|| polydem_record::entity::world::geometry(&name)),
-                name,
-            }
+        .moving_wall_names()
+        .into_iter()
+        .map(|(name, w)| WallEntity {
+            wall: w,
+            mesh: (w >= np).then(|| polydem_record::entity::world::geometry(&name)),
+            name,
         })
         .collect()
 }

@@ -44,7 +44,12 @@ impl Scene {
             .collect::<Result<Vec<_>, _>>()?;
         let mut monitors = Vec::new();
         for (k, m) in self.file.monitors.iter().enumerate() {
-            let mut m = crate::monitor::Monitor::new(m, k + 1, self.file.phases.len())?;
+            let mut m = crate::monitor::Monitor::new(
+                m,
+                k + 1,
+                self.file.phases.len(),
+                &self.moving_wall_names(),
+            )?;
             m.next = solver.time();
             monitors.push(m);
         }

@@ -30,6 +30,11 @@ pub const VARIABLES: &[&str] = &[
     "rot_x", "rot_y", "rot_z",
 ];
 
+/// The variables of a wall's load (`kind = "wall"`).
+pub const WALL_VARIABLES: &[&str] = &[
+    "force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z", "power",
+];
+
 /// A validated monitor and when it samples next.
 #[derive(Debug, Clone)]
 pub(crate) struct Monitor {
@@ -39,6 +44,8 @@ pub(crate) struct Monitor {
     hi: [f64; 3],
     /// The flat axis of a flow's plane.
     axis: Option<usize>,
+    /// A wall load's wall (its number in the solver).
+    wall: Option<u32>,
     pub interval: f64,
     /// Selected phases (index phase − 1).
     phases: Vec<bool>,
@@ -56,8 +63,14 @@ fn invalid(key: String, problem: impl Into<String>) -> SceneError {
 }
 
 impl Monitor {
-    /// Validate `[[monitor]]` number `k` (1-based) of a scene with `n_phases` phases.
-    pub(crate) fn new(spec: &MonitorSpec, k: usize, n_phases: usize) -> Result<Self, SceneError> {
+    /// Validate `[[monitor]]` number `k` (1-based) of a scene with `n_phases` phases and the
+    /// moving walls `walls` (name, number in the solver).
+    pub(crate) fn new(
+        spec: &MonitorSpec,
+        k: usize,
+        n_phases: usize,
+        walls: &[(String, u32)],
+    ) -> Result<Self, SceneError> {
         let key = |f: &str| format!("monitor[{k}].{f}");
         let name_ok = !spec.name.is_empty()
             && spec
@@ -78,6 +91,15 @@ impl Monitor {
             return Err(invalid(
                 key("interval"),
                 format!("must be > 0 s (got {})", spec.interval),
+            ));
+        }
+        if spec.kind == MonitorKind::Wall {
+            return Self::wall_load(spec, k, walls);
+        }
+        if spec.wall.is_some() {
+            return Err(invalid(
+                key("wall"),
+                "only a `kind = \"wall\"` monitor names a wall",
             ));
         }
         let b = spec.region_box;
@@ -182,6 +204,7 @@ impl Monitor {
             lo,
             hi,
             axis,
+            wall: None,
             interval: spec.interval,
             phases,
             vars,
@@ -191,8 +214,107 @@ impl Monitor {
         })
     }
 
+    /// A wall's load monitor (`kind = "wall"`).
+    fn wall_load(
+        spec: &MonitorSpec,
+        k: usize,
+        walls: &[(String, u32)],
+    ) -> Result<Self, SceneError> {
+        let key = |f: &str| format!("monitor[{k}].{f}");
+        let names = || {
+            if walls.is_empty() {
+                "the scene has none".to_owned()
+            } else {
+                walls
+                    .iter()
+                    .map(|(n, _)| format!("'{n}'"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            }
+        };
+        let Some(name) = &spec.wall else {
+            return Err(invalid(
+                key("wall"),
+                format!("a wall monitor names its moving wall ({})", names()),
+            ));
+        };
+        let Some(&(_, number)) = walls.iter().find(|(n, _)| n == name) else {
+            return Err(invalid(
+                key("wall"),
+                format!(
+                    "'{name}' is not a moving wall (loads are summed on walls with a motion or a surface velocity: {})",
+                    names()
+                ),
+            ));
+        };
+        if !spec.region_box.iter().all(|x| x.is_nan()) {
+            return Err(invalid(key("box"), "a wall monitor has no box"));
+        }
+        if !spec.phases.is_empty() {
+            return Err(invalid(key("phases"), "a wall's load is over every phase"));
+        }
+        if !(spec.interval.is_finite() && spec.interval > 0.0) {
+            return Err(invalid(
+                key("interval"),
+                format!("must be > 0 s (got {})", spec.interval),
+            ));
+        }
+        let mut vars = Vec::new();
+        for v in &spec.variables {
+            let Some(i) = WALL_VARIABLES.iter().position(|x| x == v) else {
+                return Err(invalid(
+                    key("variables"),
+                    format!(
+                        "unknown wall variable '{v}' (known: {})",
+                        WALL_VARIABLES.join(", ")
+                    ),
+                ));
+            };
+            vars.push(i);
+        }
+        if vars.is_empty() {
+            return Err(invalid(
+                key("variables"),
+                format!("needs at least one of {}", WALL_VARIABLES.join(", ")),
+            ));
+        }
+        Ok(Monitor {
+            name: spec.name.clone(),
+            kind: spec.kind,
+            lo: [0.0; 3],
+            hi: [0.0; 3],
+            axis: None,
+            wall: Some(number),
+            interval: spec.interval,
+            phases: Vec::new(),
+            vars,
+            columns: spec.variables.clone(),
+            description: format!(
+                "load of the particles on the moving wall '{name}' (force N, torque about its torque centre N·m, power to the particles W), summed exactly over every particle and rank"
+            ),
+            next: 0.0,
+        })
+    }
+
     /// The monitor's values for a frame; `density` per phase (index phase − 1).
     pub(crate) fn sample(&self, f: &FrameView<'_>, density: &[f64]) -> Vec<f64> {
+        if let Some(w) = self.wall {
+            let l = f
+                .walls
+                .iter()
+                .find(|x| x.wall == w)
+                .copied()
+                .unwrap_or_default();
+            return self
+                .vars
+                .iter()
+                .map(|&v| match v {
+                    0..=2 => l.force[v],
+                    3..=5 => l.torque[v - 3],
+                    _ => l.power,
+                })
+                .collect();
+        }
         let n = f.ids.len();
         let vol = |i: usize| std::f64::consts::PI / 6.0 * f.diameter[i].powi(3);
         let value = |var: usize, i: usize| -> f64 {
@@ -310,6 +432,7 @@ pub fn kind_name(k: MonitorKind) -> &'static str {
         MonitorKind::Flow => "flow rate across surface",
         MonitorKind::MassFlow => "mass flow rate across surface",
         MonitorKind::VolumeFlow => "volumetric flow rate across surface",
+        MonitorKind::Wall => "load on a moving wall",
     }
 }
 
@@ -326,6 +449,7 @@ mod tests {
             interval: 0.1,
             phases: Vec::new(),
             variables: vars.iter().map(|s| (*s).to_owned()).collect(),
+            wall: None,
         }
     }
 
@@ -362,29 +486,33 @@ mod tests {
         let b = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
         let pi6 = std::f64::consts::PI / 6.0;
         let (m1, m2) = (1000.0 * pi6 * 1e-9, 3000.0 * pi6 * 8e-9);
-        let sum = Monitor::new(&spec(MonitorKind::Sum, b, &["pcount", "pmass"]), 1, 2).unwrap();
+        let sum =
+            Monitor::new(&spec(MonitorKind::Sum, b, &["pcount", "pmass"]), 1, 2, &[]).unwrap();
         let s = sum.sample(&f, &rho);
         assert_eq!(s[0], 3.0);
         assert!((s[1] - (m1 + 2.0 * m2)).abs() < 1e-15 * s[1]);
-        let avg = Monitor::new(&spec(MonitorKind::Average, b, &["vel_z"]), 1, 2).unwrap();
+        let avg = Monitor::new(&spec(MonitorKind::Average, b, &["vel_z"]), 1, 2, &[]).unwrap();
         assert!((avg.sample(&f, &rho)[0] - (-7.0 / 3.0)).abs() < 1e-15);
-        let mavg = Monitor::new(&spec(MonitorKind::MassAverage, b, &["vel_z"]), 1, 2).unwrap();
+        let mavg = Monitor::new(&spec(MonitorKind::MassAverage, b, &["vel_z"]), 1, 2, &[]).unwrap();
         let expect = (-m1 - 6.0 * m2) / (m1 + 2.0 * m2);
         assert!((mavg.sample(&f, &rho)[0] - expect).abs() < 1e-14);
-        let sd = Monitor::new(&spec(MonitorKind::Stdev, b, &["vel_z"]), 1, 2).unwrap();
+        let sd = Monitor::new(&spec(MonitorKind::Stdev, b, &["vel_z"]), 1, 2, &[]).unwrap();
         let mean = -7.0 / 3.0;
         let var = ((-1.0 - mean) * (-1.0 - mean)
             + (-2.0 - mean) * (-2.0 - mean)
             + (-4.0 - mean) * (-4.0 - mean))
             / 3.0;
         assert!((sd.sample(&f, &rho)[0] - f64::sqrt(var)).abs() < 1e-14);
-        let mx = Monitor::new(&spec(MonitorKind::Max, b, &["vel_z"]), 1, 2).unwrap();
+        let mx = Monitor::new(&spec(MonitorKind::Max, b, &["vel_z"]), 1, 2, &[]).unwrap();
         assert_eq!(mx.sample(&f, &rho)[0], -1.0);
         let mut one = spec(MonitorKind::Sum, b, &["pcount"]);
         one.phases = vec![2];
-        assert_eq!(Monitor::new(&one, 1, 2).unwrap().sample(&f, &rho)[0], 2.0);
+        assert_eq!(
+            Monitor::new(&one, 1, 2, &[]).unwrap().sample(&f, &rho)[0],
+            2.0
+        );
         let empty = [5.0, 5.0, 5.0, 6.0, 6.0, 6.0];
-        let e = Monitor::new(&spec(MonitorKind::Average, empty, &["vel_z"]), 1, 2).unwrap();
+        let e = Monitor::new(&spec(MonitorKind::Average, empty, &["vel_z"]), 1, 2, &[]).unwrap();
         assert!(e.sample(&f, &rho)[0].is_nan());
     }
 
@@ -414,7 +542,7 @@ mod tests {
         };
         let rho = [2500.0];
         let b = [-0.01, -0.01, 0.0, 0.01, 0.01, 0.0];
-        let m = Monitor::new(&spec(MonitorKind::Flow, b, &["pcount", "pmass"]), 1, 1).unwrap();
+        let m = Monitor::new(&spec(MonitorKind::Flow, b, &["pcount", "pmass"]), 1, 1, &[]).unwrap();
         let s = m.sample(&f, &rho);
         assert!((s[0] + 500.0).abs() < 1e-9, "{s:?}");
         let mass = 2500.0 * std::f64::consts::PI / 6.0 * 8e-9;
@@ -441,14 +569,14 @@ mod tests {
     fn bad_monitors_name_their_key() {
         let flat = [0.0, 0.0, 0.0, 1.0, 1.0, 0.0];
         let cube = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0];
-        let e = Monitor::new(&spec(MonitorKind::Flow, cube, &["pmass"]), 2, 1).unwrap_err();
+        let e = Monitor::new(&spec(MonitorKind::Flow, cube, &["pmass"]), 2, 1, &[]).unwrap_err();
         assert!(e.to_string().contains("monitor[2].box"), "{e}");
-        let e = Monitor::new(&spec(MonitorKind::Sum, flat, &["pmass"]), 1, 1).unwrap_err();
+        let e = Monitor::new(&spec(MonitorKind::Sum, flat, &["pmass"]), 1, 1, &[]).unwrap_err();
         assert!(e.to_string().contains("monitor[1].box"), "{e}");
-        let e = Monitor::new(&spec(MonitorKind::Sum, cube, &["mass"]), 1, 1).unwrap_err();
+        let e = Monitor::new(&spec(MonitorKind::Sum, cube, &["mass"]), 1, 1, &[]).unwrap_err();
         assert!(e.to_string().contains("unknown variable 'mass'"), "{e}");
         let mut s = spec(MonitorKind::Sum, cube, &["pmass"]);
         s.name = "../x".into();
-        assert!(Monitor::new(&s, 1, 1).is_err());
+        assert!(Monitor::new(&s, 1, 1, &[]).is_err());
     }
 }

@@ -31,6 +31,7 @@ use polydem_core::Vec3;
 use polydem_solver::motion::{Interp, Motion, MotionChain, Signal, SurfaceVelocity, Table};
 use serde::{Deserialize, Serialize};
 
+use crate::schema::SceneFile;
 use crate::{SceneError, invalid};
 
 /// One motion of a wall, as the scene writes it.
@@ -147,6 +148,55 @@ pub(crate) enum SceneWall {
     Plane(usize),
     Main,
     Extra(usize),
+}
+
+impl SceneWall {
+    /// The wall's number in the solver (planes first, then the `[geometry]` mesh when the
+    /// scene has one, then the `[[geometry.mesh]]` ones), if the scene has it.
+    pub(crate) fn number(self, f: &SceneFile) -> Option<u32> {
+        let g = &f.geometry;
+        let np = g.planes.len() as u32;
+        let main = u32::from(g.stl.is_some() || g.hopper.is_some());
+        match self {
+            SceneWall::Plane(k) => Some(k as u32),
+            SceneWall::Main => (main == 1).then_some(np),
+            SceneWall::Extra(j) => Some(np + main + j as u32),
+        }
+    }
+
+    /// The wall's name in logs, monitors and the recording: a plane's `name` (else
+    /// `plane_<k>`), the `[geometry]` mesh's STL stem (or `hopper`), a `[[geometry.mesh]]`'s
+    /// `name`.
+    pub(crate) fn name(self, f: &SceneFile) -> String {
+        let g = &f.geometry;
+        match self {
+            SceneWall::Plane(k) => g.planes[k]
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("plane_{}", k + 1)),
+            SceneWall::Main => g
+                .stl
+                .as_ref()
+                .and_then(|p| {
+                    Path::new(p)
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                })
+                .unwrap_or_else(|| "hopper".into()),
+            SceneWall::Extra(j) => g.meshes[j].name.clone(),
+        }
+    }
+}
+
+/// The moving walls' names and numbers in the solver.
+pub(crate) fn moving_wall_names(
+    f: &SceneFile,
+    moving: &[(SceneWall, WallKinematics)],
+) -> Vec<(String, u32)> {
+    moving
+        .iter()
+        .filter_map(|(w, _)| w.number(f).map(|n| (w.name(f), n)))
+        .collect()
 }
 
 /// A wall's motion, surface velocity and the point its torque is reported about, checked.

@@ -127,26 +127,28 @@ impl Scene {
     /// The solver's wall for a wall of the scene: planes in order, then the `[geometry]`
     /// mesh (when there is one), then the `[[geometry.mesh]]` ones.
     pub(crate) fn solver_wall(&self, w: SceneWall) -> Option<WallRef> {
-        let g = &self.file.geometry;
-        let main = usize::from(g.stl.is_some() || g.hopper.is_some());
-        match w {
-            SceneWall::Plane(k) => Some(WallRef::Plane(k)),
-            SceneWall::Main => (main == 1).then_some(WallRef::Mesh(0)),
-            SceneWall::Extra(j) => Some(WallRef::Mesh(main + j)),
-        }
+        let np = self.file.geometry.planes.len() as u32;
+        w.number(&self.file).map(|n| {
+            if n < np {
+                WallRef::Plane(n as usize)
+            } else {
+                WallRef::Mesh((n - np) as usize)
+            }
+        })
     }
 
     /// The walls that move or whose surface moves, by their number in the solver (planes
     /// first, then the meshes: the `[geometry]` one, then `[[geometry.mesh]]`).
     pub fn kinematic_walls(&self) -> impl Iterator<Item = u32> + '_ {
-        let np = self.file.geometry.planes.len() as u32;
         self.wall_motion
             .iter()
-            .filter_map(|(w, _)| self.solver_wall(*w))
-            .map(move |w| match w {
-                WallRef::Plane(k) => k as u32,
-                WallRef::Mesh(m) => np + m as u32,
-            })
+            .filter_map(|(w, _)| w.number(&self.file))
+    }
+
+    /// The moving walls' names (as logs, monitors and the recording call them) and their
+    /// numbers in the solver.
+    pub fn moving_wall_names(&self) -> Vec<(String, u32)> {
+        crate::motion::moving_wall_names(&self.file, &self.wall_motion)
     }
 
     /// The `[[geometry.mesh]]` walls, read from their STLs.

@@ -136,10 +136,13 @@ pub enum MonitorKind {
     MassFlow,
     /// 110: the same with each particle weighted by its volume.
     VolumeFlow,
+    /// Not an MFiX type: the load of the particles on a moving wall (`wall`: its name), its
+    /// force, torque and power (variables `force_x` … `torque_z`, `power`), summed exactly.
+    Wall,
 }
 
 impl MonitorKind {
-    /// MFiX's `monitor_type` number.
+    /// MFiX's `monitor_type` number (0 for a wall's load, which MFiX does not monitor).
     pub fn mfix_type(self) -> u32 {
         match self {
             MonitorKind::Sum => 101,
@@ -152,6 +155,7 @@ impl MonitorKind {
             MonitorKind::Flow => 108,
             MonitorKind::MassFlow => 109,
             MonitorKind::VolumeFlow => 110,
+            MonitorKind::Wall => 0,
         }
     }
 
@@ -190,9 +194,13 @@ pub struct MonitorSpec {
     /// What it computes.
     pub kind: MonitorKind,
     /// The region `[xlo, ylo, zlo, xhi, yhi, zhi]`, m (bounds included); for a flow, the
-    /// plane: one axis with lo = hi, the other two bounding the patch.
-    #[serde(rename = "box")]
+    /// plane: one axis with lo = hi, the other two bounding the patch; none for a wall's load.
+    #[serde(rename = "box", default = "no_box", skip_serializing_if = "is_no_box")]
     pub region_box: [f64; 6],
+    /// For `kind = "wall"`: the moving wall's name (a plane's `name`, else `plane_<k>`; the
+    /// `[geometry]` mesh's STL stem, or `hopper`; a `[[geometry.mesh]]`'s `name`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall: Option<String>,
     /// Simulated time between samples, s (the first at the start).
     pub interval: f64,
     /// Phases counted (default: all).
@@ -201,6 +209,14 @@ pub struct MonitorSpec {
     /// Variables, MFiX's names: `pmass`, `pcount`, `pvol`, `r_p`, `ro_p`, `vel_x`, `vel_y`,
     /// `vel_z`, `pos_x`, `pos_y`, `pos_z`, `rot_x`, `rot_y`, `rot_z`.
     pub variables: Vec<String>,
+}
+
+fn no_box() -> [f64; 6] {
+    [f64::NAN; 6]
+}
+
+fn is_no_box(b: &[f64; 6]) -> bool {
+    b.iter().all(|x| x.is_nan())
 }
 
 /// `[domain]`.

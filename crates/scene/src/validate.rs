@@ -31,16 +31,16 @@ impl Scene {
     pub fn validate(file: SceneFile, base: PathBuf, name: String) -> Result<Scene, SceneError> {
         let f = &file;
         space(f)?;
+        let wall_motion = wall_motion(f, &base)?;
         let psds = phases(f, &base)?;
         let law = contact(f)?;
         inits(f)?;
         inlets(f)?;
         outlets(f)?;
-        monitors(f)?;
+        monitors(f, &crate::motion::moving_wall_names(f, &wall_motion))?;
         output(&f.output)?;
         run(&f.run)?;
         check_periodic(f, &psds)?;
-        let wall_motion = wall_motion(f, &base)?;
         Ok(Scene {
             file,
             name,
@@ -509,10 +509,10 @@ fn outlets(f: &SceneFile) -> Result<(), SceneError> {
 }
 
 /// Each `[[monitor]]` (as it will be built) and a unique name.
-fn monitors(f: &SceneFile) -> Result<(), SceneError> {
+fn monitors(f: &SceneFile, walls: &[(String, u32)]) -> Result<(), SceneError> {
     let mut monitor_names = Vec::new();
     for (k, m) in f.monitors.iter().enumerate() {
-        crate::monitor::Monitor::new(m, k + 1, f.phases.len())?;
+        crate::monitor::Monitor::new(m, k + 1, f.phases.len(), walls)?;
         if monitor_names.contains(&m.name) {
             return Err(invalid(
                 format!("monitor[{}].name", k + 1),

@@ -150,6 +150,45 @@ fn bad_motions_are_refused_by_their_key() {
 }
 
 #[test]
+fn a_wall_monitor_names_a_moving_wall() {
+    let belt = "name = \"belt\"\nsurface = { velocity = [0.5, 0.0, 0.0] }";
+    let mon =
+        |body: &str| format!("[[monitor]]\nname = \"m\"\nkind = \"wall\"\ninterval = 0.01\n{body}");
+    parse_in(
+        &scene(
+            belt,
+            &mon("wall = \"belt\"\nvariables = [\"force_x\", \"power\"]"),
+        ),
+        Path::new("."),
+    )
+    .unwrap();
+    invalid(
+        belt,
+        &mon("wall = \"floor\"\nvariables = [\"power\"]"),
+        "monitor[1].wall",
+        "'belt'",
+    );
+    invalid(
+        "",
+        &mon("wall = \"plane_1\"\nvariables = [\"power\"]"),
+        "monitor[1].wall",
+        "has none",
+    );
+    invalid(
+        belt,
+        &mon("wall = \"belt\"\nvariables = [\"pmass\"]"),
+        "monitor[1].variables",
+        "torque_z",
+    );
+    invalid(
+        belt,
+        &mon("wall = \"belt\"\nbox = [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]\nvariables = [\"power\"]"),
+        "monitor[1].box",
+        "no box",
+    );
+}
+
+#[test]
 fn a_bad_table_names_its_file_row_and_column() {
     let d = scratch("bad");
     std::fs::write(d.join("v.csv"), "t,v\n0.0,1.0\n0.5,x\n").unwrap();

@@ -85,6 +85,7 @@ pub(super) fn section(cx: &Ctx, mmax: u32) -> Result<Noted<Vec<MonitorSpec>>, De
             interval,
             phases,
             variables,
+            wall: None,
         });
     }
     if !monitors.is_empty() {
