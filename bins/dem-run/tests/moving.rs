@@ -135,7 +135,7 @@ fn the_recording_turns_the_drum_and_logs_its_load() {
     let frames = count("/world/particles");
     assert!(frames >= 3, "{frames} frames");
     // The mesh once (static), its transform at every frame; the load at every frame.
-    assert!(count("/world/geometry/drum") >= frames + 1, "{rows:?}");
+    assert!(count("/world/geometry/drum") > frames, "{rows:?}");
     for q in ["torque_y", "power", "force_z"] {
         assert_eq!(count(&format!("/walls/drum/{q}")), frames, "{q}");
     }

@@ -187,12 +187,12 @@ fn a_sphere_on_a_translating_plate_stays_at_rest_relative_to_it() {
     assert!(s.angular_velocities()[0].norm() < 1e-6);
 }
 
-/// Two triangles: the square [0, L]² in the plane x = x0 (a baffle, both sides solid).
+/// Two triangles: the square [−L, L]² in the plane x = x0 (a baffle, both sides solid).
 fn plate(x0: f64, l: f64) -> MeshData {
-    let mut m = MeshData::default();
-    m.vertices = vec![[x0, -l, -l], [x0, l, -l], [x0, l, l], [x0, -l, l]];
-    m.triangles = vec![[0, 1, 2], [0, 2, 3]];
-    m
+    MeshData {
+        vertices: vec![[x0, -l, -l], [x0, l, -l], [x0, l, l], [x0, -l, l]],
+        triangles: vec![[0, 1, 2], [0, 2, 3]],
+    }
 }
 
 #[test]
