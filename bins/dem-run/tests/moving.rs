@@ -1,7 +1,8 @@
 //! Moving walls end to end: `data/scenes/rotating_drum.toml` (the whole drum mesh turning).
 //!
 //! - Killed with SIGKILL after a checkpoint and restarted, it ends with `-o`, `--hist`, the
-//!   snapshots and every ParaView file (the moving drum per frame, `walls.pvd`) byte-identical
+//!   snapshots, every ParaView file (the moving drum per frame, `walls.pvd`) and the wall
+//!   monitor's CSV byte-identical
 //!   to an uninterrupted run's: the drum's pose is a function of time, and the checkpoint holds
 //!   when its wall candidates were found.
 //! - The recording moves the drum's mesh by a transform per frame and logs its load
@@ -27,6 +28,8 @@ fn outputs(dir: &Path) -> Vec<String> {
         p("snaps"),
         "--vtk".into(),
         p("vtk"),
+        "--monitors".into(),
+        p("monitors"),
     ]
 }
 
@@ -89,7 +92,7 @@ fn a_turning_drum_killed_and_restarted_gives_the_uninterrupted_outputs() {
     for f in ["final.csv", "hist.csv"] {
         assert_eq!(bytes(&cut.join(f)), bytes(&full.join(f)), "{f}");
     }
-    for folder in ["snaps", "vtk"] {
+    for folder in ["snaps", "vtk", "monitors"] {
         let n = names(&full.join(folder));
         assert_eq!(names(&cut.join(folder)), n, "{folder}");
         for f in &n {
@@ -126,8 +129,18 @@ fn the_recording_turns_the_drum_and_logs_its_load() {
         .arg(DRUM)
         .args(["--end-time", "0.1", "--rrd"])
         .arg(&rrd)
+        .arg("--monitors")
+        .arg(dir.join("monitors"))
         .output()
         .unwrap());
+    // The monitor's CSV: a comment line, the header, a row every 10 ms from t = 0.
+    let csv = std::fs::read_to_string(dir.join("monitors/drive.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert!(
+        lines[0].starts_with('#') && lines[1] == "time,step,torque_y,power",
+        "{csv}"
+    );
+    assert!(lines.len() >= 2 + 10, "{csv}");
     let v = rerun(&["rrd", "verify", rrd.to_str().unwrap()]);
     assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
     let rows = rrd_rows(&rrd);

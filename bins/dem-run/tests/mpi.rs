@@ -44,6 +44,8 @@ fn outputs(dir: &Path, tag: &str) -> Vec<String> {
         p(format!("{tag}_snaps")),
         "--vtk".into(),
         p(format!("{tag}_vtk")),
+        "--monitors".into(),
+        p(format!("{tag}_monitors")),
     ]
 }
 
