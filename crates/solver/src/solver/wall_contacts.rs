@@ -50,6 +50,8 @@ pub(super) struct WallContacts {
     pub(super) kin: Vec<Option<WallKin>>,
     /// Some wall's geometry moves (not only its surface).
     pub(super) any_moving: bool,
+    /// Some wall moves or has a moving surface.
+    any_kin: bool,
     /// The time the candidates were found at (every moving wall's pose then is
     /// `pose_build`), s, and the skin they leave a moving mesh, m.
     pub(super) built_at: f64,
@@ -158,6 +160,7 @@ impl WallContacts {
             obj: Vec::new(),
             tri: Vec::new(),
             hist: Vec::new(),
+            any_kin: kin.iter().any(Option::is_some),
             kin,
             any_moving,
             built_at: 0.0,
@@ -172,7 +175,7 @@ impl WallContacts {
 
     /// Whether any wall moves or has a moving surface.
     pub(super) fn any_kinematics(&self) -> bool {
-        self.kin.iter().any(Option::is_some)
+        self.any_kin
     }
 
     /// Every moving wall's pose and velocity at time `t` (before the forces at `t`).
@@ -218,6 +221,9 @@ impl WallContacts {
     /// The rotation of wall object `obj` at the forces' time, when it moves.
     #[inline]
     pub(super) fn rotation_of(&self, obj: u32) -> Option<&Pose> {
+        if !self.any_moving {
+            return None;
+        }
         match self.kin.get(obj as usize) {
             Some(Some(k)) if k.moves() => Some(&k.pose),
             _ => None,
@@ -453,7 +459,12 @@ impl WallContacts {
         while k < we {
             let obj = self.obj[k];
             let first = out.len();
-            let wk = self.kin[obj as usize].as_ref();
+            // Walls at rest (every wall of most scenes) skip the lookup.
+            let wk = if self.any_kin {
+                self.kin[obj as usize].as_ref()
+            } else {
+                None
+            };
             let pose = wk.filter(|w| w.moves()).map(|w| &w.pose);
             // A moving wall's contacts are found in its own frame.
             let q = pose.map_or(p, |ps| ps.inverse_apply(&p));
