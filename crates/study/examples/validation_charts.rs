@@ -4,19 +4,26 @@
 //! cargo build --release --locked --workspace --all-targets
 //! ./target/release/examples/validation_charts docs/validation            # every chart
 //! ./target/release/examples/validation_charts docs/validation chung_ooi  # or one group:
-//! #   chung_ooi (tests 1–8, computed: seconds), beverloo, peer (from the committed CSVs)
+//! #   chung_ooi (tests 1–8, computed: seconds), beverloo, peer, drum (from the committed CSVs)
+//! ./target/release/examples/validation_charts docs/validation drum RUNS  # measure the drum's
+//! #   snapshots RUNS/seedN/{polydem,liggghts,polydem_restitution}/ into drum.csv first
 //! ```
 //!
 //! The Beverloo and peer charts read `beverloo_runs.csv` and `silo_peer.csv` from the same
-//! folder (written by `scripts/validate_beverloo.sh` and `scripts/validate_silo_vs_liggghts.sh`).
+//! folder (written by `scripts/validate_beverloo.sh` and `scripts/validate_silo_vs_liggghts.sh`),
+//! the drum's `drum.csv` (written here from the snapshots of `scripts/validate_drum_vs_liggghts.sh`).
 //! The fitted and summarised numbers are printed on stdout.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use polydem_study::validation::{ValidationError, beverloo, charts, peer};
+use polydem_study::validation::{ValidationError, beverloo, charts, drum, peer};
 
-fn run(dir: &std::path::Path, only: Option<&str>) -> Result<(), ValidationError> {
+fn run(
+    dir: &std::path::Path,
+    only: Option<&str>,
+    runs: Option<&std::path::Path>,
+) -> Result<(), ValidationError> {
     let want = |g: &str| only.is_none_or(|o| o == g);
     if want("chung_ooi") {
         use polydem_study::validation::chung_ooi as co;
@@ -87,23 +94,72 @@ fn run(dir: &std::path::Path, only: Option<&str>) -> Result<(), ValidationError>
         let p = charts::peer_chart(&csv, dir)?;
         eprintln!("validation_charts: wrote {}", p.display());
     }
+    if want("drum") {
+        let csv = dir.join("drum.csv");
+        if let Some(runs) = runs {
+            let mut frames = Vec::new();
+            let mut seeds: Vec<(u64, PathBuf)> = std::fs::read_dir(runs)
+                .map_err(|e| ValidationError::Open {
+                    path: runs.display().to_string(),
+                    msg: e.to_string(),
+                })?
+                .filter_map(Result::ok)
+                .filter_map(|e| {
+                    let n = e.file_name().to_string_lossy().into_owned();
+                    Some((n.strip_prefix("seed")?.parse().ok()?, e.path()))
+                })
+                .collect();
+            seeds.sort();
+            for (seed, path) in seeds {
+                for (code, _) in peer::CODES {
+                    let d = path.join(code);
+                    if d.join("frames.csv").exists() {
+                        frames.extend(drum::measure_series(&d, code, seed, &drum::DRUM)?);
+                    }
+                }
+            }
+            std::fs::write(&csv, drum::to_csv(&frames)).map_err(|e| ValidationError::Open {
+                path: csv.display().to_string(),
+                msg: e.to_string(),
+            })?;
+            eprintln!("validation_charts: wrote {}", csv.display());
+        }
+        let frames = drum::read_csv(&csv)?;
+        for (code, seed) in drum::runs(&frames) {
+            let Some((m, sd, n)) = drum::steady_angle(&frames, &code, seed) else {
+                continue;
+            };
+            let (s0, s1) = drum::segregation_change(&frames, &code, seed, 5).unwrap_or_default();
+            println!(
+                "{code} seed {seed}: dynamic angle {m:.2} ± {sd:.2}° over {n} frames from t = {} s; segregation index {s0:.4} at t = 0, {s1:.4} over the last 5 frames",
+                drum::STEADY_FROM
+            );
+        }
+        let p = charts::drum_chart(&csv, dir)?;
+        eprintln!("validation_charts: wrote {}", p.display());
+    }
     Ok(())
 }
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(dir) = args.first().map(PathBuf::from) else {
-        eprintln!("usage: validation_charts DIR [chung_ooi|beverloo|peer]");
+        eprintln!("usage: validation_charts DIR [chung_ooi|beverloo|peer|drum [RUNS]]");
         return ExitCode::from(2);
     };
     let only = args.get(1).map(String::as_str);
     if let Some(o) = only
-        && !["chung_ooi", "beverloo", "peer"].contains(&o)
+        && !["chung_ooi", "beverloo", "peer", "drum"].contains(&o)
     {
-        eprintln!("validation_charts: unknown group `{o}` (chung_ooi, beverloo or peer)");
+        eprintln!("validation_charts: unknown group `{o}` (chung_ooi, beverloo, peer or drum)");
         return ExitCode::from(2);
     }
-    match run(&dir, only) {
+    let runs = args.get(2).map(PathBuf::from);
+    if runs.is_some() && only != Some("drum") {
+        eprintln!("validation_charts: a RUNS folder goes with the group `drum` only");
+        return ExitCode::from(2);
+    }
+    match run(&dir, only, runs.as_deref()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("validation_charts: error: {e}");

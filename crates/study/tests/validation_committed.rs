@@ -29,3 +29,24 @@ fn the_peer_scene_is_the_silo_scene_but_for_damping_integrator_and_its_inventory
     p.monitors = b.monitors.clone();
     assert_eq!(p, b);
 }
+
+#[test]
+fn the_drum_peer_scene_is_the_drum_scene_but_for_damping_and_integrator() {
+    let base = Scene::load(&repo().join("data/scenes/rotating_drum.toml")).unwrap();
+    let peer = Scene::load(&repo().join("data/scenes/rotating_drum_peer.toml")).unwrap();
+    let (b, mut p) = (base.file().clone(), peer.file().clone());
+    assert_eq!(b.contact.damping, DampingKw::Restitution);
+    assert_eq!(p.contact.damping, DampingKw::Mfix);
+    assert_eq!(p.phases[0].reference_diameter, Some(0.003));
+    assert_eq!(p.phases[1].reference_diameter, Some(0.0045));
+    assert_eq!(b.run.integrator, IntegratorKw::SymplecticEuler);
+    assert_eq!(p.run.integrator, IntegratorKw::VelocityVerlet);
+    // Undo the two stated changes: what is left must be the drum scene, motion included.
+    p.title = b.title.clone();
+    p.contact.damping = b.contact.damping;
+    for (pp, bp) in p.phases.iter_mut().zip(&b.phases) {
+        pp.reference_diameter = bp.reference_diameter;
+    }
+    p.run.integrator = b.run.integrator;
+    assert_eq!(p, b);
+}

@@ -1,12 +1,13 @@
 //! Every chart of `docs/validation/`: Chung & Ooi tests 1–8 (computed here, a few seconds),
-//! the Beverloo series and the silo beside LIGGGHTS (from their committed CSVs).
+//! the Beverloo series, the silo and the rotating drum beside LIGGGHTS (from their committed
+//! CSVs).
 
 use std::path::{Path, PathBuf};
 
 use super::chung_ooi::{self as co, Material};
 use super::chung_ooi_data as data;
 use super::xy::{Panel, Series, Shape, Style, figure};
-use super::{ValidationError, beverloo, peer};
+use super::{ValidationError, beverloo, drum, peer};
 use crate::chart::{PALETTE, Rgb, Titles};
 
 const BLACK: Rgb = [20, 20, 20];
@@ -743,4 +744,98 @@ pub fn peer_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
         ],
     )?;
     write(&img, dir, "silo_peer.png")
+}
+
+/// The rotating drum beside LIGGGHTS from `drum.csv`: `drum.png`, the free surface's angle and
+/// the radial segregation index against time, one line per run.
+///
+/// # Errors
+/// [`ValidationError`] when the CSV cannot be read or the file written.
+pub fn drum_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
+    let frames = drum::read_csv(csv)?;
+    let codes = [
+        (
+            "polydem",
+            "polydem (MFiX damping, velocity Verlet)",
+            PALETTE[0],
+        ),
+        ("liggghts", "LIGGGHTS 3.8 (the same equations)", PALETTE[1]),
+        (
+            "polydem_restitution",
+            "polydem, the drum scene (per-pair damping)",
+            PALETTE[2],
+        ),
+    ];
+    let (mut angle, mut seg) = (Vec::new(), Vec::new());
+    let (mut t_max, mut s_lo, mut s_hi, mut a_hi) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
+    for (code, name, col) in codes {
+        let mut first = true;
+        for (c, seed) in drum::runs(&frames) {
+            if c != code {
+                continue;
+            }
+            let r = drum::run(&frames, &c, seed);
+            let a: Vec<(f64, f64)> = r
+                .iter()
+                .filter(|f| f.angle_deg.is_finite())
+                .map(|f| (f.time, f.angle_deg.abs()))
+                .collect();
+            let s: Vec<(f64, f64)> = r.iter().map(|f| (f.time, f.segregation)).collect();
+            t_max = r.iter().map(|f| f.time).fold(t_max, f64::max);
+            a_hi = a.iter().map(|p| p.1).fold(a_hi, f64::max);
+            s_lo = s.iter().map(|p| p.1).fold(s_lo, f64::min);
+            s_hi = s.iter().map(|p| p.1).fold(s_hi, f64::max);
+            let label = if first {
+                match drum::steady_angle(&frames, &c, seed) {
+                    Some((m, sd, _)) => format!("{name}: {m:.1}° ± {sd:.1}° (seed {seed})"),
+                    None => name.to_owned(),
+                }
+            } else {
+                String::new()
+            };
+            angle.push(Series::new(label, col, Style::Line, a));
+            seg.push(Series::new(
+                if first { name } else { "" },
+                col,
+                Style::Line,
+                s,
+            ));
+            first = false;
+        }
+    }
+    angle.push(Series::new(
+        format!("steady frames: t ≥ {} s", drum::STEADY_FROM),
+        GREY,
+        Style::Line,
+        vec![(drum::STEADY_FROM, 0.0), (drum::STEADY_FROM, a_hi * 1.15 + 1.0)],
+    ));
+    let pad = 0.1 * (s_hi - s_lo).max(0.01);
+    let img = figure(
+        &titles(
+            "polydem's rotating drum beside LIGGGHTS 3.8, from the same initial particles",
+            &[
+                "drum R 50 mm, L 30 mm, 2 rad/s about y (Fr 0.02); 2 161 spheres of 3 mm and 648 of 4.5 mm; LSD kn 5000 N/m, e 0.6, μ 0.4",
+                "angle: a line fitted to the highest particle per 4.5 mm x bin in the mid-plane slab |y| ≤ 7.5 mm, |x| ≤ 30 mm; S = 1 − (mean distance of the small) / (mean distance of the large) from the bed's centre",
+            ],
+        ),
+        &[
+            Panel {
+                heading: "dynamic angle of repose (free surface in the mid-plane)".into(),
+                x_label: "time (s)".into(),
+                y_label: "angle (°)".into(),
+                x_range: (0.0, t_max),
+                y_range: (0.0, a_hi * 1.15 + 1.0),
+                series: angle,
+            },
+            Panel {
+                heading: "radial segregation index S (> 0: the small ones form the core)".into(),
+                x_label: "time (s)".into(),
+                y_label: "S".into(),
+                x_range: (0.0, t_max),
+                y_range: (s_lo - pad, s_hi + pad),
+                series: seg,
+            },
+        ],
+    )?;
+    write(&img, dir, "drum.png")
 }

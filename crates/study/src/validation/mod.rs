@@ -10,6 +10,9 @@
 //!   with `C` and `k` fitted by least squares.
 //! - [`peer`]: the silo's discharge in polydem beside LIGGGHTS 3.8 from the same initial
 //!   particles: discharged mass against time per seed, the steady rates and their spread.
+//! - [`drum`]: the rotating drum beside LIGGGHTS 3.8 from the same initial particles: the
+//!   dynamic angle of repose (a line fitted to the free surface in the mid-plane) and the
+//!   radial segregation index per frame, from particle snapshots.
 //! - [`xy`]: line and marker charts (plotters, the study's font and rendering).
 //! - [`charts`]: every chart of `docs/validation/`, drawn by the example `validation_charts`.
 //!
@@ -20,6 +23,7 @@ pub mod beverloo;
 pub mod charts;
 pub mod chung_ooi;
 pub mod chung_ooi_data;
+pub mod drum;
 pub mod peer;
 pub mod xy;
 

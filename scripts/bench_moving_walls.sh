@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The cost of a moving wall: the drum of data/scenes/rotating_drum.toml with its shell turning
+# (2 rad/s about y) vs the same drum static (its `motion` line removed), from the same
+# particles, per particle-step (issue 23 asks rotating within 1.2x static).
+#
+#   scripts/bench_moving_walls.sh [REPEATS=3] [SECONDS=0.2] [SEED=1]
+#
+# 1. The drum scene runs 19 pi/60 s = 0.995 s from its seeded lattice (the charge falls,
+#    settles and the bed rises to its rolling angle) and writes the particles with their
+#    velocities (-o state.csv): the start of every timed run, rotating or static. The drum
+#    has then turned 114 degrees, 19 sides of its 60-gon, so the mesh at its initial pose
+#    holds the particles exactly where the turned one did.
+# 2. REPEATS alternating pairs (rotating, then static) of SECONDS simulated from state.csv,
+#    one thread, `nice -n 10`; each run's particle-steps/s is the one dem-run's log reports
+#    (its wall time covers the stepping only, not the scene load or the seeding).
+# 3. Per pair the ratio static rate / rotating rate (= rotating cost / static cost per
+#    particle-step), printed with the median and the range, and the ratio of the best runs.
+# The static run starts from the rolling bed's velocities and slows to rest within its
+# window: its contacts are as many (the same bed), its wall contacts the same faces.
+set -euo pipefail
+repeats=${1:-3}
+secs=${2:-0.2}
+seed=${3:-1}
+root=$(cd "$(dirname "$0")/.." && pwd)
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/target}
+# NO_BUILD=1 uses the binaries already built (e.g. by scripts/test.sh, with --features dem-run/mpi).
+[ -n "${NO_BUILD:-}" ] || cargo build -q --release --locked --workspace --all-targets --manifest-path "$root/Cargo.toml"
+bin="$CARGO_TARGET_DIR/release/dem-run"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+scene="$root/data/scenes/rotating_drum.toml"
+sed "s|\.\./geometry/drum.stl|$root/data/geometry/drum.stl|" "$scene" > "$work/rotating.toml"
+grep -v '^motion = ' "$work/rotating.toml" > "$work/static.toml"
+! grep -q 'motion' "$work/static.toml" || { echo "static scene still moves" >&2; exit 1; }
+echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+nice -n 10 "$bin" "$work/rotating.toml" --seed "$seed" --end-time 0.99483767363676785 -q -o "$work/state.csv"
+echo "state: $(($(wc -l < "$work/state.csv") - 1)) particles after 0.995 s of rotation; $repeats pairs of $secs s, 1 thread" >&2
+rate() { # dem-run's "… particle-steps/s" from its log
+  nice -n 10 "$bin" "$1" --seed "$seed" --init "$work/state.csv" --end-time "$secs" --threads 1 -o /dev/null 2>&1 \
+    | sed -n 's/^dem-run: t = .* \([0-9.e+-]*\) particle-steps\/s .*/\1/p' | tail -1
+}
+rot_all=()
+sta_all=()
+for rep in $(seq 1 "$repeats"); do
+  r=$(rate "$work/rotating.toml")
+  s=$(rate "$work/static.toml")
+  [ -n "$r" ] && [ -n "$s" ] || { echo "no rate in dem-run's log" >&2; exit 1; }
+  echo "pair $rep: rotating $r p-steps/s, static $s p-steps/s (load $(cut -d' ' -f1 /proc/loadavg))" >&2
+  rot_all+=("$r")
+  sta_all+=("$s")
+done
+python3 - "${rot_all[*]}" "${sta_all[*]}" <<'PY'
+import statistics, sys
+rot, sta = ([float(x) for x in a.split()] for a in sys.argv[1:3])
+r = [s / o for o, s in zip(rot, sta)]
+print(f"rotating / static cost per particle-step over {len(r)} alternating pairs: median {statistics.median(r):.3f}x "
+      f"(range {min(r):.3f}-{max(r):.3f}); best runs: rotating {max(rot):.4e} vs static {max(sta):.4e} p-steps/s = {max(sta)/max(rot):.3f}x")
+PY
