@@ -3,23 +3,21 @@
 # (2 rad/s about y) vs the same drum static (its `motion` line removed), from the same
 # particles, per particle-step (issue 23 asks rotating within 1.2x static).
 #
-#   scripts/bench_moving_walls.sh [REPEATS=3] [SECONDS=0.2] [SEED=1]
+#   scripts/bench_moving_walls.sh [REPEATS=3] [SECONDS=0.4] [SEED=1]
 #
-# 1. The drum scene runs 19 pi/60 s = 0.995 s from its seeded lattice (the charge falls,
-#    settles and the bed rises to its rolling angle) and writes the particles with their
-#    velocities (-o state.csv): the start of every timed run, rotating or static. The drum
-#    has then turned 114 degrees, 19 sides of its 60-gon, so the mesh at its initial pose
-#    holds the particles exactly where the turned one did.
-# 2. REPEATS alternating pairs (rotating, then static) of SECONDS simulated from state.csv,
-#    one thread, `nice -n 10`; each run's particle-steps/s is the one dem-run's log reports
-#    (its wall time covers the stepping only, not the scene load or the seeding).
+# 1. The drum scene seeds its two lattices with SEED and writes the particles at t = 0
+#    (`--end-time 0 -o init.csv`): the start of every timed run, rotating or static.
+#    (A settled state cannot be the start: --init refuses overlapping particles, and a
+#    checkpoint restarts only its own scene.)
+# 2. REPEATS alternating pairs (rotating, then static) of SECONDS simulated from init.csv,
+#    one thread, `nice -n 10`: the charge falls (≈ 0.15 s), settles and, in the rotating drum,
+#    is carried up the shell. Each run's particle-steps/s is the one dem-run's log reports
+#    at its end (particles x steps over its wall time).
 # 3. Per pair the ratio static rate / rotating rate (= rotating cost / static cost per
 #    particle-step), printed with the median and the range, and the ratio of the best runs.
-# The static run starts from the rolling bed's velocities and slows to rest within its
-# window: its contacts are as many (the same bed), its wall contacts the same faces.
 set -euo pipefail
 repeats=${1:-3}
-secs=${2:-0.2}
+secs=${2:-0.4}
 seed=${3:-1}
 root=$(cd "$(dirname "$0")/.." && pwd)
 export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$root/target}
@@ -33,11 +31,12 @@ sed "s|\.\./geometry/drum.stl|$root/data/geometry/drum.stl|" "$scene" > "$work/r
 grep -v '^motion = ' "$work/rotating.toml" > "$work/static.toml"
 ! grep -q 'motion' "$work/static.toml" || { echo "static scene still moves" >&2; exit 1; }
 echo "machine: $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ //'); load: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
-nice -n 10 "$bin" "$work/rotating.toml" --seed "$seed" --end-time 0.99483767363676785 -q -o "$work/state.csv"
-echo "state: $(($(wc -l < "$work/state.csv") - 1)) particles after 0.995 s of rotation; $repeats pairs of $secs s, 1 thread" >&2
+"$bin" "$work/rotating.toml" --seed "$seed" --end-time 0 -q -o "$work/init.csv"
+echo "init: $(($(wc -l < "$work/init.csv") - 1)) particles; $repeats pairs of $secs s, 1 thread" >&2
 rate() { # dem-run's "… particle-steps/s" from its log
-  nice -n 10 "$bin" "$1" --seed "$seed" --init "$work/state.csv" --end-time "$secs" --threads 1 -o /dev/null 2>&1 \
-    | sed -n 's/^dem-run: t = .* \([0-9.e+-]*\) particle-steps\/s .*/\1/p' | tail -1
+  nice -n 10 "$bin" "$1" --seed "$seed" --init "$work/init.csv" --end-time "$secs" --threads 1 -o /dev/null \
+    > "$work/log.txt" 2>&1 || { cat "$work/log.txt" >&2; exit 1; }
+  sed -n 's/^dem-run: t = .* \([0-9.e+-]*\) particle-steps\/s .*/\1/p' "$work/log.txt" | tail -1
 }
 rot_all=()
 sta_all=()

@@ -20,7 +20,8 @@
 #     dynamic angle of repose (crates/study/src/validation/drum.rs) and the radial segregation
 #     index, writes docs/validation/drum.csv, prints the steady-state angles with their
 #     spread, and draws drum_angle.png and drum_segregation.png.
-# Every run is timed (wall and user CPU, on stderr). KEEP=DIR keeps the snapshots there.
+# Every run is timed (wall and user CPU, on stderr). KEEP=DIR keeps the snapshots there;
+# NO_BASE=1 leaves out the third run (rotating_drum.toml).
 set -euo pipefail
 seeds=${1:-"1"}
 tend=${2:-3.0}
@@ -92,6 +93,7 @@ with open(os.path.join(dst, "frames.csv"), "w") as idx:
         idx.write(f"{k},{step * dt!r},{step},{len(rows)},{name}\n")
 PY
   rm -f "$dir"/lig/drum.*.dump
+  [ -z "${NO_BASE:-}" ] || continue
   TIMEFORMAT="seed $seed polydem (rotating_drum.toml): wall %R s, user %U s"
   sed "s|\.\./geometry/drum.stl|$root/data/geometry/drum.stl|" "$base" > "$dir/base.toml"
   time nice -n 10 "$bin/dem-run" "$dir/base.toml" --seed "$seed" --init "$dir/init.csv" --end-time "$tend" -q \

@@ -50,3 +50,57 @@ fn the_drum_peer_scene_is_the_drum_scene_but_for_damping_and_integrator() {
     p.run.integrator = b.run.integrator;
     assert_eq!(p, b);
 }
+
+/// The claims of docs/validation/drum.md about the committed `docs/validation/drum.csv`
+/// (scripts/validate_drum_vs_liggghts.sh, seed 1, 3 s): the numbers the page prints are the
+/// file's, rounded as printed.
+#[test]
+fn the_committed_drum_runs_say_what_the_page_says() {
+    use polydem_study::validation::drum;
+    let frames = drum::read_csv(&repo().join("docs/validation/drum.csv")).unwrap();
+    assert_eq!(
+        drum::runs(&frames),
+        vec![("polydem".to_owned(), 1), ("liggghts".to_owned(), 1)]
+    );
+    let round1 = |x: f64| (x * 10.0).round() / 10.0;
+    // "polydem 34.3° ± 1.2°, LIGGGHTS 34.5° ± 1.3° over the 41 frames from 1 s to 3 s".
+    let (pm, psd, pn) = drum::steady_angle(&frames, "polydem", 1).unwrap();
+    let (lm, lsd, ln) = drum::steady_angle(&frames, "liggghts", 1).unwrap();
+    assert_eq!((round1(pm), round1(psd), pn), (34.3, 1.2, 41));
+    assert_eq!((round1(lm), round1(lsd), ln), (34.5, 1.3, 41));
+    // "they differ by 0.2°, within the issue's 2° and well within one frame-to-frame sd".
+    assert_eq!(round1((lm - pm).abs()), 0.2);
+    assert!((lm - pm).abs() < 2.0 && (lm - pm).abs() < psd.min(lsd));
+    // "in both, every steady frame's surface rises towards −x (the drum turns +y)".
+    for code in ["polydem", "liggghts"] {
+        let r = drum::run(&frames, code, 1);
+        assert!(
+            r.iter()
+                .filter(|f| f.time >= drum::STEADY_FROM - 1e-3)
+                .all(|f| f.angle_deg < 0.0)
+        );
+    }
+    // "S(t) of the two codes agree within 0.02 rms (0.045 at most) while it swings from
+    // −0.59 to +0.17: the initial layering turned over, no steady core in one revolution".
+    let (p, l) = (
+        drum::run(&frames, "polydem", 1),
+        drum::run(&frames, "liggghts", 1),
+    );
+    assert_eq!(p.len(), l.len());
+    let d: Vec<f64> = p
+        .iter()
+        .zip(&l)
+        .map(|(a, b)| a.segregation - b.segregation)
+        .collect();
+    let rms = (d.iter().map(|x| x * x).sum::<f64>() / d.len() as f64).sqrt();
+    let max = d.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(rms < 0.02 && max < 0.05, "rms {rms}, max {max}");
+    let s: Vec<f64> = p.iter().map(|f| f.segregation).collect();
+    let (lo, hi) = s
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let round2 = |x: f64| (x * 100.0).round() / 100.0;
+    assert_eq!((round2(lo), round2(hi)), (-0.59, 0.17));
+}

@@ -807,7 +807,10 @@ pub fn drum_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
         format!("steady frames: t ≥ {} s", drum::STEADY_FROM),
         GREY,
         Style::Line,
-        vec![(drum::STEADY_FROM, 0.0), (drum::STEADY_FROM, a_hi * 1.15 + 1.0)],
+        vec![
+            (drum::STEADY_FROM, 0.0),
+            (drum::STEADY_FROM, a_hi * 1.15 + 1.0),
+        ],
     ));
     let pad = 0.1 * (s_hi - s_lo).max(0.01);
     let img = figure(
@@ -815,7 +818,8 @@ pub fn drum_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
             "polydem's rotating drum beside LIGGGHTS 3.8, from the same initial particles",
             &[
                 "drum R 50 mm, L 30 mm, 2 rad/s about y (Fr 0.02); 2 161 spheres of 3 mm and 648 of 4.5 mm; LSD kn 5000 N/m, e 0.6, μ 0.4",
-                "angle: a line fitted to the highest particle per 4.5 mm x bin in the mid-plane slab |y| ≤ 7.5 mm, |x| ≤ 30 mm; S = 1 − (mean distance of the small) / (mean distance of the large) from the bed's centre",
+                "angle: a line fitted to the highest particle per 4.5 mm x bin in the mid-plane slab |y| ≤ 7.5 mm, |x| ≤ 30 mm",
+                "S = 1 − (mean distance of the small ones) / (mean distance of the large ones), distances in x–z from the charge's centre",
             ],
         ),
         &[

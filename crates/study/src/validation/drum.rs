@@ -422,8 +422,8 @@ mod tests {
             // moves the least-squares slope by at most ē·Σ|x_i − x̄|/Σ(x_i − x̄)², which for
             // evenly spaced bins over ±L is ≈ 1.5/L; the angle moves by cos²θ times that.
             let e = 0.5 * h * (1.0 + theta.to_radians().tan().abs());
-            let tol = (1.5 * e / DRUM.fit_half_width * theta.to_radians().cos().powi(2))
-                .to_degrees();
+            let tol =
+                (1.5 * e / DRUM.fit_half_width * theta.to_radians().cos().powi(2)).to_degrees();
             assert!(
                 (s.angle_deg - theta).abs() <= tol,
                 "θ {theta}: fitted {} (tolerance {tol})",
