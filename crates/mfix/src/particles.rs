@@ -94,6 +94,117 @@ pub fn read_particle_input(
     } else {
         read_v1(&lines, file, particles)?
     };
+    table(rows, file, phases)
+}
+
+/// Read MFiX 25's `particle_input.csv` text (MFiX reads it before `particle_input.dat`):
+/// a header row naming the columns (case-insensitive: `x` with `y`, `z` after it, `phase_id`,
+/// `diameter`, `density`, `u` with `v`, `w` after it; others such as `usr_var1`, `t_s`,
+/// `species1` are not read), then one particle per row. A missing `phase_id` is phase 1
+/// (one phase only, as MFiX), a missing `diameter` or `density` the phase's D_P0 or RO_S0, a
+/// missing velocity zero. With the deck's `particles` = N, the first N rows (MFiX: fewer
+/// rows than N is an error).
+///
+/// # Errors
+/// [`DeckError::Syntax`] naming the line and column, as [`read_particle_input`].
+pub fn read_particle_csv(
+    text: &str,
+    file: &str,
+    particles: Option<u64>,
+    phases: &[PhaseRef],
+) -> Result<ParticleTable, DeckError> {
+    let mut lines = text.lines().enumerate();
+    let Some((_, head)) = lines.next() else {
+        return Err(err(file, 1, "no header row".into()));
+    };
+    let names: Vec<String> = head
+        .split(',')
+        .map(|c| c.trim().trim_matches('"').trim().to_ascii_lowercase())
+        .collect();
+    let col = |n: &str| names.iter().position(|c| c == n);
+    let Some(x) = col("x") else {
+        return Err(err(
+            file,
+            1,
+            format!("no column `x` (the coordinates x, y, z; MFiX: missing particle coordinates); the header is {head:?}"),
+        ));
+    };
+    let pid = col("phase_id");
+    if pid.is_none() && phases.len() > 1 {
+        return Err(err(
+            file,
+            1,
+            "no column `phase_id`, which MFiX requires with several solids phases".into(),
+        ));
+    }
+    let (dia, den, u) = (col("diameter"), col("density"), col("u"));
+    let mut rows = Vec::new();
+    for (k, l) in lines {
+        if particles.is_some_and(|n| rows.len() as u64 >= n) {
+            break;
+        }
+        if l.trim().is_empty() {
+            continue;
+        }
+        let line = k + 1;
+        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            return Err(err(
+                file,
+                line,
+                format!("{} columns, the header has {}", cells.len(), names.len()),
+            ));
+        }
+        let get = |c: usize, field: &str| number(cells[c], file, line, field);
+        let phase = match pid {
+            Some(c) => {
+                let m = get(c, "phase_id")?;
+                if m.fract() != 0.0 || m < 1.0 {
+                    return Err(err(file, line, format!("phase_id: `{}` is not a phase number", cells[c])));
+                }
+                m as u32
+            }
+            None => 1,
+        };
+        let pref = phases.get(phase as usize - 1);
+        let d = match dia {
+            Some(c) => get(c, "diameter")?,
+            None => pref.map_or(f64::NAN, |p| p.d_p0),
+        };
+        let rho = match den {
+            Some(c) => get(c, "density")?,
+            None => pref.map_or(f64::NAN, |p| p.density),
+        };
+        let vel = match u {
+            Some(c) if c + 2 < cells.len() => [get(c, "u")?, get(c + 1, "v")?, get(c + 2, "w")?],
+            _ => [0.0; 3],
+        };
+        if x + 2 >= cells.len() {
+            return Err(err(file, line, "the coordinates need x, y, z in three columns".into()));
+        }
+        rows.push(Row {
+            line,
+            pos: [get(x, "x")?, get(x + 1, "y")?, get(x + 2, "z")?],
+            d,
+            rho,
+            phase: Some(phase),
+            vel,
+        });
+    }
+    if let Some(n) = particles
+        && (rows.len() as u64) < n
+    {
+        return Err(err(
+            file,
+            text.lines().count(),
+            format!("particles = {n} in the deck, but the file has only {} (MFiX: \"Expecting {n} particles\")", rows.len()),
+        ));
+    }
+    table(rows, file, phases)
+}
+
+/// The particles of `rows`, their phases found and checked.
+fn table(rows: Vec<Row>, file: &str, phases: &[PhaseRef]) -> Result<ParticleTable, DeckError> {
     let mut t = ParticleTable::default();
     for (k, r) in rows.into_iter().enumerate() {
         let phase = match r.phase {

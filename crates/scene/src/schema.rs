@@ -762,6 +762,15 @@ pub struct Run {
     /// Verlet skin, m (default 0.2 × the smallest diameter).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub skin: Option<f64>,
+    /// Initial particles may overlap by up to this fraction of the smaller diameter of the
+    /// pair (default none: any overlap is refused). MFiX runs `particle_input` files with
+    /// small overlaps (a bed saved from an earlier run); their springs push them apart.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_overlap: Option<f64>,
+    /// The stability guard's overlap limit, a fraction of the smaller diameter (default 0.2):
+    /// a run stops when an overlap exceeds it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_overlap: Option<f64>,
 }
 
 fn default_integrator() -> IntegratorKw {

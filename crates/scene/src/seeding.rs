@@ -141,7 +141,17 @@ impl Scene {
                 });
             }
         }
-        if let Some((a, b, dist, radii, count)) = overlaps(t) {
+        let tol = match self.file.run.initial_overlap {
+            None => 0.0,
+            Some(f) if (0.0..0.5).contains(&f) => f,
+            Some(f) => {
+                return Err(crate::invalid(
+                    "run.initial_overlap",
+                    format!("must be in [0, 0.5) (a fraction of the smaller diameter; got {f})"),
+                ));
+            }
+        };
+        if let Some((a, b, dist, radii, count)) = overlaps(t, tol) {
             return Err(SceneError::Overlap {
                 a,
                 b,
@@ -200,8 +210,8 @@ pub(crate) fn lattice_kind(k: LatticeKw) -> LatticeKind {
 /// Overlapping pairs of a table: the first pair found (ids, distance, radii sum) and the
 /// count, or `None`. A pair overlaps when its centre distance is below the sum of radii by
 /// more than 1e-9 of it (round-off in written coordinates is far smaller: CSV floats are
-/// exact).
-fn overlaps(t: &ParticleTable) -> Option<(u64, u64, f64, f64, usize)> {
+/// exact) plus `tol` × the smaller diameter (`[run] initial_overlap`).
+fn overlaps(t: &ParticleTable, tol: f64) -> Option<(u64, u64, f64, f64, usize)> {
     let n = t.len();
     let dmax = t.d.iter().copied().fold(0.0, f64::max);
     if n < 2 || !(dmax > 0.0) {
@@ -230,7 +240,8 @@ fn overlaps(t: &ParticleTable) -> Option<(u64, u64, f64, f64, usize)> {
                         let pj = t.pos(j);
                         let d2: f64 = (0..3).map(|a| (pi[a] - pj[a]).powi(2)).sum();
                         let rs = 0.5 * (t.d[i] + t.d[j]);
-                        if d2 < (rs * (1.0 - 1e-9)).powi(2) {
+                        let allowed = tol * t.d[i].min(t.d[j]);
+                        if d2 < (rs * (1.0 - 1e-9) - allowed).powi(2) {
                             count += 1;
                             if first.is_none() {
                                 first = Some((t.id[i], t.id[j], d2.sqrt(), rs));

@@ -65,6 +65,9 @@ impl Scene {
         };
         cfg.threads = f.run.threads;
         cfg.skin = f.run.skin;
+        if let Some(m) = f.run.max_overlap {
+            cfg.guard.max_overlap_fraction = m;
+        }
         // Renumber the particles in cell order every 1000 steps (as LIGGGHTS' `atom_modify
         // sort` does by default): outputs go by id, so only the speed shows it.
         cfg.sort_every = 1000;

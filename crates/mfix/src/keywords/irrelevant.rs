@@ -712,12 +712,8 @@ pub const IRRELEVANT: &[Irrelevant] = &[
         ],
     },
     Irrelevant {
-        reason: "settings that act only together with a feature polydem refuses when it is on (keyframes, moving walls and internal surfaces, cohesion, Lees–Edwards boundaries), so alone they change nothing",
+        reason: "an 'STL' internal surface's region box and MFiX's facet re-binning: MFiX reads is_NNNN.stl whole (the box only places it in the GUI) and re-bins the moving facets into its search grid every is_rebin_n steps, while polydem finds a moving mesh's contacts from its exact pose; is_pc and is_vel_s act on the gas",
         keys: &[
-            "omega_unit",
-            "bc_wall_rot_center",
-            "is_wall_rot_center",
-            "des_rigid_motion_rot_center",
             "is_rebin_n",
             "is_x_w",
             "is_x_e",
@@ -727,6 +723,16 @@ pub const IRRELEVANT: &[Irrelevant] = &[
             "is_z_t",
             "is_pc",
             "is_vel_s",
+        ],
+    },
+    Irrelevant {
+        reason: "storage for user particle variables (des_usr_var, particle_input's usr_var columns): only MFiX's user routines read or write them, and call_usr = .True. is refused",
+        keys: &["des_usr_var_size"],
+    },
+    Irrelevant {
+        reason: "settings that act only together with a feature polydem refuses when it is on (rigid particle groups, cohesion, Lees–Edwards boundaries), so alone they change nothing",
+        keys: &[
+            "des_rigid_motion_rot_center",
             "hamaker_constant",
             "wall_hamaker_constant",
             "vdw_inner_cutoff",

@@ -19,6 +19,7 @@ mod used;
 
 pub use irrelevant::IRRELEVANT;
 pub use refused::{GUARDS, REFUSED};
+pub(crate) use refused::RIGID;
 pub use used::USED;
 
 use crate::parse::Value;

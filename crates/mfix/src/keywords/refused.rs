@@ -4,7 +4,8 @@
 
 use super::{Harmless, Refusal};
 
-const MOVING: &str = "moving walls (MFiX 24.2+: a wall's velocity or rotation, keyframe-driven or constant) are not supported yet; the moving-walls issue adds them";
+/// Rigid particle groups: refused by name until polydem builds them.
+pub(crate) const RIGID: &str = "rigid particle groups (MFiX 25's des_rigid_motion: particles moved as one rigid body at a prescribed velocity and rotation) are not built yet in polydem";
 const CELL_MONITOR: &str = "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)";
 const AVERAGED: &str = "time-averaged monitors (_tavg.csv) are not written; average the CSV's rows";
 const USER: &str = "it needs MFiX's user routines (usr*.f), which polydem cannot run";
@@ -13,42 +14,19 @@ const INDEX_REGION: &str = "a region given by fluid-cell indices needs MFiX's gr
 /// Keywords refused when set away from their inactive value: features polydem does not have.
 pub const REFUSED: &[Refusal] = &[
     Refusal {
-        reason: "keyframes (MFiX 24.2+: time tables driving keywords, here wall motion) are not supported yet; the moving-walls issue adds them",
-        harmless: Harmless::False,
-        keys: &["keyframe"],
-    },
-    Refusal {
-        reason: "keyframes (MFiX 24.2+: time tables driving keywords, here wall motion) are not supported yet; the moving-walls issue adds them",
-        harmless: Harmless::Never,
-        keys: &["kf_keyword", "kf_interp"],
-    },
-    Refusal {
-        reason: MOVING,
-        harmless: Harmless::Number(0.0),
-        keys: &[
-            "bc_wall_vel",
-            "bc_wall_omega",
-            "is_wall_vel",
-            "is_wall_omega",
-            "des_bc_uw_s",
-            "des_bc_vw_s",
-            "des_bc_ww_s",
-        ],
-    },
-    Refusal {
-        reason: "rigid-body motion of particles (MFiX 25's des_rigid_motion: particles moved at a given velocity) is not supported yet; the moving-walls issue adds it",
+        reason: RIGID,
         harmless: Harmless::False,
         keys: &["des_rigid_motion"],
     },
     Refusal {
-        reason: "rigid-body motion of particles (MFiX 25's des_rigid_motion: particles moved at a given velocity) is not supported yet; the moving-walls issue adds it",
+        reason: RIGID,
         harmless: Harmless::Number(0.0),
         keys: &["des_rigid_motion_vel", "des_rigid_motion_omega"],
     },
     Refusal {
-        reason: "internal surfaces are not supported yet: polydem's walls are the geometry STL and the domain faces (an 'STL' internal surface, e.g. MFiX 25's rotating paddles, comes with the moving-walls issue; a fixed one can be merged into the geometry STL)",
-        harmless: Harmless::Never,
-        keys: &["is_type"],
+        reason: "a moving solids wall velocity of a domain-face BC (des_bc_uw_s …) is not supported: in MFiX 25 a moving wall is a CG_ wall (its STL) with bc_wall_vel / bc_wall_omega",
+        harmless: Harmless::Number(0.0),
+        keys: &["des_bc_uw_s", "des_bc_vw_s", "des_bc_ww_s"],
     },
     Refusal {
         reason: INDEX_REGION,
@@ -152,7 +130,7 @@ pub const REFUSED: &[Refusal] = &[
     Refusal {
         reason: USER,
         harmless: Harmless::Never,
-        keys: &["des_usr_var_size", "monitor_des_usr_var"],
+        keys: &["monitor_des_usr_var"],
     },
     Refusal {
         reason: "user property and source routines (usr_ros, usr_rog, … call_usr_source) need MFiX's user routines (usr_prop.f, usr_src.f), which polydem cannot run",
@@ -307,6 +285,11 @@ pub const REFUSED: &[Refusal] = &[
 
 /// Used keywords whose value polydem cannot honour, refused away from their inactive value.
 pub const GUARDS: &[Refusal] = &[
+    Refusal {
+        reason: "only 'STL' internal surfaces (is_NNNN.stl, fixed or moving walls for the particles) are read; MFiX's other internal surfaces act on the gas, which polydem does not solve, or are not walls polydem can build",
+        harmless: Harmless::Text("STL"),
+        keys: &["is_type"],
+    },
     Refusal {
         reason: "polydem works in SI units: convert the deck",
         harmless: Harmless::Text("SI"),

@@ -167,4 +167,16 @@ pub const USED: &[&str] = &[
     "tz_stl",
     "flip_stl_normals",
     "call_usr",
+    // Moving walls (MFiX 24.2+): keyframes, wall surface velocities, internal-surface STLs.
+    "keyframe",
+    "kf_keyword",
+    "kf_interp",
+    "omega_unit",
+    "bc_wall_vel",
+    "bc_wall_omega",
+    "bc_wall_rot_center",
+    "is_type",
+    "is_wall_vel",
+    "is_wall_omega",
+    "is_wall_rot_center",
 ];

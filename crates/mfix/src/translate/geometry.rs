@@ -82,15 +82,20 @@ fn fnv(bytes: &[u8]) -> u64 {
     })
 }
 
-/// Write `bytes` as the deck's generated STL; the path as the scene names it.
-fn write_generated(cx: &Ctx, bytes: &[u8]) -> Result<(String, PathBuf), DeckError> {
+/// Write `bytes` as the deck's generated STL (`tag` names which: "" for the wall mesh,
+/// `.is_0001` for another); the path as the scene names it.
+fn write_generated(cx: &Ctx, bytes: &[u8], tag: &str) -> Result<(String, PathBuf), DeckError> {
     let stem = Path::new(&cx.deck.file)
         .file_stem()
         .map_or_else(|| "deck".to_owned(), |s| s.to_string_lossy().into_owned());
+    let stem = format!("{stem}{tag}");
     let name = format!("{stem}{GEOMETRY_SUFFIX}");
     let beside = cx.dir.join(&name);
     let same = |p: &Path| std::fs::read(p).is_ok_and(|b| b == bytes);
-    if same(&beside) || std::fs::write(&beside, bytes).is_ok() {
+    // A folder whose mode forbids writing is left alone even where the process could write
+    // it anyway (root): shared, read-only decks stay as they are.
+    let writable = std::fs::metadata(cx.dir).is_ok_and(|m| !m.permissions().readonly());
+    if same(&beside) || (writable && std::fs::write(&beside, bytes).is_ok()) {
         return Ok((name, beside));
     }
     let dir = std::env::temp_dir().join("polydem-mfix");
@@ -168,10 +173,46 @@ pub(super) fn section(cx: &Ctx) -> Result<Noted<Walls>, DeckError> {
             }
         }
     };
-    let (mut m, shown, file) = match source {
+    let (m, shown, file) = match source {
         Source::File(p, rel) => (read(cx, &p)?, p.display().to_string(), Some((p, rel))),
         Source::Built(m) => (m, "the GUI geometry".to_owned(), None),
     };
+    let (stl, wall) = prepare(cx, m, &shown, file, "", &mut notes)?;
+    Ok((
+        Walls {
+            stl: Some(stl),
+            wall: Some(wall),
+        },
+        notes,
+    ))
+}
+
+/// Another STL beside the deck (a BC's `geometry_NNNN.stl`, an internal surface's
+/// `is_NNNN.stl`), read and prepared as the wall mesh is: the path as the scene names it,
+/// and its wall.
+pub(super) fn other_stl(
+    cx: &Ctx,
+    rel: &str,
+    notes: &mut Vec<String>,
+) -> Result<(String, WallMesh), DeckError> {
+    let p = cx.dir.join(rel);
+    let m = read(cx, &p)?;
+    let tag = format!(".{}", rel.trim_end_matches(".stl"));
+    prepare(cx, m, &p.display().to_string(), Some((p, rel.to_owned())), &tag, notes)
+}
+
+/// A mesh as MFiX's solver runs it: the STL placement keywords applied, normals flipped on
+/// request, facets of zero area dropped; written beside the deck (`<deck><tag>.polydem.stl`)
+/// when it differs from its file (`file`: the file and its path as the scene names it).
+fn prepare(
+    cx: &Ctx,
+    mut m: MeshData,
+    shown: &str,
+    file: Option<(PathBuf, String)>,
+    tag: &str,
+    notes: &mut Vec<String>,
+) -> Result<(String, WallMesh), DeckError> {
+    let shown = shown.to_owned();
     let mut changed = file.is_none();
     // MFiX's solver places every STL it reads: v·scale_stl + (tx_stl, ty_stl, tz_stl).
     let scale = cx.real("scale_stl", &[])?.unwrap_or(1.0);
@@ -235,7 +276,7 @@ pub(super) fn section(cx: &Ctx) -> Result<Noted<Walls>, DeckError> {
             let mut bytes = Vec::new();
             polydem_geometry::write_stl_ascii_to(&mut bytes, &m, "polydem")
                 .map_err(|e| geometry_err(cx, &shown, e))?;
-            let (name, path) = write_generated(cx, &bytes)?;
+            let (name, path) = write_generated(cx, &bytes, tag)?;
             notes.push(format!(
                 "geometry: the wall mesh as polydem runs it ({} facets) is written to {}",
                 m.triangles.len(),
@@ -248,14 +289,9 @@ pub(super) fn section(cx: &Ctx) -> Result<Noted<Walls>, DeckError> {
             (name, wall)
         }
     };
-    Ok((
-        Walls {
-            stl: Some(stl),
-            wall: Some(wall),
-        },
-        notes,
-    ))
+    Ok((stl, wall))
 }
+
 
 /// The note for an STL that no CG_ wall BC names (it is a wall all the same).
 pub(super) fn unnamed_wall_note(cg_walls: &[u32], walls: &Walls) -> Option<String> {

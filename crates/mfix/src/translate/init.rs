@@ -121,7 +121,13 @@ pub(super) fn particle_input(
     if gener || n_particles == Some(0.0) {
         return Ok((None, Vec::new()));
     }
-    let path = cx.dir.join("particle_input.dat");
+    // MFiX 25 reads particle_input.csv first, then particle_input.dat.
+    let csv = cx.dir.join("particle_input.csv");
+    let (path, is_csv) = if csv.is_file() {
+        (csv, true)
+    } else {
+        (cx.dir.join("particle_input.dat"), false)
+    };
     let name = path.display().to_string();
     let text = std::fs::read_to_string(&path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
@@ -129,7 +135,7 @@ pub(super) fn particle_input(
                 "gener_part_config",
                 &[],
                 format!(
-                    "is .False., so the particles come from {name}, which does not exist (MFiX Error 1100; set particles = 0 to start empty)"
+                    "is .False., so the particles come from particle_input.csv or {name}, neither of which exists (MFiX: DEM particle input file not found; set particles = 0 to start empty)"
                 ),
             )
         } else {
@@ -145,17 +151,85 @@ pub(super) fn particle_input(
             density: solids.rho[k],
         })
         .collect();
-    let t = crate::particles::read_particle_input(
-        &text,
-        &name,
-        n_particles.map(|n| n.max(0.0) as u64),
-        &refs,
-    )?;
+    let n = n_particles.map(|n| n.max(0.0) as u64);
+    let t = if is_csv {
+        crate::particles::read_particle_csv(&text, &name, n, &refs)?
+    } else {
+        crate::particles::read_particle_input(&text, &name, n, &refs)?
+    };
+    let file = if is_csv {
+        "particle_input.csv"
+    } else {
+        "particle_input.dat"
+    };
     let note = format!(
-        "initial particles: {} from particle_input.dat (gener_part_config = .False.); a scene cannot hold them: run the TOML with --init and a particles CSV",
-        t.len()
+        "initial particles: {} from {file} (gener_part_config = .False.{}); a scene cannot hold them: run the TOML with --init and a particles CSV",
+        t.len(),
+        n.map_or_else(String::new, |n| format!(", particles = {n}: the first {n} rows"))
     );
-    Ok((Some(t), vec![note]))
+    let mut notes = vec![note];
+    let worst = max_overlap(&t);
+    if worst > 0.0 {
+        notes.push(format!(
+            "initial particles from {file} overlap by up to {:.3} % of the smaller diameter (MFiX runs them: the springs push them apart); the scene allows it ([run] initial_overlap)",
+            100.0 * worst
+        ));
+    }
+    Ok((Some(t), notes))
+}
+
+/// The largest overlap of a particle of `t` with a wall, as a fraction of its diameter (0
+/// when none touches one).
+pub(super) fn max_wall_overlap(
+    t: &polydem_core::ParticleTable,
+    walls: &[&polydem_geometry::WallMesh],
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    for k in 0..t.len() {
+        let r = 0.5 * t.d[k];
+        let p = polydem_geometry::Point3::from(t.pos(k));
+        for w in walls {
+            if let Some(dist) = w.distance_up_to(&p, r) {
+                worst = worst.max((r - dist) / t.d[k]);
+            }
+        }
+    }
+    worst
+}
+
+/// The largest overlap of two particles of `t` as a fraction of the smaller diameter (0 when
+/// none overlap).
+pub(super) fn max_overlap(t: &polydem_core::ParticleTable) -> f64 {
+    use std::collections::HashMap;
+    let dmax = t.d.iter().copied().fold(0.0, f64::max);
+    if t.len() < 2 || !(dmax > 0.0) {
+        return 0.0;
+    }
+    let cell = |k: usize| -> [i64; 3] { t.pos(k).map(|x| (x / dmax).floor() as i64) };
+    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+    for k in 0..t.len() {
+        grid.entry(cell(k)).or_default().push(k);
+    }
+    let mut worst: f64 = 0.0;
+    for i in 0..t.len() {
+        let (c, pi) = (cell(i), t.pos(i));
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for &j in grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]).into_iter().flatten() {
+                        if j <= i {
+                            continue;
+                        }
+                        let pj = t.pos(j);
+                        let dist = (0..3).map(|a| (pi[a] - pj[a]).powi(2)).sum::<f64>().sqrt();
+                        let gap = 0.5 * (t.d[i] + t.d[j]) - dist;
+                        worst = worst.max(gap / t.d[i].min(t.d[j]));
+                    }
+                }
+            }
+        }
+    }
+    worst
 }
 
 /// The scene's `[[init]]`: one lattice per (IC, phase), inside the STL with MFiX's

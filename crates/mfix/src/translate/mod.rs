@@ -14,11 +14,15 @@
 //! | `CG_PO`/`CG_MI` flush with a domain face | a PO/MI on that face, as MFiX converts them |
 //! | `cyclic_x/y/z` | `[domain] periodic` (those faces are not walls; a BC on one is refused) |
 //! | `vtk_dt` | `[output] frame_interval` |
+//! | `keyframe(n)`, `kf_keyword(n,col)`, `kf_interp(n)` (`.KF/keyframe_NNNN.csv`), `omega_unit` | table signals (`{ table, column, interp, scale }`) on the keyword each column drives; ω in rad/s |
+//! | `bc_wall_vel`, `bc_wall_omega`, `bc_wall_rot_center` on a CG_ wall | `[geometry] surface`; with several CG walls moving differently, the static `geometry_NNNN.stl` is `[geometry]` and each moving one a `[[geometry.mesh]]` with its `surface` |
+//! | `is_type = 'STL'` (`is_NNNN.stl`), `is_wall_vel`, `is_wall_omega`, `is_wall_rot_center` | `[[geometry.mesh]]` with `motion = [translate, rotate z, rotate y, rotate x]` (MFiX's R_z·R_y·R_x about the centre plus the translation) |
+//! | `particle_input.csv` (MFiX 25) or `particle_input.dat` | the initial particles |
 
 //!
 //! One file per deck section, each a function of the shared [`context`] returning its part
 //! of the scene and its notes: [`gas`] (a coupled deck is refused first), [`verdict`]
-//! (refusals, then keywords MFiX does not have), [`run`], [`domain`], [`geometry`], [`phases`] (with [`psd`]), [`init`], [`bc`] (with
+//! (refusals, then keywords MFiX does not have), [`run`], [`domain`], [`geometry`] (with [`motion`]: keyframes and moving walls), [`phases`] (with [`psd`]), [`init`], [`bc`] (with
 //! [`inlets`] and [`outlets`]), [`contact`] (and DTSOLID), [`monitors`], [`output`];
 //! [`translate`] calls them in that order and assembles the scene.
 
@@ -31,6 +35,7 @@ mod geometry;
 mod init;
 mod inlets;
 mod monitors;
+mod motion;
 mod outlets;
 mod output;
 mod phases;
@@ -145,7 +150,9 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     let (run, n) = run::section(&cx)?;
     notes.extend(n);
     let domain = domain::section(&cx, periodic)?;
-    let (walls, n) = geometry::section(&cx)?;
+    let (mut walls, n) = geometry::section(&cx)?;
+    notes.extend(n);
+    let (moving, n) = motion::section(&cx, &mut walls)?;
     notes.extend(n);
     let solids = phases::solids(&cx)?;
     // The ICs and BCs carrying each phase give its PSD.
@@ -178,6 +185,30 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             "is 0 (start empty) but an IC seeds particles",
         ));
     }
+    // particle_input's overlaps (a bed saved by an earlier run, walls placed after it): MFiX
+    // runs them, its springs pushing them apart; the scene allows them, and the guard's
+    // overlap limit is raised above the largest at t = 0 when that exceeds its 0.2.
+    let (initial_overlap, max_overlap) = match &initial {
+        None => (None, None),
+        Some(t) => {
+            let pairs = init::max_overlap(t);
+            let mut all: Vec<&polydem_geometry::WallMesh> = walls.wall.iter().collect();
+            all.extend(moving.walls.iter());
+            let wall = init::max_wall_overlap(t, &all);
+            let worst = pairs.max(wall);
+            let limit = (worst > 0.2).then(|| ((1.25 * worst * 100.0).ceil() / 100.0).min(0.9));
+            if let Some(l) = limit {
+                notes.push(format!(
+                    "initial particles overlap the walls by up to {:.3} of a diameter at t = 0 (MFiX runs them); the stability guard's overlap limit is raised from 0.2 to {l} ([run] max_overlap, 1.25 × that overlap)",
+                    wall
+                ));
+            }
+            (
+                (pairs > 0.0).then(|| ((pairs * 1e4).ceil() + 1.0) / 1e4),
+                limit,
+            )
+        }
+    };
     let title = cx
         .entry("description", &[])
         .map(|e| e.value.to_string().trim_matches('\'').to_owned())
@@ -196,6 +227,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             one_sided: true,
             contain: true,
             planes: bcs.planes,
+            surface: moving.surface.clone(),
+            meshes: moving.meshes.clone(),
             ..Geometry::default()
         },
         phases: phase_set.phases,
@@ -222,6 +255,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             threads: 1,
             seed: 0,
             skin: None,
+            initial_overlap,
+            max_overlap,
         },
     };
     Ok(Translation {
