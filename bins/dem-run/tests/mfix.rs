@@ -267,3 +267,141 @@ fn ppo_true_translates_reports_and_exits_0_without_running() {
     );
     assert!(!hist.exists(), "nothing ran, nothing was written");
 }
+
+// MFiX 25.2.1's moving-equipment decks (../shared/mfix/mfix-25.2.1), run as they are for a
+// short time (issue 23, item 3).
+
+const MFIX25: &str = "../shared/mfix/mfix-25.2.1";
+
+/// The final particles CSV as rows of named columns.
+fn particles(path: &Path) -> Vec<std::collections::HashMap<String, f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(|c| c.parse::<f64>().unwrap()))
+                .collect()
+        })
+        .collect()
+}
+
+/// Run `deck` to `end` s; the final particles and the summary.
+fn run_deck(
+    deck: &str,
+    end: &str,
+    name: &str,
+) -> (Vec<std::collections::HashMap<String, f64>>, String) {
+    let dir = scratch(name);
+    let out = dir.join("final.csv");
+    let o = dem_run()
+        .args([&format!("{MFIX25}/{deck}"), "--end-time", end, "-o"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = ok(&o);
+    // Particles stay inside: no frame had one outside the walls' closure.
+    assert!(
+        err.contains("leaks: 0 frames with particles outside the geometry"),
+        "{err}"
+    );
+    (particles(&out), err)
+}
+
+#[test]
+fn mfix25_rotating_drum_bed_follows_the_keyframed_wall_omega() {
+    // ω(t) of .KF/keyframe_0001.csv: 0 → 2 rev/s at 0.5 s, linearly: 0.48 rev/s at 0.12 s.
+    let (p, err) = run_deck("rotating_drum_3d/rotating_drum.mfx", "0.12", "drum25");
+    assert!(err.contains("1 moving walls"), "{err}");
+    assert!(p.len() > 2000, "{}", p.len());
+    let omega = 2.0 * std::f64::consts::PI * 0.48;
+    // The drum (geometry_0001.stl): radius 50 mm about the z axis through (0, 2 mm), 0 ≤ z ≤
+    // 0.1 m. Every centre stays inside it (a radius 2.5 mm inside, up to 1 % overlap).
+    for r in &p {
+        let rad = (r["x"].powi(2) + (r["y"] - 0.002).powi(2)).sqrt();
+        assert!(rad < 0.05 - 0.0025 * 0.99, "r = {rad}");
+        assert!(r["z"] > 0.0 && r["z"] < 0.1);
+    }
+    // The bed's mean angular velocity about the rotation axis (MFiX's bc_wall_rot_center,
+    // the origin): dragged by the wall's friction in the wall's sense, never faster than the
+    // wall (nothing else drives it), and, the wall having turned for 0.12 s with μ_w = 0.3,
+    // more than 30 % of it (a static wall leaves the settled bed near 0).
+    let mean: f64 = p
+        .iter()
+        .map(|r| (r["x"] * r["vy"] - r["y"] * r["vx"]) / (r["x"].powi(2) + r["y"].powi(2)))
+        .sum::<f64>()
+        / p.len() as f64;
+    assert!(
+        mean > 0.3 * omega && mean < omega,
+        "bed ω {mean} rad/s, wall {omega}"
+    );
+}
+
+#[test]
+fn mfix25_conveyor_carries_particles_at_the_belt_speed() {
+    // The top belt (BC 3, geometry_0003.stl, x 0.39–1.36 m, a shallow trough y −0.20…−0.11 m)
+    // moves at w(t) of .KF/keyframe_0001.csv: 0 until 2 s, −3 m/s from 4 s on.
+    let (p, err) = run_deck("conveyor_3d/conveyor.mfx", "6", "conveyor25");
+    assert!(err.contains("2 moving walls"), "{err}");
+    let on_belt: Vec<_> = p
+        .iter()
+        .filter(|r| r["y"] < -0.1 && r["y"] > -0.21 && r["z"] > -1.0 && r["z"] < 1.0)
+        .collect();
+    assert!(on_belt.len() > 30, "{}", on_belt.len());
+    // The particles roll on the belt without slipping: the velocity of their lowest point,
+    // v_z − R ω_x, is the belt's. The trough's normals are within 22° of +y, so the lever arm
+    // is R·cos ≥ 0.93 R (up to 2 % of the belt speed for a particle on the slope); a particle
+    // that has just struck a neighbour slips for a moment, so 90 % (not all) are held to 2 %
+    // and the mean to 1 %.
+    let contact: Vec<f64> = on_belt.iter().map(|r| r["vz"] - 0.05 * r["wx"]).collect();
+    let mean = contact.iter().sum::<f64>() / contact.len() as f64;
+    assert!(
+        (mean + 3.0).abs() < 0.03,
+        "mean contact point at {mean} m/s"
+    );
+    let held = contact.iter().filter(|c| (**c + 3.0).abs() < 0.06).count();
+    assert!(
+        held * 10 >= contact.len() * 9,
+        "{held} of {}: {contact:?}",
+        contact.len()
+    );
+    for r in &on_belt {
+        // Carried along the belt, between a free sphere's 2V/7 and the belt's V.
+        assert!(r["vz"] < -2.0 * 3.0 / 7.0 && r["vz"] > -3.0, "{}", r["vz"]);
+    }
+}
+
+#[test]
+fn mfix25_mixer_paddles_move_the_bed() {
+    // Two paddle sets (is_0001.stl at z < 0, is_0002.stl at z > 0) turning at +1 and −1 rev/s
+    // about z; 2000 particles from particle_input.csv, at rest.
+    let (p, err) = run_deck("mixer_3d/mixer_dem_3d.mfx", "0.1", "mixer25");
+    assert!(err.contains("2 moving walls"), "{err}");
+    assert_eq!(p.len(), 2000);
+    let omega = 2.0 * std::f64::consts::PI;
+    let mean = |sel: &dyn Fn(f64) -> bool| {
+        let s: Vec<f64> = p
+            .iter()
+            .filter(|r| sel(r["z"]))
+            .map(|r| (r["x"] * r["vy"] - r["y"] * r["vx"]) / (r["x"].powi(2) + r["y"].powi(2)))
+            .collect();
+        s.iter().sum::<f64>() / s.len() as f64
+    };
+    // Each paddle set drags its half of the bed its way, more than 20 % of its speed after
+    // 0.1 s (a tenth of a turn), never faster than the paddles.
+    let neg = mean(&|z| z < -0.03);
+    let pos = mean(&|z| z > 0.03);
+    assert!(neg > 0.2 * omega && neg < omega, "z < 0: {neg}");
+    assert!(pos < -0.2 * omega && pos > -omega, "z > 0: {pos}");
+    for r in &p {
+        // Inside the cylinder (radius 0.1 m about z, |z| ≤ 0.1 m).
+        assert!((r["x"].powi(2) + r["y"].powi(2)).sqrt() < 0.1 && r["z"].abs() < 0.1);
+    }
+}

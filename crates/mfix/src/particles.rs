@@ -126,7 +126,9 @@ pub fn read_particle_csv(
         return Err(err(
             file,
             1,
-            format!("no column `x` (the coordinates x, y, z; MFiX: missing particle coordinates); the header is {head:?}"),
+            format!(
+                "no column `x` (the coordinates x, y, z; MFiX: missing particle coordinates); the header is {head:?}"
+            ),
         ));
     };
     let pid = col("phase_id");
@@ -160,7 +162,11 @@ pub fn read_particle_csv(
             Some(c) => {
                 let m = get(c, "phase_id")?;
                 if m.fract() != 0.0 || m < 1.0 {
-                    return Err(err(file, line, format!("phase_id: `{}` is not a phase number", cells[c])));
+                    return Err(err(
+                        file,
+                        line,
+                        format!("phase_id: `{}` is not a phase number", cells[c]),
+                    ));
                 }
                 m as u32
             }
@@ -180,7 +186,11 @@ pub fn read_particle_csv(
             _ => [0.0; 3],
         };
         if x + 2 >= cells.len() {
-            return Err(err(file, line, "the coordinates need x, y, z in three columns".into()));
+            return Err(err(
+                file,
+                line,
+                "the coordinates need x, y, z in three columns".into(),
+            ));
         }
         rows.push(Row {
             line,
@@ -197,7 +207,10 @@ pub fn read_particle_csv(
         return Err(err(
             file,
             text.lines().count(),
-            format!("particles = {n} in the deck, but the file has only {} (MFiX: \"Expecting {n} particles\")", rows.len()),
+            format!(
+                "particles = {n} in the deck, but the file has only {} (MFiX: \"Expecting {n} particles\")",
+                rows.len()
+            ),
         ));
     }
     table(rows, file, phases)

@@ -92,7 +92,12 @@ fn a_keyframe_drives_the_wall_omega_in_rev_per_s_about_the_rot_center() {
          bc_wall_rot_center(1,1) = 0.005\nbc_wall_rot_center(1,2) = 0.005\n",
     );
     let t = load(&deck).unwrap();
-    let s = t.scene.geometry.surface.clone().expect("the wall's surface moves");
+    let s = t
+        .scene
+        .geometry
+        .surface
+        .clone()
+        .expect("the wall's surface moves");
     assert_eq!(
         s,
         SurfaceKw {
@@ -167,7 +172,10 @@ fn keyframes_mfix_cannot_give_us_are_refused_by_name_with_file_and_line() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("d.mfx:") && e.contains("`keyframe(3)`"), "{e}");
-    assert!(e.contains(".KF/keyframe_0003.csv") && e.contains("does not exist"), "{e}");
+    assert!(
+        e.contains(".KF/keyframe_0003.csv") && e.contains("does not exist"),
+        "{e}"
+    );
     std::fs::create_dir_all(dir.join(".KF")).unwrap();
     std::fs::write(dir.join(".KF/keyframe_0003.csv"), OMEGA_TABLE).unwrap();
     // Line 20 of the deck: BASE has 18 lines, then keyframe(3), then kf_keyword(3,1).
@@ -202,12 +210,18 @@ fn keyframes_mfix_cannot_give_us_are_refused_by_name_with_file_and_line() {
     ))
     .unwrap_err()
     .to_string();
-    assert!(e.contains("bc_wall_omega(7,3)") && e.contains("7 is not a CG_ wall BC"), "{e}");
+    assert!(
+        e.contains("bc_wall_omega(7,3)") && e.contains("7 is not a CG_ wall BC"),
+        "{e}"
+    );
     // Bad values.
     let e = load(&write(&dir, "omega_unit = 'rpm'\n"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("d.mfx:19: `omega_unit`") && e.contains("'RPM' is not a unit"), "{e}");
+    assert!(
+        e.contains("d.mfx:19: `omega_unit`") && e.contains("'RPM' is not a unit"),
+        "{e}"
+    );
     let e = load(&write(
         &dir,
         "keyframe(3) = .T.\nkf_keyword(3,1) = 'bc_wall_vel(1,1)'\nkf_interp(3) = 'cubic'\n",
@@ -260,7 +274,10 @@ fn a_static_vessel_and_a_moving_belt_are_separate_meshes() {
     assert_eq!(g.surface, None);
     assert_eq!(g.meshes.len(), 1);
     let m = &g.meshes[0];
-    assert_eq!((m.name.as_str(), m.stl.as_str()), ("bc_2", "geometry_0002.stl"));
+    assert_eq!(
+        (m.name.as_str(), m.stl.as_str()),
+        ("bc_2", "geometry_0002.stl")
+    );
     assert!(m.motion.is_empty());
     assert_eq!(
         m.surface.as_ref().unwrap().velocity,
@@ -274,12 +291,18 @@ fn a_static_vessel_and_a_moving_belt_are_separate_meshes() {
     // Without its own STL the belt cannot be told from the vessel.
     std::fs::remove_file(dir.join("geometry_0002.stl")).unwrap();
     let e = load(&deck).unwrap_err().to_string();
-    assert!(e.contains("`bc_type(2)`") && e.contains("geometry_0002.stl"), "{e}");
+    assert!(
+        e.contains("`bc_type(2)`") && e.contains("geometry_0002.stl"),
+        "{e}"
+    );
     // A wall velocity on a BC that is not a CG wall.
     let e = load(&write(&dir, "bc_wall_vel(5,1) = 0.5\n"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("d.mfx:19: `bc_wall_vel(5,1) = 0.5`") && e.contains("not a CG_ wall"), "{e}");
+    assert!(
+        e.contains("d.mfx:19: `bc_wall_vel(5,1) = 0.5`") && e.contains("not a CG_ wall"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -295,7 +318,10 @@ fn an_stl_internal_surface_moves_as_mfix_composes_it() {
     let t = load(&deck).unwrap();
     let m = &t.scene.geometry.meshes;
     assert_eq!(m.len(), 1);
-    assert_eq!((m[0].name.as_str(), m[0].stl.as_str()), ("is_1", "is_0001.stl"));
+    assert_eq!(
+        (m[0].name.as_str(), m[0].stl.as_str()),
+        ("is_1", "is_0001.stl")
+    );
     assert!(!m[0].one_sided);
     let c = [0.005; 3];
     assert_eq!(
@@ -330,10 +356,17 @@ fn an_stl_internal_surface_moves_as_mfix_composes_it() {
     let e = load(&write(&dir, "is_type(1) = 'IMPERMEABLE'\n"))
         .unwrap_err()
         .to_string();
-    assert!(e.contains("d.mfx:19: `is_type(1) = 'IMPERMEABLE'`") && e.contains("'STL'"), "{e}");
+    assert!(
+        e.contains("d.mfx:19: `is_type(1) = 'IMPERMEABLE'`") && e.contains("'STL'"),
+        "{e}"
+    );
+    let deck = write(&dir, "is_type(1) = 'STL'\n");
     std::fs::remove_file(dir.join("is_0001.stl")).unwrap();
     let e = load(&deck).unwrap_err().to_string();
-    assert!(e.contains("`is_type(1)`") && e.contains("is_0001.stl"), "{e}");
+    assert!(
+        e.contains("`is_type(1)`") && e.contains("is_0001.stl"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -371,12 +404,18 @@ fn particle_input_csv_gives_the_initial_particles() {
         .replace("particles = 2", "particles = 4");
     std::fs::write(&p, short).unwrap();
     let e = load(&p).unwrap_err().to_string();
-    assert!(e.contains("particle_input.csv") && e.contains("only 3"), "{e}");
+    assert!(
+        e.contains("particle_input.csv") && e.contains("only 3"),
+        "{e}"
+    );
     std::fs::write(
         dir.join("particle_input.csv"),
         "x,y,z,diameter\n0.002,0.003,0.004,0.001\n0.002,0.003\n",
     )
     .unwrap();
     let e = load(&p).unwrap_err().to_string();
-    assert!(e.contains("particle_input.csv:3:") && e.contains("2 columns"), "{e}");
+    assert!(
+        e.contains("particle_input.csv:3:") && e.contains("2 columns"),
+        "{e}"
+    );
 }

@@ -2,7 +2,7 @@
 //! refusals before unknown keywords, usrnlst.inc keywords named, a coupled deck's sentence
 //! first, `ppo`, MFiX's coarse-graining names, CG_PO/CG_MI flush with the domain converted,
 //! STL facets of zero area dropped with one warning, and the MFiX 25.2.1 decks of
-//! ../shared/mfix refused by name.
+//! ../shared/mfix translated into moving walls.
 
 use std::path::{Path, PathBuf};
 
@@ -45,7 +45,7 @@ fn mfix_keywords_the_tutorials_set_are_known_and_reported() {
     let t = with(
         "resid_string(1) = 'P0'\nresid_string(2) = 'U0'\nppg_den = 1.0\nphip = 0.6\n\
          vtk_u_g(1) = .T.\nvtk_geo(1,1) = 'is_0001.stl'\nnfactor = 500\nleq_pc(1) = 'NONE'\n\
-         ps_massflow_g(1) = 0.001\nps_x_w(1) = 0.0\nppo = .False.\nkeyframe(1) = .False.\n",
+         ps_massflow_g(1) = 0.001\nps_x_w(1) = 0.0\nppo = .False.\nvan_der_waals = .False.\n",
     )
     .unwrap();
     let flat: Vec<&String> = t.irrelevant.iter().flat_map(|g| &g.1).collect();
@@ -59,7 +59,7 @@ fn mfix_keywords_the_tutorials_set_are_known_and_reported() {
         "leq_pc",
         "ps_massflow_g",
         "ps_x_w",
-        "keyframe",
+        "van_der_waals",
     ] {
         assert!(flat.iter().any(|x| *x == k), "{k} not reported: {flat:?}");
     }
@@ -67,7 +67,8 @@ fn mfix_keywords_the_tutorials_set_are_known_and_reported() {
     assert!(
         t.irrelevant
             .iter()
-            .any(|(why, k)| why.contains("inactive value") && k.contains(&"keyframe".to_owned()))
+            .any(|(why, k)| why.contains("inactive value")
+                && k.contains(&"van_der_waals".to_owned()))
     );
     assert!(!t.preprocess_only);
 }
@@ -99,13 +100,13 @@ fn unknown_means_not_an_mfix_keyword_with_the_nearest_mfix_one() {
 fn refusals_come_before_unknown_keywords_and_user_keywords_are_named() {
     // An unknown keyword on line 16 and call_usr on line 17: the refusal is the verdict,
     // whatever the order; the other refusals are listed with it.
-    let r = with("read_kf(3) = .True.\ncall_usr = .True.\ndes_usr_var_size = 1\n");
+    let r = with("read_kf(3) = .True.\ncall_usr = .True.\nusr_ros(1) = .True.\n");
     refused(
         r,
         &[
             "t.mfx:17: `call_usr = .True.` is not supported",
             "user routines",
-            "also refused in this deck: des_usr_var_size = 1 (line 18)",
+            "also refused in this deck: usr_ros(1) = .True. (line 18)",
         ],
     );
     // With an usrnlst.inc beside the deck declaring it, read_kf is a user keyword.
@@ -280,37 +281,48 @@ fn cg_po_and_cg_mi_flush_with_the_domain_box_become_po_and_mi() {
 }
 
 #[test]
-fn mfix_25_decks_are_refused_by_name_never_as_unknown() {
+fn mfix_25_decks_translate_into_moving_walls() {
+    use polydem_scene::schema::{MotionKw, SignalKw};
     let base = repo().join("../shared/mfix/mfix-25.2.1");
-    for (deck, needles) in [
-        (
-            "rotating_drum_3d/rotating_drum.mfx",
-            &[
-                "`keyframe(1) = .True.` is not supported",
-                "keyframes",
-                "bc_wall_omega(1,3)",
-            ][..],
-        ),
-        (
-            "conveyor_3d/conveyor.mfx",
-            &[
-                "`keyframe(1) = .True.` is not supported",
-                "moving-walls issue",
-            ][..],
-        ),
-        (
-            "mixer_3d/mixer_dem_3d.mfx",
-            &[
-                "`is_type(1) = 'STL'` is not supported",
-                "internal surfaces",
-                "is_wall_omega(1,3)",
-            ][..],
-        ),
-    ] {
-        let e = load(&base.join(deck)).unwrap_err().to_string();
-        assert!(!e.contains("unknown keyword"), "{deck}: {e}");
-        for n in needles {
-            assert!(e.contains(n), "{deck}: `{n}` not in {e}");
+    // The drum: its own STL stays, its surface turns at the keyframe's ω(t) in rev/s.
+    let t = load(&base.join("rotating_drum_3d/rotating_drum.mfx")).unwrap();
+    let g = &t.scene.geometry;
+    assert_eq!(g.stl.as_deref(), Some("geometry_0001.stl"));
+    let w = g.surface.as_ref().unwrap().omega.clone().unwrap();
+    match &w[2] {
+        SignalKw::Table(k) => {
+            assert_eq!((k.table.as_str(), k.column), (".KF/keyframe_0001.csv", 1));
+            assert_eq!(k.scale, 2.0 * std::f64::consts::PI);
         }
+        o => panic!("{o:?}"),
     }
+    t.to_scene().unwrap();
+    // The conveyor: the vessel is the wall mesh, each belt a mesh wall whose surface moves.
+    let t = load(&base.join("conveyor_3d/conveyor.mfx")).unwrap();
+    let names: Vec<&str> = t
+        .scene
+        .geometry
+        .meshes
+        .iter()
+        .map(|m| m.name.as_str())
+        .collect();
+    assert_eq!(names, ["bc_3", "bc_4"]);
+    assert!(t.scene.geometry.surface.is_none());
+    t.to_scene().unwrap();
+    // The mixer: two paddle sets turning at ±1 rev/s about z, 2000 particles from the CSV.
+    let t = load(&base.join("mixer_3d/mixer_dem_3d.mfx")).unwrap();
+    let omegas: Vec<SignalKw> = t
+        .scene
+        .geometry
+        .meshes
+        .iter()
+        .map(|m| match &m.motion[..] {
+            [MotionKw::Rotate { axis, omega, .. }] if *axis == [0.0, 0.0, 1.0] => omega.clone(),
+            o => panic!("{o:?}"),
+        })
+        .collect();
+    let tau = 2.0 * std::f64::consts::PI;
+    assert_eq!(omegas, [SignalKw::Const(tau), SignalKw::Const(-tau)]);
+    assert_eq!(t.initial.as_ref().unwrap().len(), 2000);
+    t.to_scene().unwrap();
 }

@@ -18,8 +18,8 @@ mod refused;
 mod used;
 
 pub use irrelevant::IRRELEVANT;
-pub use refused::{GUARDS, REFUSED};
 pub(crate) use refused::RIGID;
+pub use refused::{GUARDS, REFUSED};
 pub use used::USED;
 
 use crate::parse::Value;

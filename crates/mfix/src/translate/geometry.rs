@@ -198,7 +198,14 @@ pub(super) fn other_stl(
     let p = cx.dir.join(rel);
     let m = read(cx, &p)?;
     let tag = format!(".{}", rel.trim_end_matches(".stl"));
-    prepare(cx, m, &p.display().to_string(), Some((p, rel.to_owned())), &tag, notes)
+    prepare(
+        cx,
+        m,
+        &p.display().to_string(),
+        Some((p, rel.to_owned())),
+        &tag,
+        notes,
+    )
 }
 
 /// A mesh as MFiX's solver runs it: the STL placement keywords applied, normals flipped on
@@ -291,7 +298,6 @@ fn prepare(
     };
     Ok((stl, wall))
 }
-
 
 /// The note for an STL that no CG_ wall BC names (it is a wall all the same).
 pub(super) fn unnamed_wall_note(cg_walls: &[u32], walls: &Walls) -> Option<String> {

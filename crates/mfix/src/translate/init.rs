@@ -135,7 +135,7 @@ pub(super) fn particle_input(
                 "gener_part_config",
                 &[],
                 format!(
-                    "is .False., so the particles come from particle_input.csv or {name}, neither of which exists (MFiX: DEM particle input file not found; set particles = 0 to start empty)"
+                    "is .False., so the particles come from particle_input.csv (MFiX 25, read first) or {name}, which does not exist (MFiX: DEM particle input file not found; set particles = 0 to start empty)"
                 ),
             )
         } else {
@@ -165,7 +165,9 @@ pub(super) fn particle_input(
     let note = format!(
         "initial particles: {} from {file} (gener_part_config = .False.{}); a scene cannot hold them: run the TOML with --init and a particles CSV",
         t.len(),
-        n.map_or_else(String::new, |n| format!(", particles = {n}: the first {n} rows"))
+        n.map_or_else(String::new, |n| format!(
+            ", particles = {n}: the first {n} rows"
+        ))
     );
     let mut notes = vec![note];
     let worst = max_overlap(&t);
@@ -216,7 +218,11 @@ pub(super) fn max_overlap(t: &polydem_core::ParticleTable) -> f64 {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 for dz in -1..=1 {
-                    for &j in grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]).into_iter().flatten() {
+                    for &j in grid
+                        .get(&[c[0] + dx, c[1] + dy, c[2] + dz])
+                        .into_iter()
+                        .flatten()
+                    {
                         if j <= i {
                             continue;
                         }

@@ -38,7 +38,12 @@ use crate::keywords::RIGID;
 use crate::{DeckError, display_key};
 
 /// The keywords a keyframe column may drive here.
-const DRIVEN: [&str; 4] = ["bc_wall_vel", "bc_wall_omega", "is_wall_vel", "is_wall_omega"];
+const DRIVEN: [&str; 4] = [
+    "bc_wall_vel",
+    "bc_wall_omega",
+    "is_wall_vel",
+    "is_wall_omega",
+];
 
 /// `omega_unit`'s factor to rad/s, as MFiX's `check_omega_unit`.
 pub fn omega_factor(unit: &str) -> Option<f64> {
@@ -152,7 +157,10 @@ fn keyframes(cx: &Ctx, factor: f64) -> Result<Noted<Keyframes>, DeckError> {
                 return Err(cx.invalid(
                     "kf_keyword",
                     &idx,
-                    format!("'{raw}' needs two indices: ({}, axis 1..3)", if key.starts_with("bc") { "BC" } else { "IS" }),
+                    format!(
+                        "'{raw}' needs two indices: ({}, axis 1..3)",
+                        if key.starts_with("bc") { "BC" } else { "IS" }
+                    ),
                 ));
             }
             let scale = if key.ends_with("omega") { factor } else { 1.0 };
@@ -266,7 +274,9 @@ fn set_on(cx: &Ctx, key: &str) -> Vec<Vec<u32>> {
 /// Keyframes, `omega_unit`, moving CG walls and internal-surface STLs; `walls` may be
 /// replaced by the static part of the walls.
 pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, DeckError> {
-    let unit = cx.text("omega_unit", &[])?.unwrap_or_else(|| "RAD/S".into());
+    let unit = cx
+        .text("omega_unit", &[])?
+        .unwrap_or_else(|| "RAD/S".into());
     let factor = omega_factor(&unit).ok_or_else(|| {
         cx.invalid(
             "omega_unit",
@@ -311,7 +321,10 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
             let (owner_ok, what) = if key.starts_with("bc") {
                 (cg.contains(&i[0]), "a CG_ wall BC (CG_NSW, CG_FSW, CG_PSW)")
             } else {
-                (is_stl.contains(&i[0]), "an internal surface with is_type = 'STL'")
+                (
+                    is_stl.contains(&i[0]),
+                    "an internal surface with is_type = 'STL'",
+                )
             };
             if !ok_axis {
                 return Err(cx.invalid(key, &i, "needs two indices: (BC or IS, axis 1..3)"));
@@ -350,7 +363,10 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
     let own = |bc: u32| format!("geometry_{bc:04}.stl");
     let multi = cg.iter().any(|&bc| cx.dir.join(own(bc)).is_file());
     if !multi && n_moving > 0 && surfaces.len() > 1 {
-        let bc = surfaces.iter().find(|s| s.1.is_some()).map_or(cg[0], |s| s.0);
+        let bc = surfaces
+            .iter()
+            .find(|s| s.1.is_some())
+            .map_or(cg[0], |s| s.0);
         return Err(cx.invalid(
             "bc_type",
             &[bc],
@@ -485,7 +501,10 @@ fn omega_note(unit: &str) -> String {
     if unit == "RAD/S" {
         String::new()
     } else {
-        format!("; ω in {unit} × {} = rad/s", omega_factor(unit).unwrap_or(1.0))
+        format!(
+            "; ω in {unit} × {} = rad/s",
+            omega_factor(unit).unwrap_or(1.0)
+        )
     }
 }
 
