@@ -6,7 +6,8 @@
 //!   reason), refused by name (away from its inactive value). Any other keyword is not an
 //!   MFiX keyword: an error naming it, its line and the nearest MFiX keyword; one declared in
 //!   an `usrnlst.inc` beside the deck is refused as needing MFiX's user routines.
-//! - [`particles`]: `particle_input.dat`, versions 1.0 and 2.0.
+//! - [`particles`]: `particle_input.dat`, versions 1.0 and 2.0, and MFiX 25's
+//!   `particle_input.csv` (read first, as MFiX).
 //! - [`translate`]: the deck as a [`polydem_scene::schema::SceneFile`] ([`Translation`]), with
 //!   the notes a run logs (gas skipped, derived values). Decks that need the fluid are refused
 //!   first ("CFD–DEM coupling is not supported (momentum_x_eq(0) = .True., ro_g0 = 1.2)"),
@@ -14,8 +15,14 @@
 //! - GUI geometry (`geometry_dict`): STLs placed and combined, implicit shapes sampled into a
 //!   surface (marching tetrahedra), as MFiX's GUI builds `geometry.stl`; facets of zero area
 //!   dropped with one warning.
+//! - Moving walls (MFiX 24.2+, `translate/motion.rs`): keyframes (`.KF/keyframe_NNNN.csv`)
+//!   as table signals, `omega_unit`, `bc_wall_vel`/`bc_wall_omega`/`bc_wall_rot_center` as a
+//!   wall's surface velocity (each CG wall's own `geometry_NNNN.stl` when the deck has them),
+//!   `is_type = 'STL'` internal surfaces as moving `[[geometry.mesh]]` walls; rigid particle
+//!   groups (`des_rigid_motion`) refused by name.
 //!
-//! MFiX semantics follow shared/docs/mfix-semantics.md (MFiX 21.3).
+//! MFiX semantics follow shared/docs/mfix-semantics.md (MFiX 21.3) and, for the moving walls,
+//! MFiX 25.2.1's source (`keyframe_mod.f`, `get_stl_data.f`'s `move_is_stl`).
 //!
 //! ```
 //! let deck = polydem_mfix::parse::parse_deck("tstop = 0.5\nkn = 1.0d3\n", "t.mfx").unwrap();

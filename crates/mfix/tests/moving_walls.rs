@@ -419,3 +419,27 @@ fn particle_input_csv_gives_the_initial_particles() {
         "{e}"
     );
 }
+
+#[test]
+fn soft_contacts_for_the_decks_heights_raise_the_guard_with_a_warning() {
+    // kn_w = 0.01 N/m: a 1 mm, 2500 kg/m³ sphere (m = 1.309e-6 kg) falling the 1 cm box
+    // (v = √(2·9.80665·0.01) = 0.4429 m/s) overlaps a wall by v·√(m/kn_w) = 5.07 mm = 5.07 d,
+    // so the limit is capped at 0.9; with kn_w = 100 (the base deck) 0.005 d: no change.
+    let dir = scratch("soft");
+    let t = load(&write(&dir, "")).unwrap();
+    assert_eq!(t.scene.run.max_overlap, None);
+    let soft = std::fs::read_to_string(write(&dir, ""))
+        .unwrap()
+        .replace("kn_w = 100", "kn_w = 0.01");
+    std::fs::write(dir.join("d.mfx"), soft).unwrap();
+    let t = load(&dir.join("d.mfx")).unwrap();
+    assert_eq!(t.scene.run.max_overlap, Some(0.9));
+    assert!(
+        t.notes
+            .iter()
+            .any(|n| n.starts_with("warning: the contacts are soft")
+                && n.contains("overlaps it by 5.07")),
+        "{:?}",
+        t.notes
+    );
+}
