@@ -279,6 +279,7 @@ fn a_static_vessel_and_a_moving_belt_are_separate_meshes() {
         ("bc_2", "geometry_0002.stl")
     );
     assert!(m.motion.is_empty());
+    assert!(m.one_sided, "a CG wall's normals point into the fluid");
     assert_eq!(
         m.surface.as_ref().unwrap().velocity,
         Some([

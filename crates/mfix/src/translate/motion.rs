@@ -19,7 +19,8 @@
 //!   each facet's centroid; polydem at the contact point, exactly). One CG wall: the
 //!   `[geometry]` mesh's `surface`. Several CG walls with different velocities (a vessel and
 //!   belts): each is its own STL (`geometry_NNNN.stl`, MFiX's STL of BC NNNN): the static
-//!   one stays the `[geometry]` mesh and each moving one is a `[[geometry.mesh]]`.
+//!   one stays the `[geometry]` mesh and each moving one is a `[[geometry.mesh]]` (one-sided:
+//!   a CG wall's normals point into the fluid).
 //! - **`is_type(n) = 'STL'`** (`is_NNNN.stl`) with `is_wall_vel`, `is_wall_omega`,
 //!   `is_wall_rot_center`: the geometry moves. MFiX 25 rebuilds the vertices as
 //!   R·(X₀ − c) + c + d(t), R = R_z(θ_z)·R_y(θ_y)·R_x(θ_x) of the accumulated angles θ = ∫ω
@@ -422,12 +423,13 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
                 continue;
             }
             notes.push(format!(
-                "BC {bc}: its own STL {rel} is the mesh wall `bc_{bc}` (both sides solid){moves}"
+                "BC {bc}: its own STL {rel} is the mesh wall `bc_{bc}` (normals into the fluid, as MFiX's CG walls){moves}"
             ));
             moving.meshes.push(ExtraMesh {
                 name: format!("bc_{bc}"),
                 stl,
-                one_sided: false,
+                // A CG wall's STL has its normals into the fluid, as the wall mesh.
+                one_sided: true,
                 motion: Vec::new(),
                 surface: surf.clone(),
                 torque_center: None,
