@@ -18,6 +18,7 @@ mod refused;
 mod used;
 
 pub use irrelevant::IRRELEVANT;
+pub(crate) use refused::RIGID;
 pub use refused::{GUARDS, REFUSED};
 pub use used::USED;
 

@@ -14,11 +14,15 @@
 //! | `CG_PO`/`CG_MI` flush with a domain face | a PO/MI on that face, as MFiX converts them |
 //! | `cyclic_x/y/z` | `[domain] periodic` (those faces are not walls; a BC on one is refused) |
 //! | `vtk_dt` | `[output] frame_interval` |
+//! | `keyframe(n)`, `kf_keyword(n,col)`, `kf_interp(n)` (`.KF/keyframe_NNNN.csv`), `omega_unit` | table signals (`{ table, column, interp, scale }`) on the keyword each column drives; ω in rad/s |
+//! | `bc_wall_vel`, `bc_wall_omega`, `bc_wall_rot_center` on a CG_ wall | `[geometry] surface`; with several CG walls moving differently, the static `geometry_NNNN.stl` is `[geometry]` and each moving one a `[[geometry.mesh]]` with its `surface` |
+//! | `is_type = 'STL'` (`is_NNNN.stl`), `is_wall_vel`, `is_wall_omega`, `is_wall_rot_center` | `[[geometry.mesh]]` with `motion = [translate, rotate z, rotate y, rotate x]` (MFiX's R_z·R_y·R_x about the centre plus the translation) |
+//! | `particle_input.csv` (MFiX 25) or `particle_input.dat` | the initial particles |
 
 //!
 //! One file per deck section, each a function of the shared [`context`] returning its part
 //! of the scene and its notes: [`gas`] (a coupled deck is refused first), [`verdict`]
-//! (refusals, then keywords MFiX does not have), [`run`], [`domain`], [`geometry`], [`phases`] (with [`psd`]), [`init`], [`bc`] (with
+//! (refusals, then keywords MFiX does not have), [`run`], [`domain`], [`geometry`] (with [`motion`]: keyframes and moving walls), [`phases`] (with [`psd`]), [`init`], [`bc`] (with
 //! [`inlets`] and [`outlets`]), [`contact`] (and DTSOLID), [`monitors`], [`output`];
 //! [`translate`] calls them in that order and assembles the scene.
 
@@ -31,6 +35,7 @@ mod geometry;
 mod init;
 mod inlets;
 mod monitors;
+mod motion;
 mod outlets;
 mod output;
 mod phases;
@@ -145,7 +150,9 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
     let (run, n) = run::section(&cx)?;
     notes.extend(n);
     let domain = domain::section(&cx, periodic)?;
-    let (walls, n) = geometry::section(&cx)?;
+    let (mut walls, n) = geometry::section(&cx)?;
+    notes.extend(n);
+    let (moving, n) = motion::section(&cx, &mut walls)?;
     notes.extend(n);
     let solids = phases::solids(&cx)?;
     // The ICs and BCs carrying each phase give its PSD.
@@ -178,6 +185,67 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             "is 0 (start empty) but an IC seeds particles",
         ));
     }
+    // particle_input's overlaps (a bed saved by an earlier run, walls placed after it): MFiX
+    // runs them, its springs pushing them apart; the scene allows them, and the guard's
+    // overlap limit is raised above the largest at t = 0 when that exceeds its 0.2.
+    let (initial_overlap, max_overlap) = match &initial {
+        None => (None, None),
+        Some(t) => {
+            let pairs = init::max_overlap(t);
+            let mut all: Vec<&polydem_geometry::WallMesh> = walls.wall.iter().collect();
+            all.extend(moving.walls.iter());
+            let wall = init::max_wall_overlap(t, &all);
+            let worst = pairs.max(wall);
+            let limit = (worst > 0.2).then(|| ((1.25 * worst * 100.0).ceil() / 100.0).min(0.9));
+            if let Some(l) = limit {
+                notes.push(format!(
+                    "initial particles overlap the walls by up to {:.3} of a diameter at t = 0 (MFiX runs them); the stability guard's overlap limit is raised from 0.2 to {l} ([run] max_overlap, 1.25 × that overlap)",
+                    wall
+                ));
+            }
+            (
+                (pairs > 0.0).then(|| ((pairs * 1e4).ceil() + 1.0) / 1e4),
+                limit,
+            )
+        }
+    };
+    // Soft contacts for the deck's heights (MFiX runs them): a particle falling the domain's
+    // height onto a wall (Hooke, kn_w, mass at D_P0) overlaps it by v·√(m/kn_w). When that
+    // exceeds the guard's 0.2 of a diameter, the limit is raised to 1.25 × it (at most 0.9).
+    let max_overlap = match (cx.real("kn_w", &[])?, max_overlap) {
+        (Some(kn_w), given)
+            if kn_w > 0.0 && cx.text("des_coll_model", &[])?.as_deref() != Some("HERTZIAN") =>
+        {
+            let g = run.gravity;
+            let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+            let h: f64 = if gn > 0.0 {
+                (0..3)
+                    .map(|a| g[a].abs() / gn * (domain.hi[a] - domain.lo[a]))
+                    .sum()
+            } else {
+                0.0
+            };
+            let v = (2.0 * gn * h).sqrt();
+            let worst = (0..solids.mmax as usize)
+                .map(|k| {
+                    let d = solids.d_p0[k];
+                    let m = solids.rho[k] * std::f64::consts::PI / 6.0 * d.powi(3);
+                    v * (m / kn_w).sqrt() / d
+                })
+                .fold(0.0, f64::max);
+            let soft = (worst > 0.2).then(|| ((1.25 * worst * 100.0).ceil() / 100.0).min(0.9));
+            if let Some(l) = soft {
+                notes.push(format!(
+                    "warning: the contacts are soft for the deck's sizes: a D_P0 particle falling the domain's height ({h:.3} m, {v:.2} m/s) onto a wall overlaps it by {worst:.2} of its diameter (kn_w = {kn_w} N/m), which MFiX runs; the stability guard's overlap limit is raised to {l} ([run] max_overlap, 1.25 × that overlap)"
+                ));
+            }
+            match (given, soft) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                (a, b) => a.or(b),
+            }
+        }
+        (_, given) => given,
+    };
     let title = cx
         .entry("description", &[])
         .map(|e| e.value.to_string().trim_matches('\'').to_owned())
@@ -196,6 +264,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             one_sided: true,
             contain: true,
             planes: bcs.planes,
+            surface: moving.surface.clone(),
+            meshes: moving.meshes.clone(),
             ..Geometry::default()
         },
         phases: phase_set.phases,
@@ -222,6 +292,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             threads: 1,
             seed: 0,
             skin: None,
+            initial_overlap,
+            max_overlap,
         },
     };
     Ok(Translation {
