@@ -247,7 +247,7 @@ impl Monitor {
                 ),
             ));
         };
-        if !spec.region_box.iter().all(|x| x.is_nan()) {
+        if !crate::schema::is_no_box(&spec.region_box) {
             return Err(invalid(key("box"), "a wall monitor has no box"));
         }
         if !spec.phases.is_empty() {

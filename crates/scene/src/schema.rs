@@ -211,12 +211,14 @@ pub struct MonitorSpec {
     pub variables: Vec<String>,
 }
 
-fn no_box() -> [f64; 6] {
-    [f64::NAN; 6]
+/// The box of a monitor that has none (a wall's load): every bound +∞ (not NaN, so a scene
+/// still equals itself). A region or flow monitor without a box is refused as not finite.
+pub(crate) fn no_box() -> [f64; 6] {
+    [f64::INFINITY; 6]
 }
 
-fn is_no_box(b: &[f64; 6]) -> bool {
-    b.iter().all(|x| x.is_nan())
+pub(crate) fn is_no_box(b: &[f64; 6]) -> bool {
+    b.iter().all(|x| *x == f64::INFINITY)
 }
 
 /// `[domain]`.
