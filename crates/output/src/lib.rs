@@ -187,14 +187,6 @@ fn wall_meshes(scene: &Scene) -> Result<(Vec<MeshData>, Vec<(u32, MeshData)>), S
     Ok((at_rest.into_iter().map(|(_, m)| m).collect(), moves))
 }
 
-/// The recording's name of the scene's mesh (`world/geometry/<name>`).
-fn mesh_name(scene: &Scene) -> String {
-    scene
-        .stl_path()
-        .and_then(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
-        .unwrap_or_else(|| "hopper".into())
-}
-
 /// How the moving walls show in the recording: by name (`walls/<name>/…`); the meshes by
 /// their entities too (moved by a transform per frame; planes are not drawn).
 fn wall_entities(scene: &Scene) -> Vec<WallEntity> {
@@ -227,7 +219,7 @@ fn new_recording(path: &Path, scene: &Scene) -> Result<Recording, OutputError> {
         &format!("```toml\n{}```\n", scene.effective_toml()),
     )?;
     if let Some(m) = scene.mesh()? {
-        let name = mesh_name(scene);
+        let name = scene.mesh_name();
         rec.log_mesh(
             &polydem_record::entity::world::geometry(&name),
             &m,

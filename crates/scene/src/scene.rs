@@ -151,6 +151,12 @@ impl Scene {
         crate::motion::moving_wall_names(&self.file, &self.wall_motion)
     }
 
+    /// The `[geometry]` mesh's name (its STL's stem, or `hopper` for the procedural one), as
+    /// the logs, the monitors and the recording call it.
+    pub fn mesh_name(&self) -> String {
+        crate::motion::SceneWall::Main.name(&self.file)
+    }
+
     /// The `[[geometry.mesh]]` walls, read from their STLs.
     ///
     /// # Errors

@@ -16,6 +16,7 @@ use std::path::Path;
 
 use super::ValidationError;
 use super::peer::{line_fit, mean_sd};
+use super::table::Table;
 
 /// Gravity of the runs, m/s².
 pub const G: f64 = 9.81;
@@ -46,52 +47,24 @@ pub struct Sample {
 /// # Errors
 /// [`ValidationError::Open`] / [`ValidationError::Read`] naming the file, line and field.
 pub fn read_csv(path: &Path) -> Result<Vec<Sample>, ValidationError> {
-    const HEAD: &str =
-        "orifice_d_m,silo_d_m,particle_d_m,seed,time_s,silo_mass_kg,bed_box_kg,bed_box_m3";
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ValidationError::Open {
-        path: name.clone(),
-        msg: e.to_string(),
-    })?;
-    let mut lines = text.lines().enumerate();
-    let head = lines.next().map(|(_, l)| l).unwrap_or("");
-    if head != HEAD {
-        return Err(ValidationError::Read {
-            path: name,
-            line: 1,
-            msg: format!("header `{head}`, expected `{HEAD}`"),
-        });
-    }
-    let mut out = Vec::new();
-    for (i, l) in lines {
-        let bad = |msg: String| ValidationError::Read {
-            path: name.clone(),
-            line: i + 1,
-            msg,
-        };
-        let f: Vec<&str> = l.split(',').collect();
-        if f.len() != 8 {
-            return Err(bad(format!("{} fields, expected 8", f.len())));
-        }
-        let names = HEAD.split(',').collect::<Vec<_>>();
-        let num = |k: usize| {
-            f[k].parse::<f64>()
-                .map_err(|e| bad(format!("{} `{}`: {e}", names[k], f[k])))
-        };
-        out.push(Sample {
-            orifice: num(0)?,
-            silo: num(1)?,
-            particle: num(2)?,
-            seed: f[3]
-                .parse()
-                .map_err(|e| bad(format!("seed `{}`: {e}", f[3])))?,
-            time: num(4)?,
-            silo_mass: num(5)?,
-            box_mass: num(6)?,
-            box_volume: num(7)?,
-        });
-    }
-    Ok(out)
+    let t = Table::open_exact(
+        path,
+        "orifice_d_m,silo_d_m,particle_d_m,seed,time_s,silo_mass_kg,bed_box_kg,bed_box_m3",
+    )?;
+    t.rows()
+        .map(|r| {
+            Ok(Sample {
+                orifice: r.get(0)?,
+                silo: r.get(1)?,
+                particle: r.get(2)?,
+                seed: r.get(3)?,
+                time: r.get(4)?,
+                silo_mass: r.get(5)?,
+                box_mass: r.get(6)?,
+                box_volume: r.get(7)?,
+            })
+        })
+        .collect()
 }
 
 /// The steady window of a run, s: from 0.1 s (the bed has settled from its lattice and the

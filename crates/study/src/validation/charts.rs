@@ -521,6 +521,70 @@ pub fn chung_ooi(dir: &Path) -> Result<Vec<PathBuf>, ValidationError> {
     ])
 }
 
+/// The codes of a comparison beside a peer: (code in the CSV, legend name, colour). The third
+/// is polydem's own scene for the case (its per-pair damping), named `own`.
+fn peer_codes(own: &'static str) -> [(&'static str, &'static str, Rgb); 3] {
+    [
+        (
+            "polydem",
+            "polydem (MFiX damping, velocity Verlet)",
+            PALETTE[0],
+        ),
+        ("liggghts", "LIGGGHTS 3.8 (the same equations)", PALETTE[1]),
+        ("polydem_restitution", own, PALETTE[2]),
+    ]
+}
+
+/// One run of a peer comparison, in the codes' order.
+struct PeerRun {
+    code: &'static str,
+    seed: u64,
+    name: &'static str,
+    colour: Rgb,
+    /// The code's first run: only it is named in the legend.
+    first: bool,
+}
+
+impl PeerRun {
+    /// The legend text of this run's line: `text` for a code's first run, else none.
+    fn legend(&self, text: impl Into<String>) -> String {
+        if self.first {
+            text.into()
+        } else {
+            String::new()
+        }
+    }
+}
+
+/// Every run (code, seed) of `runs` whose code is in `codes`, grouped by code in `codes`' order.
+fn peer_runs(codes: &[(&'static str, &'static str, Rgb)], runs: &[(String, u64)]) -> Vec<PeerRun> {
+    let mut out = Vec::new();
+    for &(code, name, colour) in codes {
+        let mut first = true;
+        for (_, seed) in runs.iter().filter(|(c, _)| c == code) {
+            out.push(PeerRun {
+                code,
+                seed: *seed,
+                name,
+                colour,
+                first,
+            });
+            first = false;
+        }
+    }
+    out
+}
+
+/// The smallest and largest y over `series`.
+fn y_extent(series: &[Series]) -> (f64, f64) {
+    series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+            (a.min(y), b.max(y))
+        })
+}
+
 /// The Beverloo series from `beverloo_runs.csv`: `beverloo.png`.
 ///
 /// # Errors
@@ -649,46 +713,22 @@ pub fn beverloo_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError
 /// [`ValidationError`] when the CSV cannot be read or the file written.
 pub fn peer_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
     let samples = peer::read_csv(csv)?;
-    let codes = [
-        (
-            "polydem",
-            "polydem (MFiX damping, velocity Verlet)",
-            PALETTE[0],
-        ),
-        ("liggghts", "LIGGGHTS 3.8 (the same equations)", PALETTE[1]),
-        (
-            "polydem_restitution",
-            "polydem, silo_discharge.toml (per-pair damping)",
-            PALETTE[2],
-        ),
-    ];
-    let mut mass = Vec::new();
-    let mut rate = Vec::new();
-    let rates = peer::rates_by_code(&samples);
-    let mut m_max: f64 = 0.0;
-    for (k, (code, name, col)) in codes.iter().enumerate() {
-        let mut first = true;
-        for (c, seed) in peer::runs(&samples) {
-            if c != *code {
-                continue;
-            }
-            let pts: Vec<(f64, f64)> = peer::curve(&samples, &c, seed)
+    let codes = peer_codes("polydem, silo_discharge.toml (per-pair damping)");
+    let runs = peer::runs(&samples);
+    let mass: Vec<Series> = peer_runs(&codes, &runs)
+        .iter()
+        .map(|r| {
+            let pts = peer::curve(&samples, r.code, r.seed)
                 .iter()
                 .map(|&(t, m)| (t, m * 1e3))
                 .collect();
-            m_max = pts.iter().map(|p| p.1).fold(m_max, f64::max);
-            mass.push(Series::new(
-                if first {
-                    (*name).to_owned()
-                } else {
-                    String::new()
-                },
-                *col,
-                Style::Line,
-                pts,
-            ));
-            first = false;
-        }
+            Series::new(r.legend(r.name), r.colour, Style::Line, pts)
+        })
+        .collect();
+    let m_max = y_extent(&mass).1.max(0.0);
+    let rates = peer::rates_by_code(&samples);
+    let mut rate = Vec::new();
+    for (k, (code, name, col)) in codes.iter().enumerate() {
         if let Some((_, v)) = rates.iter().find(|(c, _)| c == code) {
             let shift = 0.12 * (k as f64 - 1.0);
             let (m, sd) = peer::mean_sd(&v.iter().map(|x| x.1).collect::<Vec<_>>());
@@ -702,16 +742,8 @@ pub fn peer_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
             ));
         }
     }
-    let seeds = peer::runs(&samples).iter().map(|r| r.1).max().unwrap_or(1) as f64;
-    let r_all: Vec<f64> = rate
-        .iter()
-        .flat_map(|s| s.points.iter().map(|p| p.1))
-        .collect();
-    let (lo, hi) = r_all
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
+    let seeds = runs.iter().map(|r| r.1).max().unwrap_or(1) as f64;
+    let (lo, hi) = y_extent(&rate);
     let img = figure(
         &titles(
             "The silo of data/scenes/silo_discharge.toml beside LIGGGHTS 3.8, from the same initial particles",
@@ -753,56 +785,28 @@ pub fn peer_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
 /// [`ValidationError`] when the CSV cannot be read or the file written.
 pub fn drum_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
     let frames = drum::read_csv(csv)?;
-    let codes = [
-        (
-            "polydem",
-            "polydem (MFiX damping, velocity Verlet)",
-            PALETTE[0],
-        ),
-        ("liggghts", "LIGGGHTS 3.8 (the same equations)", PALETTE[1]),
-        (
-            "polydem_restitution",
-            "polydem, the drum scene (per-pair damping)",
-            PALETTE[2],
-        ),
-    ];
+    let codes = peer_codes("polydem, the drum scene (per-pair damping)");
     let (mut angle, mut seg) = (Vec::new(), Vec::new());
-    let (mut t_max, mut s_lo, mut s_hi, mut a_hi) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
-    for (code, name, col) in codes {
-        let mut first = true;
-        for (c, seed) in drum::runs(&frames) {
-            if c != code {
-                continue;
-            }
-            let r = drum::run(&frames, &c, seed);
-            let a: Vec<(f64, f64)> = r
-                .iter()
-                .filter(|f| f.angle_deg.is_finite())
-                .map(|f| (f.time, f.angle_deg.abs()))
-                .collect();
-            let s: Vec<(f64, f64)> = r.iter().map(|f| (f.time, f.segregation)).collect();
-            t_max = r.iter().map(|f| f.time).fold(t_max, f64::max);
-            a_hi = a.iter().map(|p| p.1).fold(a_hi, f64::max);
-            s_lo = s.iter().map(|p| p.1).fold(s_lo, f64::min);
-            s_hi = s.iter().map(|p| p.1).fold(s_hi, f64::max);
-            let label = if first {
-                match drum::steady_angle(&frames, &c, seed) {
-                    Some((m, sd, _)) => format!("{name}: {m:.1}° ± {sd:.1}° (seed {seed})"),
-                    None => name.to_owned(),
-                }
-            } else {
-                String::new()
-            };
-            angle.push(Series::new(label, col, Style::Line, a));
-            seg.push(Series::new(
-                if first { name } else { "" },
-                col,
-                Style::Line,
-                s,
-            ));
-            first = false;
-        }
+    let mut t_max = 0.0f64;
+    for r in peer_runs(&codes, &drum::runs(&frames)) {
+        let run = drum::run(&frames, r.code, r.seed);
+        let a: Vec<(f64, f64)> = run
+            .iter()
+            .filter(|f| f.angle_deg.is_finite())
+            .map(|f| (f.time, f.angle_deg.abs()))
+            .collect();
+        let s: Vec<(f64, f64)> = run.iter().map(|f| (f.time, f.segregation)).collect();
+        t_max = run.iter().map(|f| f.time).fold(t_max, f64::max);
+        let label = r.legend(match drum::steady_angle(&frames, r.code, r.seed) {
+            Some((m, sd, _)) => format!("{}: {m:.1}° ± {sd:.1}° (seed {})", r.name, r.seed),
+            None => r.name.to_owned(),
+        });
+        angle.push(Series::new(label, r.colour, Style::Line, a));
+        seg.push(Series::new(r.legend(r.name), r.colour, Style::Line, s));
     }
+    let a_hi = y_extent(&angle).1.max(0.0);
+    let (s_lo, s_hi) = y_extent(&seg);
+    let (s_lo, s_hi) = (s_lo.min(0.0), s_hi.max(0.0));
     angle.push(Series::new(
         format!("steady frames: t ≥ {} s", drum::STEADY_FROM),
         GREY,

@@ -29,6 +29,7 @@ use std::path::Path;
 
 use super::ValidationError;
 use super::peer::mean_sd;
+use super::table::Table;
 
 /// One particle of a snapshot: what the measures need.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -148,72 +149,23 @@ pub fn segregation_index(ps: &[Particle]) -> Option<f64> {
     Some(1.0 - small.1 / large.1)
 }
 
-fn open(path: &Path) -> Result<String, ValidationError> {
-    std::fs::read_to_string(path).map_err(|e| ValidationError::Open {
-        path: path.display().to_string(),
-        msg: e.to_string(),
-    })
-}
-
-/// Column indices of `names` in a CSV header; an error naming the missing one.
-fn columns(path: &Path, head: &str, names: &[&str]) -> Result<Vec<usize>, ValidationError> {
-    let cols: Vec<&str> = head.split(',').collect();
-    names
-        .iter()
-        .map(|n| {
-            cols.iter()
-                .position(|c| c == n)
-                .ok_or_else(|| ValidationError::Read {
-                    path: path.display().to_string(),
-                    line: 1,
-                    msg: format!("no column `{n}` in header `{head}`"),
-                })
-        })
-        .collect()
-}
-
 /// A particles CSV with (at least) the columns `phase,d,x,y,z`, as polydem's `-o` and
 /// `--snapshots` write and the script converts LIGGGHTS' dumps to.
 ///
 /// # Errors
 /// [`ValidationError::Open`] / [`ValidationError::Read`] naming the file, line and field.
 pub fn read_particles(path: &Path) -> Result<Vec<Particle>, ValidationError> {
-    let text = open(path)?;
-    let mut lines = text.lines().enumerate();
-    let head = lines.next().map(|(_, l)| l).unwrap_or("");
-    let names = ["phase", "d", "x", "y", "z"];
-    let ix = columns(path, head, &names)?;
-    let mut out = Vec::new();
-    for (i, l) in lines {
-        let f: Vec<&str> = l.split(',').collect();
-        let get = |k: usize| -> Result<&str, ValidationError> {
-            f.get(ix[k]).copied().ok_or_else(|| ValidationError::Read {
-                path: path.display().to_string(),
-                line: i + 1,
-                msg: format!("no field `{}`", names[k]),
+    let t = Table::open(path)?;
+    let [phase, d, x, y, z] = t.columns(["phase", "d", "x", "y", "z"])?;
+    t.rows()
+        .map(|r| {
+            Ok(Particle {
+                phase: r.get(phase)?,
+                d: r.get(d)?,
+                x: [r.get(x)?, r.get(y)?, r.get(z)?],
             })
-        };
-        let num = |k: usize| -> Result<f64, ValidationError> {
-            let s = get(k)?;
-            s.parse::<f64>().map_err(|e| ValidationError::Read {
-                path: path.display().to_string(),
-                line: i + 1,
-                msg: format!("{} `{s}`: {e}", names[k]),
-            })
-        };
-        let s = get(0)?;
-        let phase = s.parse::<u32>().map_err(|e| ValidationError::Read {
-            path: path.display().to_string(),
-            line: i + 1,
-            msg: format!("phase `{s}`: {e}"),
-        })?;
-        out.push(Particle {
-            phase,
-            d: num(1)?,
-            x: [num(2)?, num(3)?, num(4)?],
-        });
-    }
-    Ok(out)
+        })
+        .collect()
 }
 
 /// One measured frame of one run.
@@ -243,38 +195,26 @@ pub fn measure_series(
     seed: u64,
     drum: &Drum,
 ) -> Result<Vec<Frame>, ValidationError> {
-    let index = dir.join("frames.csv");
-    let text = open(&index)?;
-    let mut lines = text.lines().enumerate();
-    let head = lines.next().map(|(_, l)| l).unwrap_or("");
-    let ix = columns(&index, head, &["time_s", "file"])?;
-    let mut out = Vec::new();
-    for (i, l) in lines {
-        let f: Vec<&str> = l.split(',').collect();
-        let bad = |msg: String| ValidationError::Read {
-            path: index.display().to_string(),
-            line: i + 1,
-            msg,
-        };
-        let (Some(t), Some(file)) = (f.get(ix[0]), f.get(ix[1])) else {
-            return Err(bad("too few fields".into()));
-        };
-        let time: f64 = t.parse().map_err(|e| bad(format!("time_s `{t}`: {e}")))?;
-        let ps = read_particles(&dir.join(file))?;
-        let surface = free_surface(&ps, drum);
-        let segregation = segregation_index(&ps).ok_or_else(|| {
-            ValidationError::Data(format!("{}: not two phases", dir.join(file).display()))
-        })?;
-        out.push(Frame {
-            code: code.to_owned(),
-            seed,
-            time,
-            angle_deg: surface.map_or(f64::NAN, |s| s.angle_deg),
-            segregation,
-            mid_plane: surface.map_or(0, |s| s.slab_particles),
-        });
-    }
-    Ok(out)
+    let t = Table::open(&dir.join("frames.csv"))?;
+    let [time, file] = t.columns(["time_s", "file"])?;
+    t.rows()
+        .map(|r| {
+            let path = dir.join(r.text(file)?);
+            let ps = read_particles(&path)?;
+            let surface = free_surface(&ps, drum);
+            let segregation = segregation_index(&ps).ok_or_else(|| {
+                ValidationError::Data(format!("{}: not two phases", path.display()))
+            })?;
+            Ok(Frame {
+                code: code.to_owned(),
+                seed,
+                time: r.get(time)?,
+                angle_deg: surface.map_or(f64::NAN, |s| s.angle_deg),
+                segregation,
+                mid_plane: surface.map_or(0, |s| s.slab_particles),
+            })
+        })
+        .collect()
 }
 
 /// The header of `drum.csv`.
@@ -297,46 +237,19 @@ pub fn to_csv(frames: &[Frame]) -> String {
 /// # Errors
 /// [`ValidationError::Open`] / [`ValidationError::Read`] naming the file, line and field.
 pub fn read_csv(path: &Path) -> Result<Vec<Frame>, ValidationError> {
-    let name = path.display().to_string();
-    let text = open(path)?;
-    let mut lines = text.lines().enumerate();
-    let head = lines.next().map(|(_, l)| l).unwrap_or("");
-    if head != HEADER {
-        return Err(ValidationError::Read {
-            path: name,
-            line: 1,
-            msg: format!("header `{head}`, expected `{HEADER}`"),
-        });
-    }
-    let mut out = Vec::new();
-    for (i, l) in lines {
-        let bad = |msg: String| ValidationError::Read {
-            path: name.clone(),
-            line: i + 1,
-            msg,
-        };
-        let f: Vec<&str> = l.split(',').collect();
-        if f.len() != 6 {
-            return Err(bad(format!("{} fields, expected 6", f.len())));
-        }
-        let num = |k: usize, field: &str| {
-            f[k].parse::<f64>()
-                .map_err(|e| bad(format!("{field} `{}`: {e}", f[k])))
-        };
-        out.push(Frame {
-            code: f[0].to_owned(),
-            seed: f[1]
-                .parse()
-                .map_err(|e| bad(format!("seed `{}`: {e}", f[1])))?,
-            time: num(2, "time_s")?,
-            angle_deg: num(3, "angle_deg")?,
-            segregation: num(4, "segregation")?,
-            mid_plane: f[5]
-                .parse()
-                .map_err(|e| bad(format!("mid_plane_particles `{}`: {e}", f[5])))?,
-        });
-    }
-    Ok(out)
+    let t = Table::open_exact(path, HEADER)?;
+    t.rows()
+        .map(|r| {
+            Ok(Frame {
+                code: r.text(0)?.to_owned(),
+                seed: r.get(1)?,
+                time: r.get(2)?,
+                angle_deg: r.get(3)?,
+                segregation: r.get(4)?,
+                mid_plane: r.get(5)?,
+            })
+        })
+        .collect()
 }
 
 /// The runs in the file: (code, seed) in the order they first appear.

@@ -13,6 +13,8 @@
 //! - [`drum`]: the rotating drum beside LIGGGHTS 3.8 from the same initial particles: the
 //!   dynamic angle of repose (a line fitted to the free surface in the mid-plane) and the
 //!   radial segregation index per frame, from particle snapshots.
+//! - [`table`]: the one reader of the results CSVs (the `csv` crate; errors name file, line
+//!   and column).
 //! - [`xy`]: line and marker charts (plotters, the study's font and rendering).
 //! - [`charts`]: every chart of `docs/validation/`, drawn by the example `validation_charts`.
 //!
@@ -25,6 +27,7 @@ pub mod chung_ooi;
 pub mod chung_ooi_data;
 pub mod drum;
 pub mod peer;
+pub mod table;
 pub mod xy;
 
 /// Why a validation could not run or read its data.

@@ -13,6 +13,7 @@
 use std::path::Path;
 
 use super::ValidationError;
+use super::table::Table;
 
 /// One sample of one run.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,45 +38,17 @@ pub const WINDOW: (f64, f64) = (0.15, 0.45);
 /// # Errors
 /// [`ValidationError::Open`] / [`ValidationError::Read`] naming the file, line and field.
 pub fn read_csv(path: &Path) -> Result<Vec<Sample>, ValidationError> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ValidationError::Open {
-        path: name.clone(),
-        msg: e.to_string(),
-    })?;
-    let mut lines = text.lines().enumerate();
-    let head = lines.next().map(|(_, l)| l).unwrap_or("");
-    if head != "code,seed,time_s,discharged_kg" {
-        return Err(ValidationError::Read {
-            path: name,
-            line: 1,
-            msg: format!("header `{head}`, expected `code,seed,time_s,discharged_kg`"),
-        });
-    }
-    let mut out = Vec::new();
-    for (i, l) in lines {
-        let bad = |msg: String| ValidationError::Read {
-            path: name.clone(),
-            line: i + 1,
-            msg,
-        };
-        let f: Vec<&str> = l.split(',').collect();
-        if f.len() != 4 {
-            return Err(bad(format!("{} fields, expected 4", f.len())));
-        }
-        let num = |k: usize, field: &str| {
-            f[k].parse::<f64>()
-                .map_err(|e| bad(format!("{field} `{}`: {e}", f[k])))
-        };
-        out.push(Sample {
-            code: f[0].to_owned(),
-            seed: f[1]
-                .parse()
-                .map_err(|e| bad(format!("seed `{}`: {e}", f[1])))?,
-            time: num(2, "time_s")?,
-            discharged: num(3, "discharged_kg")?,
-        });
-    }
-    Ok(out)
+    let t = Table::open_exact(path, "code,seed,time_s,discharged_kg")?;
+    t.rows()
+        .map(|r| {
+            Ok(Sample {
+                code: r.text(0)?.to_owned(),
+                seed: r.get(1)?,
+                time: r.get(2)?,
+                discharged: r.get(3)?,
+            })
+        })
+        .collect()
 }
 
 /// The runs in the file: (code, seed) in the order they first appear.
