@@ -18,7 +18,8 @@ pub enum Script {
 }
 
 /// Split `t` into pieces: `_x` / `^x` make the one character x a sub- / superscript,
-/// `_{..}` / `^{..}` the braced text.
+/// `_{..}` / `^{..}` the braced text; `\_`, `\^` (a backslash before any character) is that
+/// character as it is (file names: `silo\_discharge.toml`).
 pub fn rich_segments(t: &str) -> Vec<(String, Script)> {
     let mut out: Vec<(String, Script)> = Vec::new();
     let mut push = |s: String, k: Script| {
@@ -33,6 +34,10 @@ pub fn rich_segments(t: &str) -> Vec<(String, Script)> {
     let mut it = t.chars().peekable();
     while let Some(c) = it.next() {
         let k = match c {
+            '\\' => {
+                push(it.next().unwrap_or(c).to_string(), Script::Normal);
+                continue;
+            }
             '_' => Script::Sub,
             '^' => Script::Super,
             _ => {
@@ -192,6 +197,13 @@ mod tests {
         assert_eq!(
             rich_segments("a_"),
             vec![("a_".to_string(), Script::Normal)]
+        );
+        assert_eq!(
+            rich_segments("silo\\_discharge.toml t_c"),
+            vec![
+                ("silo_discharge.toml t".to_string(), Script::Normal),
+                ("c".to_string(), Script::Sub)
+            ]
         );
         assert_eq!(decade_unicode(-12), "10⁻¹²");
         assert_eq!(decade_unicode(0), "10⁰");

@@ -713,7 +713,7 @@ pub fn beverloo_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError
 /// [`ValidationError`] when the CSV cannot be read or the file written.
 pub fn peer_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
     let samples = peer::read_csv(csv)?;
-    let codes = peer_codes("polydem, silo_discharge.toml (per-pair damping)");
+    let codes = peer_codes("polydem, silo\\_discharge.toml (per-pair damping)");
     let runs = peer::runs(&samples);
     let mass: Vec<Series> = peer_runs(&codes, &runs)
         .iter()
@@ -746,14 +746,14 @@ pub fn peer_chart(csv: &Path, dir: &Path) -> Result<PathBuf, ValidationError> {
     let (lo, hi) = y_extent(&rate);
     let img = figure(
         &titles(
-            "The silo of data/scenes/silo_discharge.toml beside LIGGGHTS 3.8, from the same initial particles",
+            "The silo of data/scenes/silo\\_discharge.toml beside LIGGGHTS 3.8, from the same initial particles",
             &[
                 &format!(
                     "4 500 spheres d = 3 mm ± 5 %, orifice 6.6 d; LSD kn 2000 N/m, e 0.5 (MFiX damping), μ 0.5; steady rate: slope over {}–{} s",
                     peer::WINDOW.0,
                     peer::WINDOW.1
                 ),
-                "one line per seed (scripts/validate_silo_vs_liggghts.sh); rates: mean ± sample sd over the seeds",
+                "one line per seed (scripts/validate\\_silo\\_vs\\_liggghts.sh); rates: mean ± sample sd over the seeds",
             ],
         ),
         &[
