@@ -1,6 +1,7 @@
-//! The peer scene is the silo scene but for what it says it changes. (The committed results
-//! of scripts/validate_silo_vs_liggghts.sh and scripts/validate_beverloo.sh get their tests
-//! here when those runs are committed: issue 26.)
+//! The committed validation results of docs/validation/ (the runs of
+//! scripts/validate_silo_vs_liggghts.sh and scripts/validate_drum_vs_liggghts.sh) read back and
+//! carry the claims their pages make; the peer scenes are the scenes but for what they say
+//! they change.
 
 use std::path::PathBuf;
 
@@ -103,4 +104,50 @@ fn the_committed_drum_runs_say_what_the_page_says() {
         });
     let round2 = |x: f64| (x * 100.0).round() / 100.0;
     assert_eq!((round2(lo), round2(hi)), (-0.59, 0.17));
+}
+
+/// `docs/validation/silo.md` against `silo_peer.csv` (scripts/validate_silo_vs_liggghts.sh,
+/// five seeds): the page's table is the file's, and its claims hold.
+#[test]
+fn committed_silo_runs_beside_liggghts_give_the_table_of_the_page() {
+    use polydem_study::validation::peer;
+    let docs = repo().join("docs/validation");
+    let samples = peer::read_csv(&docs.join("silo_peer.csv")).unwrap();
+    let rates = peer::rates_by_code(&samples);
+    let get = |code: &str| -> Vec<f64> {
+        let v = &rates.iter().find(|(c, _)| c == code).unwrap().1;
+        // Five seeds for each code.
+        assert_eq!(v.iter().map(|x| x.0).collect::<Vec<_>>(), [1, 2, 3, 4, 5]);
+        v.iter().map(|x| x.1).collect()
+    };
+    for (code, seed) in peer::runs(&samples) {
+        let c = peer::curve(&samples, &code, seed);
+        // Sampled every 2 ms to 0.45 s; nothing comes back above the outlet plane.
+        assert!(
+            c.len() >= 220 && c.last().unwrap().0 > 0.449,
+            "{code} {seed}"
+        );
+        assert!(
+            c.windows(2).all(|w| w[1].1 >= w[0].1 - 1e-12),
+            "{code} {seed}"
+        );
+    }
+    let page = std::fs::read_to_string(docs.join("silo.md")).unwrap();
+    let table = peer::summary_table(&samples);
+    let rows = table.split("\n\n").next().unwrap();
+    assert!(page.contains(rows), "silo.md lacks the table:\n{rows}");
+    let (pm, psd) = peer::mean_sd(&get("polydem"));
+    let (lm, lsd) = peer::mean_sd(&get("liggghts"));
+    // "LIGGGHTS' mean rate is 0.5 % above polydem's (67.69 against 67.36 g/s)".
+    let round2 = |x: f64| (x * 1e5).round() / 100.0;
+    assert_eq!((round2(pm), round2(lm)), (67.36, 67.69));
+    let rel = (lm - pm) / pm;
+    assert_eq!((rel * 1000.0).round() / 10.0, 0.5);
+    // The acceptance: the means differ by less than either code's seed spread, and by < 3 %.
+    assert!((lm - pm).abs() < psd.min(lsd) && rel.abs() < 0.03);
+    // "polydem's own scene drains 2.7 % faster, less than its spread (sd 5.7 %)".
+    let (bm, bsd) = peer::mean_sd(&get("polydem_restitution"));
+    assert_eq!(((bm / pm - 1.0) * 1000.0).round() / 10.0, 2.7);
+    assert_eq!((bsd / bm * 1000.0).round() / 10.0, 5.7);
+    assert!(bm - pm < bsd);
 }
