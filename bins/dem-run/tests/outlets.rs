@@ -51,13 +51,13 @@ fn beverloo(c: f64, k: f64, rho_b: f64, d_orifice: f64, d: f64) -> f64 {
 /// monitor `bed` (type 101, mass in a 20 mm cube inside the bed) over its volume.
 ///
 /// Beverloo with C = 0.58 and k = 1.4 (validation.md §2d: C 0.55–0.65, k 1–3, 1.5 typical
-/// for spheres; the MDDEM benchmark uses the same C and k), d the mean diameter. Measured at
-/// commit time (3 seeds): W = 0.0721, 0.0679, 0.0670 kg/s against 0.0818, 0.0826,
-/// 0.0827 kg/s predicted (ρ_b = 1450–1466 kg/m³), ratios 0.88, 0.82, 0.81: C = 0.47–0.51
-/// fitted at k = 1.4. Tolerance: each seed within ±25 % of the prediction — the correlation
+/// for spheres; the MDDEM benchmark uses the same C and k), d the mean diameter. Measured on
+/// 2026-12-21 (3 seeds; docs/validation.md, "The silo against Beverloo"): W = 0.07253,
+/// 0.06457, 0.07034 kg/s against 0.08209, 0.08329, 0.08223 kg/s predicted (ρ_b =
+/// 1455–1476 kg/m³), ratios 0.884, 0.775, 0.855: C = 0.45–0.51 fitted at k = 1.4. Tolerance: each seed within ±25 % of the prediction — the correlation
 /// itself spans that: over k = 1…2 at D/d = 6.6, (D − k d)^{5/2} changes by +19 %/−23 %
 /// about k = 1.4, and C by ±8 %; MDDEM's band is ±30 %. The seeds must agree within 10 %
-/// (relative standard deviation; measured 4 %), each run's two halves of the window within
+/// (relative standard deviation; measured 5.9 %), each run's two halves of the window within
 /// 15 % (a steady discharge), and the flow integrated over the run must equal the mass the
 /// outlet removed within 10 % (2 ms samples against a 3.7 ms crossing of the slab).
 #[test]
