@@ -150,6 +150,7 @@ fn ks_passes_for_every_distribution_at_alpha_0_001() {
             "{name}: value outside bounds"
         );
         let (d, p) = ks(&psd, &mut s);
+        eprintln!("psd KS {name}: D = {d:.2e}, p = {p:.3} (10^5 samples, seed 1)");
         assert!(p > 0.001, "{name}: KS D = {d}, p = {p}");
     }
 }
@@ -161,6 +162,7 @@ fn ks_detects_a_wrong_distribution() {
     let b = Psd::normal(2.01e-3, 2e-4, Some(1e-3), Some(3e-3)).unwrap();
     let mut s = draw(&b, 100_000, 1);
     let (_, p) = ks(&a, &mut s);
+    eprintln!("psd KS wrong distribution (mean 2.01 vs 2 mm): p = {p:.2e}");
     assert!(p < 1e-6, "p = {p}");
 }
 
@@ -246,6 +248,11 @@ fn samples_match_exact_mean_and_stdev() {
             - 3.0 * m1.powi(4);
         let sd2 = psd.stdev().powi(2);
         let se_var = ((mu4 - sd2 * sd2) / n).sqrt();
+        eprintln!(
+            "psd sample moments {name}: mean off by {:+.2} SE, variance by {:+.2} SE",
+            (mean - psd.mean()) / se,
+            (var - sd2) / se_var
+        );
         assert!(
             (var - sd2).abs() < 4.0 * se_var,
             "{name}: var {var} vs {sd2}"
@@ -561,6 +568,12 @@ fn fits_recover_known_parameters_within_3_se() {
     let truth = tutorial_normal();
     let s = draw(&truth, 20_000, 11);
     let f = fit(&s, Family::Normal, Some((1e-3, 3e-3))).unwrap();
+    eprintln!(
+        "psd fit normal [1, 3] mm: mean off by {:+.2} SE, stdev by {:+.2} SE, KS p {:.3}",
+        (f.params[0].value - 2e-3) / f.params[0].se,
+        (f.params[1].value - 2e-4) / f.params[1].se,
+        f.ks_p
+    );
     assert!(
         (f.params[0].value - 2e-3).abs() < 3.0 * f.params[0].se,
         "{f:?}"
@@ -574,6 +587,12 @@ fn fits_recover_known_parameters_within_3_se() {
     let cut = Psd::normal(2e-3, 4e-4, Some(2.1e-3), Some(3e-3)).unwrap();
     let s = draw(&cut, 20_000, 12);
     let f = fit(&s, Family::Normal, Some((2.1e-3, 3e-3))).unwrap();
+    eprintln!(
+        "psd fit normal cut to [2.1, 3] mm: mean off by {:+.2} SE, stdev by {:+.2} SE; naive mean off by {:.1} SE",
+        (f.params[0].value - 2e-3) / f.params[0].se,
+        (f.params[1].value - 4e-4) / f.params[1].se,
+        (s.iter().sum::<f64>() / s.len() as f64 - 2e-3) / f.params[0].se
+    );
     assert!(
         (f.params[0].value - 2e-3).abs() < 3.0 * f.params[0].se,
         "{f:?}"
@@ -601,6 +620,12 @@ fn fits_recover_known_parameters_within_3_se() {
         "{f:?}"
     );
     let phys = f.physical.as_ref().unwrap();
+    eprintln!(
+        "psd fit log-normal [2, 8] mm: physical mean off by {:+.2} SE, stdev by {:+.2} SE, KS p {:.3}",
+        (phys[0].value - 4.1e-3) / phys[0].se,
+        (phys[1].value - 1e-3) / phys[1].se,
+        f.ks_p
+    );
     assert!(
         (phys[0].value - 4.1e-3).abs() < 3.0 * phys[0].se,
         "{phys:?}"

@@ -50,6 +50,14 @@ fn test5_slides_as_a_rigid_body_and_stays_within_the_measured_band_of_the_paper_
             let t = co::test5(&m, psi).unwrap();
             let (rec, spin) = co::test5_sliding(psi, co::T5_E);
             let spin_arm = spin * (1.0 - c);
+            eprintln!(
+                "test 5 {} Ψ {psi}: spin {:.4} vs {spin_arm:.4} ({:+.1e} of |spin|), recoil {:.4} vs {:.4}",
+                m.name,
+                t.spin,
+                (t.spin - spin_arm) / spin.abs(),
+                t.recoil,
+                rec + 5.0 * c
+            );
             assert!(
                 (t.spin - spin_arm).abs() < 3e-3 * spin.abs(),
                 "{} Ψ {psi}: spin {} vs {spin_arm} (rigid arm R: {spin})",
@@ -132,6 +140,13 @@ fn test6_slides_as_a_rigid_body_and_stays_within_the_measured_band_of_the_paper_
         for tan in [2.2, 2.5, 3.0, 4.0, 6.0, 10.0] {
             let t = co::test6(&m, tan).unwrap();
             let (b, r, w) = co::oblique_sliding(tan, 1.0);
+            eprintln!(
+                "test 6 {} tan θ {tan}: Δβ {:+.1e}, Δ tan recoil {:+.1e} of tan θ/e, Δ(ω'/ω₀) {:+.1e}",
+                m.name,
+                t.beta - b,
+                (t.tan_recoil - r) / (tan / co::T6_E),
+                t.spin_ratio - w
+            );
             assert!(
                 (t.beta - b).abs() < 5e-3,
                 "{} tan θ {tan}: β {} vs {b}",
@@ -196,6 +211,12 @@ fn test7_counter_rotating_spheres_do_not_slip() {
         for i in 1..=17 {
             let w0 = 2.0 * (5.0 * f64::from(i)).to_radians().tan();
             let t = co::test7(&m, w0).unwrap();
+            eprintln!(
+                "test 7 {} ω₀ {w0:.3}: V'_ct {:.1e} m/s, ω'/ω₀ - 1 = {:.1e}",
+                m.name,
+                t.v_t,
+                t.omega / w0 - 1.0
+            );
             assert!(
                 t.v_t.abs() < 1e-12 * w0 * co::T6_RADIUS,
                 "{} ω₀ {w0}: {t:?}",
@@ -220,6 +241,13 @@ fn test8_unequal_spheres_follow_the_sphere_on_plane_impact() {
         for tan in [2.2, 3.0, 6.0, 10.0] {
             let t = co::test8(&m, tan).unwrap();
             let (b, r, w) = co::oblique_sliding(tan, co::test8_mass_share());
+            eprintln!(
+                "test 8 {} tan θ {tan}: Δβ {:+.1e}, Δ tan recoil {:+.1e} of tan θ/e, Δ(ω'/ω₀) {:+.1e}",
+                m.name,
+                t.beta - b,
+                (t.tan_recoil - r) / (tan / co::T6_E),
+                t.spin_ratio - w
+            );
             assert!(
                 (t.beta - b).abs() < 5e-3,
                 "{} tan θ {tan}: β {} vs {b}",

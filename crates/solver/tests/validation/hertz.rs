@@ -50,6 +50,10 @@ fn impact(s: &mut Solver, gap: impl Fn(&Solver) -> f64) -> Impact {
 }
 
 fn check(name: &str, got: f64, want: f64, tol: f64) {
+    eprintln!(
+        "hertz: {name} {got:.4e} vs {want:.4e}: got/want - 1 = {:+.2e}",
+        got / want - 1.0
+    );
     assert!(
         (got - want).abs() / want < tol,
         "{name}: {got:e} vs {want:e}"
@@ -141,6 +145,10 @@ fn chung_ooi_test3_restitution_is_recovered_from_0_to_1() {
             let mut s = Solver::new(&cfg, &p).unwrap();
             let r = impact(&mut s, |s| s.positions()[0].z - 2.5e-3);
             let e_out = r.v_after.z / 3.9;
+            eprintln!(
+                "hertz test 3: E {e:e}: e_in {e_in:.1} e_out {e_out:.5} (Δ {:+.1e})",
+                e_out - e_in
+            );
             assert!((e_out - e_in).abs() < 0.01, "E {e}: e_in {e_in} → {e_out}");
             if k == 5 && e == 380e9 {
                 check("δmax", r.max_overlap, 8.1e-6, 0.02);
@@ -187,6 +195,11 @@ fn chung_ooi_test4_oblique_impacts_follow_the_stick_slip_solution() {
         if deg > threshold + 5.0 {
             let vt_exp = vt - mu * (1.0 + e_n) * vn;
             let w_exp = 2.5 * mu * (1.0 + e_n) * vn / r;
+            eprintln!(
+                "hertz test 4: θ {deg}: (v_t' - closed)/v_t = {:+.2e}, ω'/closed - 1 = {:+.2e}",
+                (va.x - vt_exp) / vt,
+                wa.y / w_exp - 1.0
+            );
             assert!(
                 (va.x - vt_exp).abs() < 0.01 * vt,
                 "θ {deg}: v_t' {} vs {vt_exp}",
@@ -205,6 +218,10 @@ fn chung_ooi_test4_oblique_impacts_follow_the_stick_slip_solution() {
             // velocity share the tangential impulse as a rolling sphere's do:
             // R ω' = 5/2·(v_t − v_t'), to the torque arm's R − δ (δ/R ≤ 3e-3 here; 5e-3).
             let et = va.x / vt;
+            eprintln!(
+                "hertz test 4: θ {deg}: sticking, e_t = {et:.3}, J_t/J_n = {:.4}",
+                jt / jn
+            );
             assert!(
                 (3.0 / 7.0 - 1e-9..=1.0 + 1e-9).contains(&et),
                 "θ {deg}: e_t {et}"
@@ -241,6 +258,10 @@ fn hertz_binary_restitution_holds_for_every_size_ratio() {
             let _ = r.max_overlap;
             let v = s.velocities();
             let e_out = (v[1].x - v[0].x) / 1.0;
+            eprintln!(
+                "hertz binary: ratio {ratio} e {e}: e_out/e - 1 = {:+.2e}",
+                e_out / e - 1.0
+            );
             assert!((e_out - e).abs() / e < 0.02, "ratio {ratio} e {e}: {e_out}");
         }
     }

@@ -54,6 +54,10 @@ fn a_bigger_particle_injected_mid_run_feels_every_small_one_it_touches() {
     }
     assert_eq!(touching, 9);
     let f = s.forces()[k];
+    eprintln!(
+        "inject: big sphere's force vs the sum of its {touching} springs: {:.2e} relative",
+        (f - expect).norm() / expect.norm()
+    );
     assert!(
         (f - expect).norm() < 1e-9 * expect.norm(),
         "{f:?} vs {expect:?} ({touching} contacts)"

@@ -41,6 +41,11 @@ fn free_fall_is_exact_to_the_integrators_order() {
             }
         }
         let vz = s.velocities()[0].z;
+        eprintln!(
+            "free fall {integ:?}: z - exact = {:+.2e} m, z - (exact + g t dt/2) = {:+.2e} m",
+            z - exact,
+            z - (exact + 0.5 * g * t * dt)
+        );
         assert!((vz - (0.3 + g * t)).abs() < 1e-12);
     }
 }
@@ -106,6 +111,7 @@ fn energy_drift_without_dissipation_is_bounded() {
             }
         }
         let end = (s.mechanical_energy() - e0).abs() / e0;
+        eprintln!("energy drift {integ:?}: end {end:.2e}, worst excursion {worst:.2e} of E0");
         assert!(end < 0.01, "{integ:?}: end drift {end}");
         assert!(worst < 0.03, "{integ:?}: worst excursion {worst}");
     }

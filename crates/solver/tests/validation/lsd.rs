@@ -20,6 +20,10 @@ fn binary_head_on_recovers_restitution_and_duration_for_all_size_ratios() {
             let mut s = head_on(&cfg, d1, d2, 0.5, -0.5, (1, 1));
             let c = collide(&mut s, 100_000).unwrap();
             let tol50 = if e < 0.2 { 0.007 } else { 0.0035 };
+            eprintln!(
+                "lsd: ratio {ratio} e {e}: e_out/e - 1 = {:+.2e} at dt = t_c/50",
+                c.e / e - 1.0
+            );
             assert!(
                 (c.e - e).abs() / e < tol50,
                 "t_c/50 ratio {ratio} e {e}: e_out {}",
@@ -29,6 +33,10 @@ fn binary_head_on_recovers_restitution_and_duration_for_all_size_ratios() {
             cfg100.time_step = TimeStepRule::Auto { factor: 100.0 };
             let mut s = head_on(&cfg100, d1, d2, 0.5, -0.5, (1, 1));
             let c = collide(&mut s, 100_000).unwrap();
+            eprintln!(
+                "lsd: ratio {ratio} e {e}: e_out/e - 1 = {:+.2e} at dt = t_c/100",
+                c.e / e - 1.0
+            );
             assert!(
                 (c.e - e).abs() / e < 0.005,
                 "t_c/100 ratio {ratio} e {e}: e_out {}",
@@ -52,6 +60,10 @@ fn binary_head_on_recovers_restitution_and_duration_for_all_size_ratios() {
                 assert!(s.collision_time() < t_c);
             }
             let c = collide(&mut s, 1_000_000).unwrap();
+            eprintln!(
+                "lsd: ratio {ratio} e {e}: duration/t_c - 1 = {:+.2e} at dt = t_c/1000",
+                c.duration / t_c - 1.0
+            );
             assert!(
                 (c.duration - t_c).abs() / t_c < 0.01,
                 "ratio {ratio} e {e}: {} vs {t_c}",
@@ -86,6 +98,11 @@ fn mfix_damping_reproduces_the_nominal_mass_restitution_spread() {
         );
         let mut s = head_on(&cfg, d, d, 0.3, -0.3, (1, 1));
         let c = collide(&mut s, 200_000).unwrap();
+        eprintln!(
+            "lsd mfix damping: d {d}: e_out {:.4}, closed form {expect:.4}, e_out/closed - 1 = {:+.2e}",
+            c.e,
+            c.e / expect - 1.0
+        );
         assert!(
             (c.e - expect).abs() / expect < 0.005,
             "d {d}: {} vs {expect}",

@@ -90,6 +90,10 @@ fn removing_a_particle_leaves_the_others_exactly_as_without_it() {
     // Removed at the first step whose centre is past the plane (the integrator's error on a
     // ballistic flight is O(dt)).
     let t_out = st[1].1.last.unwrap();
+    eprintln!(
+        "outlet: removed at {t_out:.6} s, ballistic crossing {t_cross:.6} s: {:+.2} dt",
+        (t_out - t_cross) / a.dt()
+    );
     assert!(
         (t_out - t_cross).abs() <= 3.0 * a.dt(),
         "left at {t_out}, crossing at {t_cross}"
@@ -144,6 +148,7 @@ fn removals_do_not_depend_on_the_thread_count_and_survive_a_checkpoint() {
     one.run_until(0.08, None, &mut ()).unwrap();
     two.run_until(0.08, None, &mut ()).unwrap();
     let left = one.outlet_stats()[1].1.total_count();
+    eprintln!("outlet: {left} of 200 left through the floor by t = 0.08 s");
     assert!(left > 20 && left < 200, "{left} left");
     assert_eq!(one.outlet_stats()[1].1, two.outlet_stats()[1].1);
     assert_eq!(one.capture_state(), two.capture_state());

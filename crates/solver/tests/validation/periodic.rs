@@ -48,6 +48,10 @@ fn a_particle_crossing_a_periodic_face_keeps_its_velocity_and_reappears_opposite
     let want = into_box(x0 + v * t, 0.0, 0.01);
     let got = s.positions()[0];
     let err = into_box(got.x - want + 0.005, 0.0, 0.01) - 0.005;
+    eprintln!(
+        "periodic: crossing, x - free flight = {err:+.2e} m after {} wraps",
+        s.wraps()
+    );
     assert!(
         err.abs() < 1e-12,
         "x {} vs free flight {want} ({err:e} m)",
@@ -98,6 +102,11 @@ fn a_head_on_collision_across_a_periodic_face_rebounds_as_in_open_space() {
             "particle {id}: open {a:?}, periodic {b:?}"
         );
         let e_out = a.x.abs() / 0.5;
+        eprintln!(
+            "periodic: head-on across the face, particle {id}: e_out/e - 1 = {:+.2e}, |v_open - v_periodic|/|v| = {:.2e}",
+            e_out / e - 1.0,
+            (a - b).norm() / a.norm()
+        );
         assert!((e_out - e).abs() / e < 0.0035, "e_out {e_out}");
         assert!(
             a.x * if id == 1 { 1.0 } else { -1.0 } < 0.0,
@@ -450,6 +459,11 @@ fn a_sticking_contact_keeps_its_spring_while_a_sphere_is_wrapped_across_the_face
         let (a, b) = (at(&open, id), at(&per, id));
         let (va, vb) = (open.velocities()[a], per.velocities()[b]);
         let (wa, wb) = (open.angular_velocities()[a], per.angular_velocities()[b]);
+        eprintln!(
+            "periodic: spring across the face, particle {id}: |Δv|/|v| = {:.2e}, |Δω|/|ω| = {:.2e}",
+            (va - vb).norm() / va.norm(),
+            (wa - wb).norm() / wa.norm()
+        );
         assert!(
             (va - vb).norm() <= 1e-9 * va.norm(),
             "{id}: v {va:?} vs {vb:?}"

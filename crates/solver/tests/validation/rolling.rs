@@ -54,6 +54,10 @@ fn rolling_sphere_decelerates_at_five_sevenths_mu_r_g() {
         });
         let slope = sxy / sxx;
         let expect = -5.0 / 7.0 * mu_r * g;
+        eprintln!(
+            "rolling {model}: a = {slope:.5} m/s², -5/7 μ_r g = {expect:.5}: a/closed - 1 = {:+.2e}",
+            slope / expect - 1.0
+        );
         // 2 %: the torque arm is R − δ (δ/R = 5e-3 here) and the contact's normal force
         // oscillates slightly around m g after the start.
         assert!(

@@ -105,6 +105,11 @@ fn stability_map_boundary_is_where_stored_and_nothing_before_it_gains_energy() {
             r *= 1.15;
         }
         let b = boundary.expect("the guard must trip before dt/t_c = 1");
+        eprintln!(
+            "stability {integ:?}: guard trips at dt/t_c = {b:.4} (stored {:.4}); accepted limit {:.4}",
+            measured_boundary(integ),
+            stability_limit(integ)
+        );
         // The stored boundary is this grid point (to rounding of the grid, 1e-3).
         assert!(
             (b - measured_boundary(integ)).abs() < 1e-3,
@@ -204,5 +209,6 @@ fn the_default_guard_catches_a_blown_up_rebound_inside_one_short_contact() {
     let r = run(1.0);
     assert!(matches!(r, Err(SolverError::Unstable { .. })), "{r:?}");
     let e = run(20.0).unwrap();
+    eprintln!("stability: 10:1 pair at dt = t_c/20: e_out/e_in ratio {e:.4}; at dt = t_c: {r:?}");
     assert!(e.abs() < 1.0, "e_out ratio {e}");
 }

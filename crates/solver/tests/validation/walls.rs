@@ -87,6 +87,10 @@ fn ball_on_a_triangulated_floor_feels_the_analytic_plane() {
                 worst.1 = worst.1.max((a.velocities()[0] - b.velocities()[0]).norm());
             }
         }
+        eprintln!(
+            "walls: mesh vs plane, start {p:?}: largest |Δx| {:.2e} m, |Δv| {:.2e} m/s",
+            worst.0, worst.1
+        );
         assert!(worst.0 < 1e-9 && worst.1 < 1e-7, "start {p:?}: {worst:?}");
         // It came to rest on the floor (or rolls on it) with exactly one contact carrying
         // the weight: the vertical force balances gravity (rel. 1e-6: what remains of the
@@ -172,6 +176,10 @@ fn hopper_seam_gets_the_force_of_the_two_analytic_faces() {
     assert_eq!(a.stats().contacts, 2);
     assert_eq!(b.stats().contacts, 2);
     let (fa, fb) = (a.forces()[0], b.forces()[0]);
+    eprintln!(
+        "walls: hopper seam, |F_mesh - F_planes|/|F_planes| = {:.2e}",
+        (fa - fb).norm() / fb.norm()
+    );
     // Same contacts up to the rounding of the STL-free procedural vertices (1e-9 relative).
     assert!(
         (fa - fb).norm() < 1e-9 * fb.norm(),
@@ -228,6 +236,10 @@ fn grazing_impacts_gain_no_energy() {
                 assert!(touched);
                 let e1 = s.kinetic_energy();
                 let bound = if e < 1.0 { 1.0 } else { 1.005 };
+                eprintln!(
+                    "walls: grazing e {e} mesh {mesh} x0 {x0} θ {deg}: E_after/E_before = {:.5}",
+                    e1 / e0
+                );
                 assert!(
                     e1 < bound * e0,
                     "e {e} mesh {mesh} x0 {x0} angle {deg}: {e1} vs {e0}"
@@ -301,6 +313,10 @@ fn fast_particles_do_not_leak_through_faces_edges_or_vertices() {
                     min_clear = min_clear.min(x[k]).min(l - x[k]);
                 }
             }
+            eprintln!(
+                "walls: leak {integ:?} target {t:?}: closest centre-to-face {:.3} r",
+                min_clear / r
+            );
             assert!(
                 min_clear > r * (1.0 - 2.0 * 0.2),
                 "{integ:?} target {t:?}: clearance {min_clear}"
