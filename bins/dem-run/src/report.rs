@@ -209,13 +209,19 @@ pub fn summary(scene: &Scene, run: &Run, out: &Outcome, tot: &Totals, cli: &Cli)
         );
     }
     // The load on each wall that moves (sums over every rank; the same on each).
-    let planes = s.model_summary().planes;
+    let (planes, meshes) = (s.model_summary().planes, s.model_summary().meshes);
+    let rigid: Vec<u32> = scene.rigid_phases().collect();
     for (obj, l) in s.wall_loads() {
         let o = *obj as usize;
         let name = if o < planes {
             format!("plane {}", o + 1)
-        } else {
+        } else if o < planes + meshes {
             format!("mesh {}", o - planes + 1)
+        } else {
+            format!(
+                "rigid group rigid_{} (phase {0})",
+                rigid.get(o - planes - meshes).copied().unwrap_or(0)
+            )
         };
         eprintln!(
             "dem-run: moving wall {name} at the end: force ({:.4e}, {:.4e}, {:.4e}) N, torque ({:.4e}, {:.4e}, {:.4e}) N·m, power to the particles {:.4e} W",

@@ -5,6 +5,8 @@
 //!   monitor's CSV byte-identical
 //!   to an uninterrupted run's: the drum's pose is a function of time, and the checkpoint holds
 //!   when its wall candidates were found.
+//! - The rigid paddle (`data/scenes/rigid_paddle.toml`, a rigid particle group) the same; its
+//!   particles are in `-o` where their motion has them, and its load is in the summary.
 //! - The recording moves the drum's mesh by a transform per frame and logs its load
 //!   (`walls/drum/…`), as `rerun rrd print` reads them back; the log's summary gives the drive
 //!   torque and power.
@@ -16,6 +18,7 @@ mod common;
 use common::{dem_run, ok, rerun, rrd_rows, scratch};
 
 const DRUM: &str = "data/scenes/rotating_drum.toml";
+const PADDLE: &str = "data/scenes/rigid_paddle.toml";
 
 fn outputs(dir: &Path) -> Vec<String> {
     let p = |s: &str| dir.join(s).display().to_string();
@@ -46,15 +49,21 @@ fn names(dir: &Path) -> Vec<String> {
     v
 }
 
-#[test]
-fn a_turning_drum_killed_and_restarted_gives_the_uninterrupted_outputs() {
-    let root = scratch("drum_kill");
+/// `scene` to `end` s uninterrupted, and again killed with SIGKILL once a checkpoint exists
+/// and restarted: `-o`, `--hist`, every snapshot, ParaView and monitor file byte-identical.
+/// Returns the uninterrupted run's folder.
+fn killed_and_restarted_gives_the_same_bytes(
+    scene: &str,
+    end: &str,
+    tag: &str,
+) -> std::path::PathBuf {
+    let root = scratch(tag);
     let (full, cut) = (root.join("full"), root.join("cut"));
     std::fs::create_dir_all(&full).unwrap();
     std::fs::create_dir_all(&cut).unwrap();
-    let end = ["--end-time", "0.15", "-q"];
+    let end = ["--end-time", end, "-q"];
     ok(&dem_run()
-        .arg(DRUM)
+        .arg(scene)
         .args(end)
         .args(outputs(&full))
         .output()
@@ -62,7 +71,7 @@ fn a_turning_drum_killed_and_restarted_gives_the_uninterrupted_outputs() {
     let ck = cut.join("run.ck");
     let run = |restart: bool| {
         let mut c = dem_run();
-        c.arg(DRUM)
+        c.arg(scene)
             .args(end)
             .args(outputs(&cut))
             .arg("--checkpoint")
@@ -105,6 +114,12 @@ fn a_turning_drum_killed_and_restarted_gives_the_uninterrupted_outputs() {
             );
         }
     }
+    full
+}
+
+#[test]
+fn a_turning_drum_killed_and_restarted_gives_the_uninterrupted_outputs() {
+    let full = killed_and_restarted_gives_the_same_bytes(DRUM, "0.15", "drum_kill");
     // The drum moves in the ParaView files: one walls file per frame, the first at rest.
     let v = names(&full.join("vtk"));
     let frames = v.iter().filter(|f| f.starts_with("particles_")).count();
@@ -159,4 +174,64 @@ fn the_recording_turns_the_drum_and_logs_its_load() {
         err.contains("moving wall mesh 1 at the end: force"),
         "{err}"
     );
+}
+
+#[test]
+fn a_rigid_paddle_killed_and_restarted_gives_the_uninterrupted_outputs() {
+    // The paddle's pose is a function of time and the checkpoint checks its particles: the
+    // restart continues bit for bit.
+    let full = killed_and_restarted_gives_the_same_bytes(PADDLE, "0.12", "paddle_kill");
+    // Its particles are in the final particles where the motion has them: 0.12 s at 4 rad/s
+    // about z turns the slab's farthest sphere (a corner, atan(3/30) = 0.1 rad off its long
+    // axis at t = 0) by 0.48 rad: 0.15 rad of tolerance takes the corner's offset.
+    let text = std::fs::read_to_string(full.join("final.csv")).unwrap();
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| head.iter().position(|h| *h == n).unwrap();
+    let (ph, x, y) = (col("phase"), col("x"), col("y"));
+    let paddle: Vec<(f64, f64)> = lines
+        .map(|l| l.split(',').collect::<Vec<_>>())
+        .filter(|r| r[ph] == "2")
+        .map(|r| (r[x].parse().unwrap(), r[y].parse().unwrap()))
+        .collect();
+    assert!(paddle.len() > 100, "{} paddle particles", paddle.len());
+    let far = paddle.iter().copied().fold((0.0, 0.0), |a: (f64, f64), b| {
+        if b.0.hypot(b.1) > a.0.hypot(a.1) {
+            b
+        } else {
+            a
+        }
+    });
+    let angle = far.1.atan2(far.0).rem_euclid(std::f64::consts::PI);
+    assert!(
+        (angle - 0.48).abs() < 0.15,
+        "the slab's axis is at {angle} rad"
+    );
+}
+
+#[test]
+fn the_summary_reports_the_paddles_load() {
+    let dir = scratch("paddle_load");
+    let err = ok(&dem_run()
+        .arg(PADDLE)
+        .args(["--end-time", "0.2", "--monitors"])
+        .arg(dir.join("monitors"))
+        .output()
+        .unwrap());
+    let line = err
+        .lines()
+        .find(|l| l.contains("moving wall rigid group rigid_2"))
+        .unwrap_or_else(|| panic!("no load line in\n{err}"));
+    assert!(line.contains("power to the particles"), "{line}");
+    let csv = std::fs::read_to_string(dir.join("monitors/drive.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // Once the bed has landed on it (≈ 0.1 s), the paddle drives it: the torque on it opposes
+    // its turning (−z) and it gives the bed power.
+    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 0.12).collect();
+    assert!(!late.is_empty());
+    assert!(late.iter().all(|r| r[2] < 0.0 && r[3] > 0.0), "{late:?}");
 }

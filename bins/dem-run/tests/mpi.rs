@@ -7,7 +7,8 @@
 //!   cross the periodic faces and, settling, the rank cuts along z) and the MFiX tutorial to
 //!   0.1 s (a mass inlet, STL walls, two phases): serial, `-np 1`, `-np 2`, `-np 4` and 2
 //!   ranks × 2 threads give byte-identical `-o`, `--hist`, snapshots and ParaView files.
-//! - The rotating drum (the whole mesh turning) to 0.1 s: the same, and the same drive load.
+//! - The rotating drum (the whole mesh turning) to 0.1 s, and the rigid paddle (a rigid
+//!   particle group) to 0.15 s: the same, and the same drive load.
 //! - A bad scene under `-np 2` ends every rank with exit 1 and the named error, in seconds.
 //! - A decomposition whose sub-domains would be narrower than the ghost width is refused by
 //!   name, with the rank count that fits.
@@ -192,6 +193,23 @@ fn the_recording_holds_the_same_data_serial_and_on_2_ranks() {
         !o.status.success(),
         "the wall-clock scalars cannot be equal"
     );
+}
+
+#[test]
+fn the_rigid_paddle_gives_the_same_bytes_serial_and_on_1_2_4_ranks() {
+    // Every rank holds the whole paddle (a rigid group: its pose a function of time) and sums
+    // its load exactly over all of them; rank 0 adds its particles to the gathered frames.
+    let dir = scratch("mpi_paddle");
+    let logs = same_bytes_on_every_rank_count("data/scenes/rigid_paddle.toml", "0.15", &dir);
+    let load = |e: &str| {
+        e.lines()
+            .find(|l| l.contains("moving wall rigid group rigid_2"))
+            .unwrap_or_else(|| panic!("no load line in\n{e}"))
+            .to_owned()
+    };
+    for e in &logs[1..] {
+        assert_eq!(load(e), load(&logs[0]));
+    }
 }
 
 #[test]

@@ -19,7 +19,7 @@
 //!   as table signals, `omega_unit`, `bc_wall_vel`/`bc_wall_omega`/`bc_wall_rot_center` as a
 //!   wall's surface velocity (each CG wall's own `geometry_NNNN.stl` when the deck has them),
 //!   `is_type = 'STL'` internal surfaces as moving `[[geometry.mesh]]` walls; rigid particle
-//!   groups (`des_rigid_motion`) refused by name.
+//!   groups (`des_rigid_motion` with `_vel`, `_omega`, `_rot_center`) as rigid phases.
 //!
 //! MFiX semantics follow shared/docs/mfix-semantics.md (MFiX 21.3) and, for the moving walls,
 //! MFiX 25.2.1's source (`keyframe_mod.f`, `get_stl_data.f`'s `move_is_stl`).

@@ -2,7 +2,8 @@
 //! LINEAR/STEP, the keyword each column drives, refusals by name), `omega_unit`, wall BCs'
 //! surface velocities (one CG wall, or a static vessel and moving belts as separate meshes),
 //! `is_type = 'STL'` internal surfaces that move, `particle_input.csv`, and rigid particle
-//! groups refused by name.
+//! groups (`des_rigid_motion`: a paddle of particles from `particle_input.csv` that turns, the
+//! screw axis of a velocity across ω, a keyframed one refused by name).
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -185,10 +186,6 @@ fn keyframes_mfix_cannot_give_us_are_refused_by_name_with_file_and_line() {
             &["d.mfx:20:", "`kf_keyword(3,1) = 'bc_u_s(2,1)'`", "bc_u_s"][..],
         ),
         (
-            "des_rigid_motion_vel(1,2)",
-            &["d.mfx:20:", "rigid particle groups", "not built yet"][..],
-        ),
-        (
             "bc_wall_rot_center(1,1)",
             &["d.mfx:20:", "rotation centre that moves"][..],
         ),
@@ -229,13 +226,145 @@ fn keyframes_mfix_cannot_give_us_are_refused_by_name_with_file_and_line() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("d.mfx:21: `kf_interp(3)`"), "{e}");
-    // Rigid particle groups.
-    let e = load(&write(&dir, "des_rigid_motion(1) = .T.\n"))
-        .unwrap_err()
-        .to_string();
+    // A keyframe driving a rigid motion of a phase that is not rigid.
+    let e = load(&write(
+        &dir,
+        "keyframe(3) = .T.\nkf_keyword(3,1) = 'des_rigid_motion_vel(1,2)'\n",
+    ))
+    .unwrap_err()
+    .to_string();
     assert!(
-        e.contains("d.mfx:19: `des_rigid_motion(1) = .True.` is not supported")
-            && e.contains("not built yet"),
+        e.contains("des_rigid_motion_vel(1,2)")
+            && e.contains("1 is not a solids phase with des_rigid_motion = .True."),
+        "{e}"
+    );
+}
+
+/// A deck of two phases from `particle_input.csv`: phase 1 (four free spheres above) and
+/// phase 2, a paddle of seven 1 mm spheres along x at y = 5 mm, 2 mm above the floor, with
+/// the rigid-motion keywords `rigid`.
+fn paddle_deck(dir: &Path, rigid: &str) -> PathBuf {
+    let mut rows = String::from("X,Y,Z,phase_id,diameter,density,U,V,W\n");
+    for k in 0..7 {
+        rows.push_str(&format!(
+            "{},0.005,0.002,2,0.001,7800,0,0,0\n",
+            0.002 + 0.001 * f64::from(k)
+        ));
+    }
+    for (x, y) in [
+        (0.003, 0.004),
+        (0.007, 0.006),
+        (0.004, 0.0065),
+        (0.006, 0.0035),
+    ] {
+        rows.push_str(&format!("{x},{y},0.0035,1,0.001,2500,0,0,0\n"));
+    }
+    std::fs::write(dir.join("particle_input.csv"), rows).unwrap();
+    let p = write(&dir, &format!("particles = 11\ngravity_z = -9.81\n{rigid}"));
+    let text = std::fs::read_to_string(&p)
+        .unwrap()
+        .replace("gener_part_config = .T.", "gener_part_config = .F.")
+        .replace(
+            "mmax = 1\nsolids_model(1) = 'DEM'\nd_p0(1) = 1e-3\nro_s0(1) = 2500\n",
+            "mmax = 2\nsolids_model(1) = 'DEM' 'DEM'\nd_p0(1) = 1e-3 1e-3\nro_s0(1) = 2500 7800\n",
+        )
+        .replace("des_en_input(1) = 0.5\n", "des_en_input(1) = 0.5 0.5 0.5\n")
+        .replace(
+            "des_en_wall_input(1) = 0.5\n",
+            "des_en_wall_input(1) = 0.5 0.5\n",
+        );
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn des_rigid_motion_turns_a_paddle_of_particles() {
+    // MFiX 25's rigid group: phase 2 turns at ω = 10 rad/s about z through its
+    // des_rigid_motion_rot_center; in the limit of small steps MFiX's field is ω × (x − c), a
+    // rotation about that fixed axis: our motion exactly.
+    let dir = scratch("rigid");
+    let p = paddle_deck(
+        &dir,
+        "des_rigid_motion(2) = .T.\ndes_rigid_motion_omega(2,3) = 10.0\n\
+         des_rigid_motion_rot_center(2,1) = 0.005\ndes_rigid_motion_rot_center(2,2) = 0.005\n",
+    );
+    let t = load(&p).unwrap();
+    let ph = &t.scene.phases;
+    assert_eq!(ph[0].rigid_motion, None);
+    assert_eq!(
+        ph[1].rigid_motion,
+        Some(vec![MotionKw::Rotate {
+            center: [0.005, 0.005, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            omega: SignalKw::Const(10.0),
+        }])
+    );
+    assert_eq!(ph[1].rigid_torque_center, Some([0.005, 0.005, 0.0]));
+    assert!(
+        t.notes
+            .iter()
+            .any(|n| n.contains("solids phase 2: a rigid particle group")),
+        "{:?}",
+        t.notes
+    );
+    // It runs: the paddle's particles are where the rotation puts them (the frames carry
+    // them), the free ones stay in the box.
+    let scene = t.to_scene().unwrap();
+    let mut run = scene.build(t.initial.clone()).unwrap();
+    let out = run.run_to(0.01, &mut (), &mut |_| true).unwrap();
+    assert!(out.steps > 0);
+    let f = run.solver().root_frame().unwrap();
+    let time = f.time;
+    let mut paddle = 0;
+    for k in 0..f.ids.len() {
+        let x = f.position[k];
+        if f.phase[k] == 2 {
+            paddle += 1;
+            // Its reference: particle_input's row, x0 = (2 + j) mm, y0 = 5 mm.
+            let r = x - polydem_core::Vec3::new(0.005, 0.005, 0.002);
+            let a = r.y.atan2(r.x).rem_euclid(PI);
+            let expect = (10.0 * time).rem_euclid(PI);
+            assert!(
+                r.norm() < 1e-12 || (a - expect).abs() < 1e-9,
+                "{a} vs {expect}"
+            );
+        } else {
+            assert!(x.iter().all(|c| (0.0..=0.01).contains(c)), "{x:?}");
+        }
+    }
+    assert_eq!(paddle, 7);
+}
+
+#[test]
+fn des_rigid_motion_across_its_axis_is_a_screw_and_keyframed_is_refused() {
+    // v = 0.01 x̂ m/s with ω = 2 ẑ rad/s about c: MFiX's field v + ω × (x − c) is the rotation
+    // about the parallel axis through c + ω × v/|ω|² = c + (0, 0.005, 0) m.
+    let dir = scratch("rigid_screw");
+    let p = paddle_deck(
+        &dir,
+        "des_rigid_motion(2) = .T.\ndes_rigid_motion_omega(2,3) = 2.0\n\
+         des_rigid_motion_vel(2,1) = 0.01\ndes_rigid_motion_rot_center(2,1) = 0.005\ndes_rigid_motion_rot_center(2,2) = 0.005\n",
+    );
+    let t = load(&p).unwrap();
+    assert_eq!(
+        t.scene.phases[1].rigid_motion,
+        Some(vec![MotionKw::Rotate {
+            center: [0.005, 0.01, 0.0],
+            axis: [0.0, 0.0, 1.0],
+            omega: SignalKw::Const(2.0),
+        }])
+    );
+    // The same with a keyframed ω: the screw axis would move in time: refused by name.
+    std::fs::write(dir.join("keyframe_0001.csv"), OMEGA_TABLE).unwrap();
+    let p = paddle_deck(
+        &dir,
+        "des_rigid_motion(2) = .T.\nkeyframe(1) = .T.\n\
+         kf_keyword(1,1) = 'des_rigid_motion_omega(2,3)'\n\
+         des_rigid_motion_vel(2,1) = 0.01\n",
+    );
+    let e = load(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("des_rigid_motion_vel(2,1)") && e.contains("across its rotation axis"),
         "{e}"
     );
 }

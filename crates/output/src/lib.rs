@@ -198,13 +198,16 @@ fn mesh_name(scene: &Scene) -> String {
 /// How the moving walls show in the recording: by name (`walls/<name>/…`); the meshes by
 /// their entities too (moved by a transform per frame; planes are not drawn).
 fn wall_entities(scene: &Scene) -> Vec<WallEntity> {
-    let np = scene.file().geometry.planes.len() as u32;
+    let g = &scene.file().geometry;
+    let np = g.planes.len() as u32;
+    // Rigid particle groups come after every mesh: drawn as particles, not as a mesh.
+    let end = np + u32::from(g.stl.is_some() || g.hopper.is_some()) + g.meshes.len() as u32;
     scene
         .moving_wall_names()
         .into_iter()
         .map(|(name, w)| WallEntity {
             wall: w,
-            mesh: (w >= np).then(|| polydem_record::entity::world::geometry(&name)),
+            mesh: (w >= np && w < end).then(|| polydem_record::entity::world::geometry(&name)),
             name,
         })
         .collect()

@@ -199,6 +199,79 @@ pub(crate) fn moving_wall_names(
         .collect()
 }
 
+/// The rigid particle groups of `f` (phases with `rigid_motion`): each one's phase and
+/// motion, its torque centre (`rigid_torque_center`, else the first rotation's centre, else
+/// the origin); errors name `phase[k].rigid_motion[j]…`.
+pub(crate) fn rigid_groups(
+    f: &SceneFile,
+    base: &Path,
+) -> Result<Vec<(u32, WallKinematics)>, SceneError> {
+    let mut out = Vec::new();
+    for (k, ph) in f.phases.iter().enumerate() {
+        let Some(motion) = &ph.rigid_motion else {
+            if ph.rigid_torque_center.is_some() {
+                return Err(invalid(
+                    format!("phase[{}].rigid_torque_center", k + 1),
+                    "belongs to a rigid group: give `rigid_motion` too",
+                ));
+            }
+            continue;
+        };
+        let key = format!("phase[{}]", k + 1);
+        let mut chain = MotionChain::default();
+        for (j, m) in motion.iter().enumerate() {
+            chain.motions.push(one_motion(
+                &format!("{key}.rigid_motion[{}]", j + 1),
+                m,
+                base,
+            )?);
+        }
+        let tc = ph.rigid_torque_center.unwrap_or_else(|| {
+            motion
+                .iter()
+                .find_map(|m| match m {
+                    MotionKw::Rotate { center, .. } | MotionKw::Riggle { center, .. } => {
+                        Some(*center)
+                    }
+                    _ => None,
+                })
+                .unwrap_or_default()
+        });
+        if !tc.iter().all(|x| x.is_finite()) {
+            return Err(invalid(
+                format!("{key}.rigid_torque_center"),
+                "must be finite (m)",
+            ));
+        }
+        out.push((
+            k as u32 + 1,
+            WallKinematics {
+                motion: chain,
+                surface: None,
+                torque_center: Vec3::from(tc),
+            },
+        ));
+    }
+    Ok(out)
+}
+
+/// The rigid groups' names (`rigid_<phase>`: in logs, monitors and the recording) and their
+/// numbers in the solver (after every plane and mesh).
+pub(crate) fn rigid_group_names(
+    f: &SceneFile,
+    rigid: &[(u32, WallKinematics)],
+) -> Vec<(String, u32)> {
+    let g = &f.geometry;
+    let first = (g.planes.len()
+        + usize::from(g.stl.is_some() || g.hopper.is_some())
+        + g.meshes.len()) as u32;
+    rigid
+        .iter()
+        .enumerate()
+        .map(|(k, (ph, _))| (format!("rigid_{ph}"), first + k as u32))
+        .collect()
+}
+
 /// A wall's motion, surface velocity and the point its torque is reported about, checked.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct WallKinematics {

@@ -26,6 +26,8 @@ pub struct Scene {
     pub(crate) law: ContactSpec,
     /// The walls that move or have a moving surface, translated once, at validation.
     pub(crate) wall_motion: Vec<(SceneWall, WallKinematics)>,
+    /// The rigid particle groups: each one's phase (1-based) and motion, in phase order.
+    pub(crate) rigid: Vec<(u32, WallKinematics)>,
 }
 
 /// The largest diameter any phase can hold, m.
@@ -148,7 +150,14 @@ impl Scene {
     /// The moving walls' names (as logs, monitors and the recording call them) and their
     /// numbers in the solver.
     pub fn moving_wall_names(&self) -> Vec<(String, u32)> {
-        crate::motion::moving_wall_names(&self.file, &self.wall_motion)
+        let mut names = crate::motion::moving_wall_names(&self.file, &self.wall_motion);
+        names.extend(crate::motion::rigid_group_names(&self.file, &self.rigid));
+        names
+    }
+
+    /// The rigid particle groups' phases (1-based), in order.
+    pub fn rigid_phases(&self) -> impl Iterator<Item = u32> + '_ {
+        self.rigid.iter().map(|(ph, _)| *ph)
     }
 
     /// The `[[geometry.mesh]]` walls, read from their STLs.

@@ -398,6 +398,15 @@ pub struct Phase {
     /// Poisson ratio (Hertz).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub poisson_ratio: Option<f64>,
+    /// Makes the phase a rigid particle group (MFiX's `des_rigid_motion`): its particles
+    /// move as one body with these motions (the walls' `motion` syntax, composed in order;
+    /// `[]`: held where given), push the others and are pushed by nothing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_motion: Option<Vec<MotionKw>>,
+    /// The point the load on a rigid group is reported about, m (default: its first
+    /// rotation's centre, else the origin).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_torque_center: Option<[f64; 3]>,
 }
 
 /// Normal contact models.

@@ -151,7 +151,10 @@ impl Scene {
                 ));
             }
         };
-        if let Some((a, b, dist, radii, count)) = overlaps(t, tol) {
+        // A rigid group's particles may overlap each other (a screw built from spheres):
+        // they never meet, only the free ones do.
+        let rigid: Vec<u32> = self.rigid.iter().map(|(ph, _)| *ph).collect();
+        if let Some((a, b, dist, radii, count)) = overlaps(t, tol, &rigid) {
             return Err(SceneError::Overlap {
                 a,
                 b,
@@ -211,7 +214,7 @@ pub(crate) fn lattice_kind(k: LatticeKw) -> LatticeKind {
 /// count, or `None`. A pair overlaps when its centre distance is below the sum of radii by
 /// more than 1e-9 of it (round-off in written coordinates is far smaller: CSV floats are
 /// exact) plus `tol` × the smaller diameter (`[run] initial_overlap`).
-fn overlaps(t: &ParticleTable, tol: f64) -> Option<(u64, u64, f64, f64, usize)> {
+fn overlaps(t: &ParticleTable, tol: f64, rigid: &[u32]) -> Option<(u64, u64, f64, f64, usize)> {
     let n = t.len();
     let dmax = t.d.iter().copied().fold(0.0, f64::max);
     if n < 2 || !(dmax > 0.0) {
@@ -234,7 +237,7 @@ fn overlaps(t: &ParticleTable, tol: f64) -> Option<(u64, u64, f64, f64, usize)> 
                         continue;
                     };
                     for &j in list {
-                        if j <= i {
+                        if j <= i || (rigid.contains(&t.phase[i]) && rigid.contains(&t.phase[j])) {
                             continue;
                         }
                         let pj = t.pos(j);

@@ -122,6 +122,15 @@ impl Scene {
                 })
             })
             .collect();
+        cfg.rigid = self
+            .rigid
+            .iter()
+            .map(|(phase, k)| polydem_solver::RigidGroup {
+                phase: *phase,
+                motion: k.motion.clone(),
+                torque_center: k.torque_center,
+            })
+            .collect();
         cfg.outlets = f
             .outlets
             .iter()

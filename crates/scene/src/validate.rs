@@ -33,11 +33,14 @@ impl Scene {
         space(f)?;
         let wall_motion = wall_motion(f, &base)?;
         let psds = phases(f, &base)?;
+        let rigid = crate::motion::rigid_groups(f, &base)?;
         let law = contact(f)?;
         inits(f)?;
         inlets(f)?;
         outlets(f)?;
-        monitors(f, &crate::motion::moving_wall_names(f, &wall_motion))?;
+        let mut names = crate::motion::moving_wall_names(f, &wall_motion);
+        names.extend(crate::motion::rigid_group_names(f, &rigid));
+        monitors(f, &names)?;
         output(&f.output)?;
         run(&f.run)?;
         check_periodic(f, &psds)?;
@@ -48,6 +51,7 @@ impl Scene {
             psds,
             law,
             wall_motion,
+            rigid,
         })
     }
 }
@@ -370,6 +374,15 @@ fn inlets(f: &SceneFile) -> Result<(), SceneError> {
     for (k, s) in f.inlets.iter().enumerate() {
         let key = format!("inlet[{}]", k + 1);
         phase_ok(format!("{key}.phase"), s.phase, n_ph)?;
+        if f.phases[s.phase as usize - 1].rigid_motion.is_some() {
+            return Err(invalid(
+                format!("{key}.phase"),
+                format!(
+                    "phase {} is a rigid group (`rigid_motion`): its particles are the initial ones, none can be injected",
+                    s.phase
+                ),
+            ));
+        }
         if !finite3(&s.center) {
             return Err(invalid(format!("{key}.center"), "must be finite (m)"));
         }

@@ -422,8 +422,35 @@ pub struct SolverConfig {
     /// Prescribed motions and surface velocities of walls (at most one entry per wall; a
     /// wall without one stays where it is given, with a surface at rest).
     pub wall_motion: Vec<WallMotion>,
+    /// Rigid particle groups: phases whose particles move as one body with a prescribed
+    /// motion (at most one entry per phase).
+    pub rigid: Vec<RigidGroup>,
     /// Outlets: regions that remove the particles reaching them.
     pub outlets: Vec<OutletConfig>,
+}
+
+/// A phase whose particles move as one rigid body with a prescribed motion (MFiX's
+/// `des_rigid_motion(m)`, LIGGGHTS' `fix move` on a group of particles: a screw or a stirrer
+/// built from spheres).
+///
+/// The phase's particles given to [`crate::Solver::new`] are the group's reference geometry
+/// (its pose at rest, the identity, as a wall's configured geometry): at time t each is at
+/// `motion.pose(t)` of its given position, moving with the motion's velocity field there and
+/// spinning with its angular velocity. They push the other particles and are pushed by
+/// nothing (a driven body: infinite mass, so a contact's effective mass is the free
+/// particle's); they do not touch walls or each other. A contact uses the pair parameters of
+/// the two phases and the geometry of two spheres. The group is a wall object of the solver
+/// (numbered after the planes and meshes, in the order of this list): its load is reported
+/// as a moving wall's ([`crate::Solver::wall_loads`]), and the frames carry its particles
+/// where the motion puts them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigidGroup {
+    /// The phase (1-based).
+    pub phase: u32,
+    /// The motions, composed in order (empty: the group stays where it is given).
+    pub motion: MotionChain,
+    /// The point the reported torque on the group is taken about, m (lab frame).
+    pub torque_center: Vec3,
 }
 
 /// Which wall a [`WallMotion`] moves.
@@ -470,6 +497,7 @@ impl SolverConfig {
             planes: Vec::new(),
             meshes: Vec::new(),
             wall_motion: Vec::new(),
+            rigid: Vec::new(),
             outlets: Vec::new(),
         }
     }

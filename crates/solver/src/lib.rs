@@ -53,7 +53,8 @@ pub use solver::time_step as timestep;
 
 pub use config::{
     ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
-    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule, WallMotion, WallRef,
+    PeriodicBox, PhaseMaterial, PlaneWall, RigidGroup, SolverConfig, TimeStepRule, WallMotion,
+    WallRef,
 };
 pub use domain::{Domain, Ghost, GhostSource, GhostTable, OwnedFrame, PeriodicDomain};
 pub use error::SolverError;

@@ -18,7 +18,6 @@ mod refused;
 mod used;
 
 pub use irrelevant::IRRELEVANT;
-pub(crate) use refused::RIGID;
 pub use refused::{GUARDS, REFUSED};
 pub use used::USED;
 

@@ -4,8 +4,6 @@
 
 use super::{Harmless, Refusal};
 
-/// Rigid particle groups: refused by name until polydem builds them.
-pub(crate) const RIGID: &str = "rigid particle groups (MFiX 25's des_rigid_motion: particles moved as one rigid body at a prescribed velocity and rotation) are not built yet in polydem";
 const CELL_MONITOR: &str = "a cell-field monitor variable: it needs MFiX's Eulerian fields (polydem's monitors are particle monitors, types 101–110)";
 const AVERAGED: &str = "time-averaged monitors (_tavg.csv) are not written; average the CSV's rows";
 const USER: &str = "it needs MFiX's user routines (usr*.f), which polydem cannot run";
@@ -13,16 +11,6 @@ const INDEX_REGION: &str = "a region given by fluid-cell indices needs MFiX's gr
 
 /// Keywords refused when set away from their inactive value: features polydem does not have.
 pub const REFUSED: &[Refusal] = &[
-    Refusal {
-        reason: RIGID,
-        harmless: Harmless::False,
-        keys: &["des_rigid_motion"],
-    },
-    Refusal {
-        reason: RIGID,
-        harmless: Harmless::Number(0.0),
-        keys: &["des_rigid_motion_vel", "des_rigid_motion_omega"],
-    },
     Refusal {
         reason: "a moving solids wall velocity of a domain-face BC (des_bc_uw_s …) is not supported: in MFiX 25 a moving wall is a CG_ wall (its STL) with bc_wall_vel / bc_wall_omega",
         harmless: Harmless::Number(0.0),

@@ -179,4 +179,9 @@ pub const USED: &[&str] = &[
     "is_wall_vel",
     "is_wall_omega",
     "is_wall_rot_center",
+    // Rigid particle groups (MFiX 25).
+    "des_rigid_motion",
+    "des_rigid_motion_vel",
+    "des_rigid_motion_omega",
+    "des_rigid_motion_rot_center",
 ];

@@ -268,7 +268,16 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             meshes: moving.meshes.clone(),
             ..Geometry::default()
         },
-        phases: phase_set.phases,
+        phases: {
+            let mut phases = phase_set.phases;
+            for (m, motion, c) in &moving.rigid {
+                if let Some(p) = phases.get_mut(*m as usize - 1) {
+                    p.rigid_motion = Some(motion.clone());
+                    p.rigid_torque_center = Some(*c);
+                }
+            }
+            phases
+        },
         contact: contact.contact,
         inits,
         inlets,

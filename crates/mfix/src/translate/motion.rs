@@ -27,6 +27,26 @@
 //!   and d = ∫v: a `[[geometry.mesh]]` (both sides solid) with the motion
 //!   `[translate v, rotate z, rotate y, rotate x]` about c (each later motion in the frame
 //!   carried by the earlier ones, so the product is exactly MFiX's), the zero rates left out.
+//! - **`des_rigid_motion(m) = .True.`** with `des_rigid_motion_vel(m,1..3)`,
+//!   `des_rigid_motion_omega(m,1..3)` (× `omega_unit`'s factor, as MFiX's
+//!   `omega_conv_fact`) and `des_rigid_motion_rot_center(m,1..3)`: phase m is a rigid
+//!   particle group (the scene's `rigid_motion`). MFiX 25 (`DEM_SET_RIGID_MOTION`,
+//!   cfnewvalues.f) sets each step every such particle's velocity to
+//!   v + (R·(x − c) − (x − c))/dt, R = R_z·R_y·R_x of the step's angles ω·dt, about the fixed
+//!   centre c, and moves it by velocity·dt: in the limit of small steps the constant velocity
+//!   field v + ω × (x − c) about a fixed c. For constant rates polydem takes that field's
+//!   exact motion: a screw about the fixed axis along ω̂ through
+//!   c' = c + ω × v⊥/|ω|² (v⊥ the part of v across ω) at |ω|, with the translation v∥ along
+//!   it (`[translate v∥, rotate]`; c' = c when v ∥ ω or v = 0, the usual screw feeder), a
+//!   pose in closed form where MFiX adds a step's chord each step (its positions drift from
+//!   the circle by O(dt) per revolution and its R_z·R_y·R_x per step rotates about ω̂ only to
+//!   first order when ω has several components). With keyframed rates the axis c' would move
+//!   in time: polydem takes `[translate v(t), rotate z, rotate y, rotate x]` about c (as an
+//!   internal surface) when v is zero, ω is zero or v lies along ω's one axis — where it is
+//!   MFiX's field — and refuses a keyframed group translating across its rotation axis.
+//!   Contacts differ too: MFiX's pair force with a rigid particle uses the pair's effective
+//!   mass (the rigid particle's own mass); polydem's the free particle's (a driven body has
+//!   infinite mass), so the restitution holds against it.
 
 use std::collections::BTreeMap;
 
@@ -35,15 +55,16 @@ use polydem_scene::schema::{ExtraMesh, InterpKw, MotionKw, SignalKw, SurfaceKw, 
 use super::Noted;
 use super::context::{AXES, Ctx};
 use super::geometry::{self, Walls};
-use crate::keywords::RIGID;
 use crate::{DeckError, display_key};
 
 /// The keywords a keyframe column may drive here.
-const DRIVEN: [&str; 4] = [
+const DRIVEN: [&str; 6] = [
     "bc_wall_vel",
     "bc_wall_omega",
     "is_wall_vel",
     "is_wall_omega",
+    "des_rigid_motion_vel",
+    "des_rigid_motion_omega",
 ];
 
 /// `omega_unit`'s factor to rad/s, as MFiX's `check_omega_unit`.
@@ -141,15 +162,13 @@ fn keyframes(cx: &Ctx, factor: f64) -> Result<Noted<Keyframes>, DeckError> {
                 ));
             };
             if !DRIVEN.contains(&key.as_str()) {
-                let reason = if key.starts_with("des_rigid_motion") {
-                    RIGID.to_owned()
-                } else if key.ends_with("rot_center") {
+                let reason = if key.ends_with("rot_center") {
                     format!(
                         "a keyframe moving {key} (a rotation centre that moves in time) is not supported: polydem's rotation centres are fixed"
                     )
                 } else {
                     format!(
-                        "a keyframe may drive bc_wall_vel, bc_wall_omega, is_wall_vel and is_wall_omega here; {key} (a time-dependent BC value) is not supported"
+                        "a keyframe may drive bc_wall_vel, bc_wall_omega, is_wall_vel, is_wall_omega, des_rigid_motion_vel and des_rigid_motion_omega here; {key} (a time-dependent BC value) is not supported"
                     )
                 };
                 return Err(cx.refused("kf_keyword", &idx, reason));
@@ -160,7 +179,13 @@ fn keyframes(cx: &Ctx, factor: f64) -> Result<Noted<Keyframes>, DeckError> {
                     &idx,
                     format!(
                         "'{raw}' needs two indices: ({}, axis 1..3)",
-                        if key.starts_with("bc") { "BC" } else { "IS" }
+                        if key.starts_with("bc") {
+                            "BC"
+                        } else if key.starts_with("is") {
+                            "IS"
+                        } else {
+                            "phase"
+                        }
                     ),
                 ));
             }
@@ -238,6 +263,8 @@ pub(super) struct Moving {
     pub(super) meshes: Vec<ExtraMesh>,
     /// Their walls, in the same order (at their poses at t = 0).
     pub(super) walls: Vec<polydem_geometry::WallMesh>,
+    /// The rigid particle groups: phase, motion, torque centre (`des_rigid_motion_rot_center`).
+    pub(super) rigid: Vec<(u32, Vec<MotionKw>, [f64; 3])>,
 }
 
 /// A CG wall's surface velocity (None when it does not move).
@@ -302,6 +329,11 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
         .into_iter()
         .filter(|&n| cx.text("is_type", &[n]).ok().flatten().as_deref() == Some("STL"))
         .collect();
+    let rigid_phases: Vec<u32> = cx
+        .first_indices("des_rigid_motion")
+        .into_iter()
+        .filter(|&m| cx.logical("des_rigid_motion", &[m]).ok().flatten() == Some(true))
+        .collect();
     for key in [
         "bc_wall_vel",
         "bc_wall_omega",
@@ -309,6 +341,9 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
         "is_wall_vel",
         "is_wall_omega",
         "is_wall_rot_center",
+        "des_rigid_motion_vel",
+        "des_rigid_motion_omega",
+        "des_rigid_motion_rot_center",
     ] {
         let mut idx: Vec<Vec<u32>> = set_on(cx, key);
         idx.extend(
@@ -321,6 +356,11 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
             let ok_axis = i.len() == 2 && (1..=3).contains(&i[1]);
             let (owner_ok, what) = if key.starts_with("bc") {
                 (cg.contains(&i[0]), "a CG_ wall BC (CG_NSW, CG_FSW, CG_PSW)")
+            } else if key.starts_with("des") {
+                (
+                    rigid_phases.contains(&i[0]),
+                    "a solids phase with des_rigid_motion = .True.",
+                )
             } else {
                 (
                     is_stl.contains(&i[0]),
@@ -328,7 +368,7 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
                 )
             };
             if !ok_axis {
-                return Err(cx.invalid(key, &i, "needs two indices: (BC or IS, axis 1..3)"));
+                return Err(cx.invalid(key, &i, "needs two indices: (BC, IS or phase, axis 1..3)"));
             }
             if !owner_ok {
                 let shown = display_key(key, &i);
@@ -352,7 +392,16 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
         surface: None,
         meshes: Vec::new(),
         walls: Vec::new(),
+        rigid: Vec::new(),
     };
+    for m in rigid_phases {
+        let (motion, c, note) = rigid_motion(cx, &kf, m, factor)?;
+        notes.push(format!(
+            "solids phase {m}: a rigid particle group (des_rigid_motion): {note}{}",
+            omega_note(&unit)
+        ));
+        moving.rigid.push((m, motion, c));
+    }
     // CG walls.
     let surfaces: Vec<(u32, Option<SurfaceKw>)> = cg
         .iter()
@@ -497,6 +546,117 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
         });
     }
     Ok((moving, notes))
+}
+
+/// Phase `m`'s rigid motion (see the module docs), its torque centre and a note.
+fn rigid_motion(
+    cx: &Ctx,
+    kf: &Keyframes,
+    m: u32,
+    factor: f64,
+) -> Result<(Vec<MotionKw>, [f64; 3], String), DeckError> {
+    let v = kf.rates(cx, "des_rigid_motion_vel", m, 1.0)?;
+    let w = kf.rates(cx, "des_rigid_motion_omega", m, factor)?;
+    let c = center(cx, "des_rigid_motion_rot_center", m)?;
+    let consts = |s: &[Option<SignalKw>; 3]| -> Option<[f64; 3]> {
+        let mut out = [0.0; 3];
+        for (o, x) in out.iter_mut().zip(s) {
+            match x {
+                None => {}
+                Some(SignalKw::Const(c)) => *o = *c,
+                Some(SignalKw::Table(_)) => return None,
+            }
+        }
+        Some(out)
+    };
+    let wn: Vec<usize> = (0..3).filter(|&a| w[a].is_some()).collect();
+    let vn: Vec<usize> = (0..3).filter(|&a| v[a].is_some()).collect();
+    if let (Some(vc), Some(wc)) = (consts(&v), consts(&w)) {
+        // Constant rates: the screw of the field v + ω × (x − c) about its fixed axis.
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let w2 = dot(wc, wc);
+        let mut motion = Vec::new();
+        if w2 == 0.0 {
+            if !vn.is_empty() {
+                motion.push(MotionKw::Translate {
+                    velocity: vc.map(SignalKw::Const),
+                });
+            }
+            let note = if motion.is_empty() {
+                "held where it is placed".to_owned()
+            } else {
+                format!("translating at {vc:?} m/s")
+            };
+            return Ok((motion, c, note));
+        }
+        let wmag = w2.sqrt();
+        let axis = wc.map(|x| x / wmag);
+        let along = dot(vc, axis);
+        let vpar = axis.map(|a| a * along);
+        let vperp = [0, 1, 2].map(|k| vc[k] - vpar[k]);
+        let cross = [
+            wc[1] * vperp[2] - wc[2] * vperp[1],
+            wc[2] * vperp[0] - wc[0] * vperp[2],
+            wc[0] * vperp[1] - wc[1] * vperp[0],
+        ];
+        let c2 = [0, 1, 2].map(|k| c[k] + cross[k] / w2);
+        if along != 0.0 {
+            motion.push(MotionKw::Translate {
+                velocity: vpar.map(SignalKw::Const),
+            });
+        }
+        motion.push(MotionKw::Rotate {
+            center: c2,
+            axis,
+            omega: SignalKw::Const(wmag),
+        });
+        let note = format!(
+            "the velocity field v + ω × (x − c) of des_rigid_motion_vel = {vc:?} m/s, ω = {wc:?} rad/s about c = {c:?}: a screw at {wmag} rad/s about the axis {axis:?} through {c2:?}{}",
+            if along != 0.0 {
+                format!(", advancing at {along} m/s along it")
+            } else {
+                String::new()
+            }
+        );
+        return Ok((motion, c, note));
+    }
+    // Keyframed: MFiX's field where the rotation centre need not move.
+    let along_axis = wn.len() == 1 && vn.iter().all(|&a| a == wn[0]);
+    if !(wn.is_empty() || vn.is_empty() || along_axis) {
+        return Err(cx.refused(
+            "des_rigid_motion_vel",
+            &[m, vn[0] as u32 + 1],
+            "a keyframed rigid group translating across its rotation axis: MFiX 25 turns it about a fixed centre, whose screw axis would then move in time, which polydem's motions do not express (give constant rates, or a velocity along the one rotation axis)",
+        ));
+    }
+    let mut motion = Vec::new();
+    if !vn.is_empty() {
+        motion.push(MotionKw::Translate {
+            velocity: [zero_or(&v[0]), zero_or(&v[1]), zero_or(&v[2])],
+        });
+    }
+    let mut axes = Vec::new();
+    for a in [2usize, 1, 0] {
+        if let Some(omega) = &w[a] {
+            let mut axis = [0.0; 3];
+            axis[a] = 1.0;
+            motion.push(MotionKw::Rotate {
+                center: c,
+                axis,
+                omega: omega.clone(),
+            });
+            axes.push(AXES[a]);
+        }
+    }
+    let note = format!(
+        "keyframed: motion [{}{}] about des_rigid_motion_rot_center = {c:?}",
+        if vn.is_empty() { "" } else { "translate, " },
+        axes.iter()
+            .map(|a| format!("rotate {a}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok((motion, c, note))
 }
 
 fn omega_note(unit: &str) -> String {

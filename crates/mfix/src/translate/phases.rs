@@ -115,6 +115,8 @@ pub(super) fn section(
             .map_or_else(|| display_key("d_p0", &[m]), |s| s.1.clone());
         psds.push(psd::build(cx, &spec, &key)?);
         phases.push(Phase {
+            rigid_motion: None,
+            rigid_torque_center: None,
             id: m,
             density: rho[m as usize - 1],
             psd: spec,

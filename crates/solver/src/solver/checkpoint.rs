@@ -19,7 +19,9 @@
 //! with its springs and touch flags (`springs.xi roll touch`); the wall candidates
 //! (`walls.start obj tri`) and when they were found (`walls.built_at`: a moving wall's pose
 //! then is a function of it); the lists' `skin look_ahead need_rebuild pending_gap rebuilds
-//! last_sort`, `forces_valid next_frame`, and what left through each outlet (`outlets`).
+//! last_sort`, `forces_valid next_frame`, what left through each outlet (`outlets`), and the
+//! rigid groups' particles as given (`rigid`: checked, not restored; their poses follow from
+//! the time).
 //! Re-derived on restore: `ids` (the id set), `summary.skin`, `partner_out` (sized to the
 //! pair list), the lists' ids and owned count.
 
@@ -139,6 +141,10 @@ pub struct SolverState {
     pub particles: Vec<u64>,
     /// Whether this is a gathered state (`particles` holds the particles, maybe none).
     pub gathered: bool,
+    /// The rigid groups' particles as the solver was built with them (per particle: phase,
+    /// id, and the bits of its diameter and given position; their pose is a function of the
+    /// time): a restore refuses a state whose groups differ from the solver's.
+    pub rigid: Vec<u64>,
 }
 
 fn bad(problem: impl Into<String>) -> SolverError {
@@ -229,6 +235,7 @@ impl Solver {
             outlets: self.outlets.iter().map(|o| o.1.clone()).collect(),
             particles: Vec::new(),
             gathered: false,
+            rigid: self.walls.group_reference_words(),
         }
     }
 
@@ -274,6 +281,11 @@ impl Solver {
     /// (inconsistent array lengths, a phase or wall that does not exist, a duplicate id);
     /// the solver is unchanged then.
     pub fn restore_state(&mut self, s: SolverState) -> Result<(), SolverError> {
+        if s.rigid != self.walls.group_reference_words() {
+            return Err(bad(
+                "its rigid groups' particles differ from the ones this run was built with",
+            ));
+        }
         if s.gathered {
             let pool = Arc::clone(&self.pool);
             return pool.install(|| self.restore_gathered(s));

@@ -369,7 +369,16 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                         let pw = &s.table.pw[s.phase1[i] as usize - 1];
                         for wc in wcs.iter() {
                             part.contacts += 1;
-                            part.el.add(nm.energy(pw, wc.overlap, s.radius[i]));
+                            // A rigid group's sphere: the two phases' pair and radii.
+                            let (pe, re) = match &wc.sphere {
+                                None => (pw, s.radius[i]),
+                                Some(sc) => (
+                                    &s.table.pp[(s.phase1[i] as usize - 1) * s.table.n
+                                        + sc.phase as usize],
+                                    sc.r_eff,
+                                ),
+                            };
+                            part.el.add(nm.energy(pe, wc.overlap, re));
                             let ratio = wc.overlap / s.diameter[i];
                             if ratio > part.max_ratio {
                                 part.max_ratio = ratio;

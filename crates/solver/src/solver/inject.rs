@@ -52,8 +52,14 @@ impl Solver {
             {
                 return Err(bad("position, velocity and spin must be finite".into()));
             }
-            if self.ids.contains(&id) {
+            if self.ids.contains(&id) || self.walls.is_rigid_id(id) {
                 return Err(bad("duplicate id".into()));
+            }
+            if self.walls.is_rigid_phase(ph) {
+                return Err(bad(format!(
+                    "phase {ph} is a rigid group's: its particles are the ones given when the \
+                     solver is built"
+                )));
             }
             if let Some(problem) = self.outside_periodic_box(&p) {
                 return Err(bad(problem));

@@ -150,6 +150,77 @@ fn sphere_mass(rho: f64, d: f64) -> f64 {
     rho * std::f64::consts::PI / 6.0 * d * d * d
 }
 
+/// The particles of `t` less those of the rigid groups of `cfg`, and each group's spheres (its
+/// particles' ids, diameters and given positions: the group's reference geometry).
+///
+/// # Errors
+/// [`SolverError::Config`] (`rigid[k]`) for a phase that does not exist or is named twice.
+fn rigid_groups(
+    cfg: &SolverConfig,
+    t: &ParticleTable,
+) -> Result<(ParticleTable, Vec<crate::walls::SphereGroup>), SolverError> {
+    if cfg.rigid.is_empty() {
+        return Ok((t.clone(), Vec::new()));
+    }
+    let n_ph = cfg.phases.len() as u32;
+    let mut groups = Vec::new();
+    for (k, g) in cfg.rigid.iter().enumerate() {
+        if g.phase == 0 || g.phase > n_ph {
+            return Err(config_err(
+                format!("rigid[{k}].phase"),
+                format!("phase {} is not configured (1..={n_ph})", g.phase),
+            ));
+        }
+        if cfg.rigid[..k].iter().any(|o| o.phase == g.phase) {
+            return Err(config_err(
+                format!("rigid[{k}].phase"),
+                format!("phase {} is already a rigid group", g.phase),
+            ));
+        }
+        let rows: Vec<usize> = (0..t.len()).filter(|&r| t.phase[r] == g.phase).collect();
+        for &r in &rows {
+            let d = t.d[r];
+            let p = Vec3::new(t.x[r], t.y[r], t.z[r]);
+            if !(d.is_finite() && d > 0.0 && p.iter().all(|x| x.is_finite())) {
+                return Err(SolverError::Particle {
+                    id: t.id[r],
+                    row: r,
+                    problem: "a rigid group's particle needs a finite diameter > 0 and a \
+                              finite position"
+                        .into(),
+                });
+            }
+        }
+        groups.push(crate::walls::SphereGroup::new(
+            g.phase,
+            rows.iter().map(|&r| t.id[r]).collect(),
+            rows.iter().map(|&r| t.d[r]).collect(),
+            rows.iter()
+                .map(|&r| Vec3::new(t.x[r], t.y[r], t.z[r]))
+                .collect(),
+        ));
+    }
+    let keep: Vec<bool> = t
+        .phase
+        .iter()
+        .map(|p| !cfg.rigid.iter().any(|g| g.phase == *p))
+        .collect();
+    let free = t.select(&keep);
+    // A free particle may not share an id with a rigid one.
+    let rigid_ids: HashSet<u64> = groups.iter().flat_map(|g| g.ids.iter().copied()).collect();
+    if rigid_ids.len() != groups.iter().map(|g| g.len()).sum::<usize>() {
+        return Err(config_err("rigid", "two rigid particles share an id"));
+    }
+    if let Some(r) = (0..free.len()).find(|&r| rigid_ids.contains(&free.id[r])) {
+        return Err(SolverError::Particle {
+            id: free.id[r],
+            row: r,
+            problem: "duplicate id".into(),
+        });
+    }
+    Ok((free, groups))
+}
+
 impl Solver {
     /// Build a solver from a configuration and the initial particles (may be empty).
     ///
@@ -191,7 +262,9 @@ impl Solver {
                 threads,
                 reason: e.to_string(),
             })?;
-        let walls = WallContacts::new(cfg)?;
+        let (particles, groups) = rigid_groups(cfg, particles)?;
+        let particles = &particles;
+        let walls = WallContacts::new(cfg, groups)?;
         let mut outlets = Vec::new();
         for (k, o) in cfg.outlets.iter().enumerate() {
             let shape = o.shape.checked(&format!("outlets[{k}]"))?;
@@ -216,7 +289,7 @@ impl Solver {
             planes: walls.planes.len(),
             meshes: walls.meshes.len(),
             mesh_triangles: walls.triangles(),
-            moving_walls: walls.kinematic_objects().count(),
+            moving_walls: walls.kinematic_objects().len(),
             threads,
             kernel: lanes.name(),
             skin: 0.0,
@@ -391,6 +464,11 @@ impl Solver {
         &self.force
     }
 
+    /// Total torque on each particle from the last force evaluation, N·m.
+    pub fn torques(&self) -> &[Vec3] {
+        &self.torque
+    }
+
     /// Compute the forces of the current state now (without stepping), e.g. to read
     /// [`Solver::forces`] or report statistics before the first step.
     pub fn refresh_forces(&mut self) {
@@ -463,12 +541,16 @@ impl Solver {
             Some(d) if d.ranks() > 1 => d.gather_frame(&local)?,
             _ => local,
         };
+        let mut all = all;
+        // The rigid groups' particles, the same on every rank, join on rank 0.
+        all.extend(self.walls.group_frame_words());
         let mut f = OwnedFrame::decode(self.time, self.step, spin, &all);
-        f.walls.clone_from(&self.walls.frames);
+        f.walls = self.walls.frames().to_vec();
         Some(f)
     }
 
-    /// The borrowed frame of the current state (this rank's particles).
+    /// The borrowed frame of the current state (this rank's particles; a rigid group's are
+    /// in [`Solver::root_frame`] only).
     pub fn frame(&self) -> FrameView<'_> {
         FrameView {
             time: self.time,
@@ -479,7 +561,7 @@ impl Solver {
             position: &self.pos,
             velocity: &self.vel,
             angular_velocity: (self.rotation || self.has_spin).then_some(&self.omega[..]),
-            walls: &self.walls.frames,
+            walls: self.walls.frames(),
         }
     }
 }

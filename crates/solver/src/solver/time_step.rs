@@ -65,6 +65,11 @@ impl Solver {
             let s = &mut m[*ph as usize - 1];
             *s = s.min(*d);
         }
+        // A rigid group's particles are on every rank.
+        for g in &self.walls.groups {
+            let s = &mut m[g.phase as usize - 1];
+            *s = g.diameter.iter().copied().fold(*s, f64::min);
+        }
         if let Some(dom) = &self.domain
             && dom.ranks() > 1
         {
@@ -92,20 +97,29 @@ impl Solver {
             }
             let ma = sphere_mass(self.phases_density[a], dmin[a]);
             let ra = 0.5 * dmin[a];
+            let rigid_a = self.walls.is_rigid_phase(a as u32 + 1);
             for b in a..n {
                 if !dmin[b].is_finite() {
                     continue;
                 }
+                let rigid_b = self.walls.is_rigid_phase(b as u32 + 1);
                 let mb = sphere_mass(self.phases_density[b], dmin[b]);
                 let rb = 0.5 * dmin[b];
+                // A rigid group meets free particles only, as an infinite mass.
+                let m_eff = match (rigid_a, rigid_b) {
+                    (true, true) => continue,
+                    (true, false) => mb,
+                    (false, true) => ma,
+                    (false, false) => ma * mb / (ma + mb),
+                };
                 best = best.min(nm.contact_time(
                     &self.table.pp[a * n + b],
-                    ma * mb / (ma + mb),
+                    m_eff,
                     ra * rb / (ra + rb),
                     v,
                 ));
             }
-            if has_walls {
+            if has_walls && !rigid_a {
                 best = best.min(nm.contact_time(&self.table.pw[a], ma, ra, v));
             }
         }

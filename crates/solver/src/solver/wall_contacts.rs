@@ -1,9 +1,18 @@
-//! The solver's walls: the planes and triangle meshes (their geometry and contact rules are
-//! `crate::walls`), each particle's wall candidates (found at the neighbour-list rebuilds) and
-//! the springs of its wall contacts; the contacts of one particle with its candidates, the
-//! spring each contact continues, and the force of one wall contact.
+//! The solver's walls: the planes, triangle meshes and rigid particle groups (their geometry
+//! and contact rules are `crate::walls`), each particle's wall candidates (found at the
+//! neighbour-list rebuilds) and the springs of its wall contacts; the contacts of one particle
+//! with its candidates, the spring each contact continues, and the force of one wall contact.
+//!
+//! A rigid particle group (`SolverConfig::rigid`) is a wall object made of spheres: it moves
+//! with its `MotionChain` as a moving mesh does (candidates in its pose at the search, found
+//! again when it may have outrun the skin, springs kept in its frame, its load summed exactly),
+//! and its contacts are two spheres' (the pair parameters of the two phases, the pair
+//! kernel's lever arm and effective radius, the free particle's mass: the group is driven).
+
+use std::sync::OnceLock;
 
 use polydem_core::Vec3;
+use polydem_core::observer::WallFrame;
 use rayon::prelude::*;
 
 use crate::config::{SolverConfig, WallRef};
@@ -12,7 +21,7 @@ use crate::domain::Domain;
 use crate::error::{SolverError, config_err};
 use crate::exact::{ExactSum, LIMBS};
 use crate::motion::{MotionChain, Pose, SurfaceVelocity, Twist};
-use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
+use crate::walls::{Plane, RawBuf, SphereGroup, TriMesh, WallContact, mesh_contacts};
 
 use super::{GRAIN, Solver};
 
@@ -32,17 +41,20 @@ pub(super) struct WallHist {
 }
 
 /// The walls and each particle's dealings with them. Wall objects are numbered planes first,
-/// then meshes.
+/// then meshes, then rigid particle groups.
 #[derive(Debug, Clone)]
 pub(super) struct WallContacts {
     pub(super) planes: Vec<Plane>,
     pub(super) meshes: Vec<TriMesh>,
+    /// The rigid particle groups (wall objects after the meshes).
+    pub(super) groups: Vec<SphereGroup>,
     /// Per particle, its wall candidates at the last rebuild (planes and triangles within
     /// r + skin of its build position): offsets into `obj`/`tri` (len n + 1).
     pub(super) start: Vec<u32>,
     /// Each candidate's wall object.
     pub(super) obj: Vec<u32>,
-    /// Each candidate's triangle (0 for a plane); a mesh's candidates are consecutive.
+    /// Each candidate's triangle (0 for a plane; a group's sphere); a mesh's (a group's)
+    /// candidates are consecutive.
     pub(super) tri: Vec<u32>,
     /// Per particle, the springs of its wall contacts.
     pub(super) hist: Vec<Vec<WallHist>>,
@@ -52,6 +64,9 @@ pub(super) struct WallContacts {
     pub(super) any_moving: bool,
     /// Some wall moves or has a moving surface.
     any_kin: bool,
+    /// The wall objects that move or have a moving surface, in order, with their torque
+    /// centres.
+    kin_objs: Vec<(u32, Vec3)>,
     /// The time the candidates were found at (every moving wall's pose then is
     /// `pose_build`), s, and the skin they leave a moving mesh, m.
     pub(super) built_at: f64,
@@ -59,8 +74,9 @@ pub(super) struct WallContacts {
     /// The load of the particles on each wall that moves or has a moving surface, at the
     /// last force computation (summed exactly over every rank).
     pub(super) loads: Vec<(u32, WallLoad)>,
-    /// Each kinematic wall's pose and load at the last force computation, for frames.
-    pub(super) frames: Vec<polydem_core::observer::WallFrame>,
+    /// Each kinematic wall's pose and load at the last force computation, for frames:
+    /// made when a frame first asks for them after the time or the loads changed.
+    frames: OnceLock<Vec<WallFrame>>,
 }
 
 /// A wall's prescribed motion and where it stands.
@@ -99,12 +115,13 @@ pub struct WallLoad {
 }
 
 impl WallContacts {
-    /// The walls of `cfg`, with no particle.
+    /// The walls of `cfg` and the rigid groups `groups` (those of `cfg.rigid`, in its order),
+    /// with no particle.
     ///
     /// # Errors
-    /// [`SolverError::Config`] for a degenerate plane, [`SolverError::Mesh`] for an unusable
-    /// mesh.
-    pub(super) fn new(cfg: &SolverConfig) -> Result<Self, SolverError> {
+    /// [`SolverError::Config`] for a degenerate plane or a second motion of one wall,
+    /// [`SolverError::Mesh`] for an unusable mesh.
+    pub(super) fn new(cfg: &SolverConfig, groups: Vec<SphereGroup>) -> Result<Self, SolverError> {
         let mut planes = Vec::new();
         for (k, p) in cfg.planes.iter().enumerate() {
             planes.push(Plane::new(p).ok_or_else(|| {
@@ -119,7 +136,7 @@ impl WallContacts {
             meshes.push(TriMesh::new(m).map_err(|source| SolverError::Mesh { index: k, source })?);
         }
         let np = planes.len();
-        let mut kin: Vec<Option<WallKin>> = vec![None; np + meshes.len()];
+        let mut kin: Vec<Option<WallKin>> = vec![None; np + meshes.len() + groups.len()];
         for (k, wm) in cfg.wall_motion.iter().enumerate() {
             let (obj, center, radius) = match wm.wall {
                 WallRef::Plane(p) if p < np => (p, planes[p].point, f64::INFINITY),
@@ -152,21 +169,42 @@ impl WallContacts {
                 time: 0.0,
             });
         }
+        for (g, (rg, grp)) in cfg.rigid.iter().zip(&groups).enumerate() {
+            let (center, radius) = grp.bounding_sphere();
+            kin[np + meshes.len() + g] = Some(WallKin {
+                chain: rg.motion.clone(),
+                surface: None,
+                center,
+                radius,
+                torque_center: rg.torque_center,
+                pose_build: Pose::IDENTITY,
+                pose: Pose::IDENTITY,
+                twist: Twist::ZERO,
+                time: 0.0,
+            });
+        }
         let any_moving = kin.iter().flatten().any(WallKin::moves);
+        let kin_objs = kin
+            .iter()
+            .enumerate()
+            .filter_map(|(o, k)| k.as_ref().map(|k| (o as u32, k.torque_center)))
+            .collect();
         let mut w = Self {
             planes,
             meshes,
+            groups,
             start: vec![0],
             obj: Vec::new(),
             tri: Vec::new(),
             hist: Vec::new(),
             any_kin: kin.iter().any(Option::is_some),
+            kin_objs,
             kin,
             any_moving,
             built_at: 0.0,
             built_skin: 0.0,
             loads: Vec::new(),
-            frames: Vec::new(),
+            frames: OnceLock::new(),
         };
         w.set_time(0.0);
         w.mark_built(0.0, 0.0);
@@ -186,9 +224,7 @@ impl WallContacts {
             }
             k.time = t;
         }
-        if self.any_kinematics() {
-            self.refresh_frames();
-        }
+        self.frames.take();
     }
 
     /// The candidates are found now, at time `t`, leaving moving meshes `skin` to move in.
@@ -230,12 +266,9 @@ impl WallContacts {
         }
     }
 
-    /// Wall objects that move or have a moving surface, in order.
-    pub(super) fn kinematic_objects(&self) -> impl Iterator<Item = (u32, Vec3)> + '_ {
-        self.kin
-            .iter()
-            .enumerate()
-            .filter_map(|(o, k)| k.as_ref().map(|k| (o as u32, k.torque_center)))
+    /// Wall objects that move or have a moving surface, in order, with their torque centres.
+    pub(super) fn kinematic_objects(&self) -> &[(u32, Vec3)] {
+        &self.kin_objs
     }
 
     /// The point wall object `obj`'s torque is reported about.
@@ -254,13 +287,13 @@ impl WallContacts {
         parts: &[Vec<(u32, [f64; 7])>],
         domain: Option<&dyn Domain>,
     ) {
-        let objs: Vec<u32> = self.kinematic_objects().map(|(o, _)| o).collect();
+        let objs = &self.kin_objs;
         let mut sums: Vec<[ExactSum; 7]> = objs
             .iter()
             .map(|_| std::array::from_fn(|_| ExactSum::new()))
             .collect();
         for (o, terms) in parts.iter().flatten() {
-            if let Ok(k) = objs.binary_search(o) {
+            if let Ok(k) = objs.binary_search_by_key(o, |&(x, _)| x) {
                 for (acc, x) in sums[k].iter_mut().zip(terms) {
                     acc.add(*x);
                 }
@@ -280,7 +313,7 @@ impl WallContacts {
         self.loads = objs
             .iter()
             .enumerate()
-            .map(|(k, &o)| {
+            .map(|(k, &(o, _))| {
                 let b = 7 * k;
                 (
                     o,
@@ -292,33 +325,88 @@ impl WallContacts {
                 )
             })
             .collect();
-        self.refresh_frames();
+        self.frames.take();
     }
 
     /// Each kinematic wall's pose now and its load at the last force computation (zero
-    /// before the first), for frames.
-    fn refresh_frames(&mut self) {
-        let objs: Vec<u32> = self.kinematic_objects().map(|(o, _)| o).collect();
-        self.frames = objs
+    /// before the first), for frames: made on the first call after the time or the loads
+    /// changed.
+    pub(super) fn frames(&self) -> &[WallFrame] {
+        self.frames.get_or_init(|| {
+            self.kin_objs
+                .iter()
+                .map(|&(o, _)| self.frame_of(o))
+                .collect()
+        })
+    }
+
+    /// Wall object `obj`'s pose now and its load at the last force computation.
+    fn frame_of(&self, o: u32) -> WallFrame {
+        let p = self.pose(o as usize);
+        let r = p.rotation;
+        let l = self
+            .loads
             .iter()
-            .map(|&o| {
-                let p = self.pose(o as usize);
-                let r = p.rotation;
-                let l = self
-                    .loads
-                    .iter()
-                    .find(|(x, _)| *x == o)
-                    .map_or_else(WallLoad::default, |(_, l)| *l);
-                polydem_core::observer::WallFrame {
-                    wall: o,
-                    rotation: [0, 1, 2].map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]),
-                    translation: p.translation.into(),
-                    force: l.force.into(),
-                    torque: l.torque.into(),
-                    power: l.power,
-                }
-            })
-            .collect();
+            .find(|(x, _)| *x == o)
+            .map_or_else(WallLoad::default, |(_, l)| *l);
+        WallFrame {
+            wall: o,
+            rotation: [0, 1, 2].map(|i| [r[(i, 0)], r[(i, 1)], r[(i, 2)]]),
+            translation: p.translation.into(),
+            force: l.force.into(),
+            torque: l.torque.into(),
+            power: l.power,
+        }
+    }
+
+    /// The rigid groups' particles as given (per particle: phase, id, the bits of its
+    /// diameter and reference position), for checkpoints.
+    pub(super) fn group_reference_words(&self) -> Vec<u64> {
+        let mut w = Vec::new();
+        for grp in &self.groups {
+            for s in 0..grp.len() {
+                let c = grp.center[s];
+                w.extend([u64::from(grp.phase), grp.ids[s]]);
+                w.extend([grp.diameter[s], c.x, c.y, c.z].map(f64::to_bits));
+            }
+        }
+        w
+    }
+
+    /// Whether phase `ph` (1-based) is a rigid group's.
+    pub(super) fn is_rigid_phase(&self, ph: u32) -> bool {
+        self.groups.iter().any(|g| g.phase == ph)
+    }
+
+    /// Whether `id` is a rigid group's particle.
+    pub(super) fn is_rigid_id(&self, id: u64) -> bool {
+        !self.groups.is_empty() && self.groups.iter().any(|g| g.ids.contains(&id))
+    }
+
+    /// The wall object of rigid group `g`.
+    fn group_obj(&self, g: usize) -> usize {
+        self.planes.len() + self.meshes.len() + g
+    }
+
+    /// The rigid groups' particles where their motion has them at the forces' time, as frame
+    /// words ([`crate::domain::FRAME_WORDS`] each: id, phase, d, x, v, ω): the position is the
+    /// pose of the given one, the velocity the motion's there, the spin its angular velocity.
+    pub(super) fn group_frame_words(&self) -> Vec<u64> {
+        let mut w = Vec::new();
+        for (g, grp) in self.groups.iter().enumerate() {
+            let (pose, twist) = match &self.kin[self.group_obj(g)] {
+                Some(k) if k.moves() => (k.pose, k.twist),
+                _ => (Pose::IDENTITY, Twist::ZERO),
+            };
+            for s in 0..grp.len() {
+                let x = pose.apply(&grp.center[s]);
+                let v = twist.velocity_at(&x);
+                let o = twist.omega;
+                w.extend([grp.ids[s], u64::from(grp.phase), grp.diameter[s].to_bits()]);
+                w.extend([x.x, x.y, x.z, v.x, v.y, v.z, o.x, o.y, o.z].map(f64::to_bits));
+            }
+        }
+        w
     }
 
     /// The pose of wall object `obj` at the forces' time (the identity for one at rest).
@@ -345,12 +433,13 @@ impl WallContacts {
         (v, w)
     }
 
-    /// Wall objects (planes and meshes).
+    /// Wall objects (planes, meshes and rigid groups).
     pub(super) fn count(&self) -> usize {
-        self.planes.len() + self.meshes.len()
+        self.planes.len() + self.meshes.len() + self.groups.len()
     }
 
-    /// No wall at all.
+    /// No plane or mesh (rigid groups are not walls the particles' phase–wall parameters
+    /// apply to).
     pub(super) fn is_empty(&self) -> bool {
         self.planes.is_empty() && self.meshes.is_empty()
     }
@@ -384,6 +473,17 @@ impl WallContacts {
             }
             out.extend(buf.iter().map(|&t| (np + m as u32, t)));
         }
+        for (g, grp) in self.groups.iter().enumerate() {
+            let o = self.group_obj(g);
+            match &self.kin[o] {
+                Some(w) if w.moves() => {
+                    let q = w.pose_build.inverse_apply(p);
+                    grp.within(&q, r + skin + self.built_skin, buf);
+                }
+                _ => grp.within(p, r + skin, buf),
+            }
+            out.extend(buf.iter().map(|&s| (o as u32, s)));
+        }
         out
     }
 
@@ -400,6 +500,13 @@ impl WallContacts {
         for (m, mesh) in self.meshes.iter().enumerate() {
             let q = self.pose(np + m).inverse_apply(p);
             mesh.triangles_within(&q, r, &mut buf);
+            if !buf.is_empty() {
+                return true;
+            }
+        }
+        for (g, grp) in self.groups.iter().enumerate() {
+            let q = self.pose(self.group_obj(g)).inverse_apply(p);
+            grp.within(&q, r, &mut buf);
             if !buf.is_empty() {
                 return true;
             }
@@ -455,6 +562,7 @@ impl WallContacts {
     ) {
         out.clear();
         let np = self.planes.len() as u32;
+        let ng = np + self.meshes.len() as u32;
         let mut k = ws;
         while k < we {
             let obj = self.obj[k];
@@ -480,6 +588,24 @@ impl WallContacts {
                     ));
                 }
                 k += 1;
+            } else if obj >= ng {
+                // A rigid group's spheres: found in its frame, turned into the world here.
+                let mut e = k;
+                while e < we && self.obj[e] == obj {
+                    e += 1;
+                }
+                self.groups[(obj - ng) as usize].contacts(obj, &q, r, margin, &self.tri[k..e], out);
+                k = e;
+                if let Some(w) = wk {
+                    for c in &mut out[first..] {
+                        if let Some(ps) = pose {
+                            c.normal = ps.rotate(&c.normal);
+                        }
+                        c.point = p + c.normal * c.sphere.map_or(0.0, |sc| sc.arm);
+                        (c.vel, c.spin) = Self::velocity_at(w, &c.point, &c.normal);
+                    }
+                }
+                continue;
             } else {
                 let mut e = k;
                 while e < we && self.obj[e] == obj {
@@ -516,12 +642,15 @@ impl WallContacts {
 /// the facet they formed on.
 pub(super) fn take_wall_hist(old: &mut [WallHist], wc: &WallContact, r: f64) -> PairHist {
     let mut best: Option<(usize, f64)> = None;
+    // A rigid group's sphere keeps its own spring only (its key is the sphere's reference
+    // centre, the same bits every step), as a particle pair does.
+    let reach2 = if wc.sphere.is_some() { 0.0 } else { r * r };
     for (k, o) in old.iter().enumerate() {
         if o.obj != wc.obj {
             continue;
         }
         let d2 = (o.point - wc.key).norm_squared();
-        if d2 < r * r && best.is_none_or(|(_, b)| d2 < b) {
+        if (d2 < reach2 || d2 == 0.0) && best.is_none_or(|(_, b)| d2 < b) {
             best = Some((k, d2));
         }
     }
@@ -550,9 +679,19 @@ pub(super) fn wall_force<N: NormalModel, T: TangentialModel>(
     wc: &WallContact,
     h: &mut PairHist,
 ) -> (Vec3, Vec3) {
-    let pw = &s.table.pw[s.phase1[i] as usize - 1];
+    let ph = s.phase1[i] as usize - 1;
+    // A plane or a mesh: the phase–wall parameters, the particle's radius and the arm to the
+    // wall's surface; a rigid group's sphere: the two phases' pair parameters and two spheres'
+    // geometry (the group's mass is infinite: the effective mass stays the particle's).
+    let (pw, arm, r_eff) = match &wc.sphere {
+        None => (&s.table.pw[ph], s.radius[i] - wc.overlap, s.radius[i]),
+        Some(sc) => (
+            &s.table.pp[ph * s.table.n + sc.phase as usize],
+            sc.arm,
+            sc.r_eff,
+        ),
+    };
     let n = wc.normal;
-    let arm = s.radius[i] - wc.overlap;
     // The relative velocity at the contact point: the wall's own there is zero for a wall at
     // rest (x − 0 = x bit for bit).
     let mut v = vi - wc.vel;
@@ -563,7 +702,7 @@ pub(super) fn wall_force<N: NormalModel, T: TangentialModel>(
     let g = ContactGeometry {
         normal: n,
         overlap: wc.overlap,
-        r_eff: s.radius[i],
+        r_eff,
         m_eff: s.mass[i],
         v_n,
         v_t: v - n * v_n,

@@ -20,12 +20,14 @@
 //!
 //! Files: `mesh.rs` (a mesh wall: the flat arrays the rules read, copied once from
 //! polydem-geometry's `TriangleMesh` welded the solver's way, and the wall's pose),
-//! `bins.rs` (its bin grid of candidate triangles), `contacts.rs` (the rules, every step);
+//! `bins.rs` (its bin grid of candidate triangles), `contacts.rs` (the rules, every step),
+//! `spheres.rs` (a rigid particle group as a wall of spheres);
 //! this file holds planes, the resolved contact and the closest-point helper.
 
 mod bins;
 mod contacts;
 mod mesh;
+mod spheres;
 
 use polydem_core::Vec3;
 
@@ -33,6 +35,7 @@ use crate::config::PlaneWall;
 
 pub(crate) use contacts::{RawBuf, mesh_contacts};
 pub(crate) use mesh::TriMesh;
+pub(crate) use spheres::{SphereContact, SphereGroup};
 
 /// Tolerance on the Voronoi tests (cosine): points this close to a region boundary count on
 /// both sides, and the dedup rules keep one.
@@ -94,6 +97,8 @@ pub(crate) struct WallContact {
     pub vel: Vec3,
     /// The wall's angular velocity, rad/s.
     pub spin: Vec3,
+    /// A contact with a sphere of a rigid group (None: a plane or a mesh).
+    pub sphere: Option<SphereContact>,
 }
 
 impl WallContact {
@@ -108,6 +113,7 @@ impl WallContact {
             key: point,
             vel: Vec3::zeros(),
             spin: Vec3::zeros(),
+            sphere: None,
         }
     }
 }

@@ -6,6 +6,7 @@ mod lsd;
 mod moving;
 mod outlet;
 mod periodic;
+mod rigid;
 mod rolling;
 mod stability;
 mod walls;
