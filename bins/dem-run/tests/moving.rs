@@ -194,7 +194,7 @@ fn a_rigid_paddle_killed_and_restarted_gives_the_uninterrupted_outputs() {
         .filter(|r| r[ph] == "2")
         .map(|r| (r[x].parse().unwrap(), r[y].parse().unwrap()))
         .collect();
-    assert!(paddle.len() > 100, "{} paddle particles", paddle.len());
+    assert_eq!(paddle.len(), 30, "the paddle's particles");
     let far = paddle.iter().copied().fold((0.0, 0.0), |a: (f64, f64), b| {
         if b.0.hypot(b.1) > a.0.hypot(a.1) {
             b
@@ -229,9 +229,20 @@ fn the_summary_reports_the_paddles_load() {
         .skip(2)
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
-    // Once the bed has landed on it (≈ 0.1 s), the paddle drives it: the torque on it opposes
-    // its turning (−z) and it gives the bed power.
-    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 0.12).collect();
-    assert!(!late.is_empty());
-    assert!(late.iter().all(|r| r[2] < 0.0 && r[3] > 0.0), "{late:?}");
+    // The paddle's velocity field is ω × (x − c) about its torque centre c: the power it gives
+    // the bed is −ω·T of the torque T on it, sample by sample (both summed exactly from the
+    // same contacts; 1e-12 relative for the two sums' rounding).
+    for r in &rows {
+        assert!(
+            (r[3] + 4.0 * r[2]).abs() <= 1e-12 * r[3].abs().max(1e-30),
+            "{r:?}"
+        );
+    }
+    // Once the bed has landed on it (≈ 0.05 s), the paddle drives it: on average the torque
+    // on it opposes its turning (−z) and it gives the bed power (single samples may not: a
+    // bed turned along can push the blade).
+    let late: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > 0.05).collect();
+    let n = late.len() as f64;
+    let mean = |k: usize| late.iter().map(|r| r[k]).sum::<f64>() / n;
+    assert!(n > 10.0 && mean(2) < 0.0 && mean(3) > 0.0, "{late:?}");
 }

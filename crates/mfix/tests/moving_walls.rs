@@ -260,7 +260,7 @@ fn paddle_deck(dir: &Path, rigid: &str) -> PathBuf {
         rows.push_str(&format!("{x},{y},0.0035,1,0.001,2500,0,0,0\n"));
     }
     std::fs::write(dir.join("particle_input.csv"), rows).unwrap();
-    let p = write(&dir, &format!("particles = 11\ngravity_z = -9.81\n{rigid}"));
+    let p = write(dir, &format!("particles = 11\ngravity_z = -9.81\n{rigid}"));
     let text = std::fs::read_to_string(&p)
         .unwrap()
         .replace("gener_part_config = .T.", "gener_part_config = .F.")
