@@ -248,3 +248,72 @@ fn the_rotating_drum_turns_at_its_rate_and_keeps_its_charge() {
         "{l:?}"
     );
 }
+
+/// A second phase, 2, made a rigid group with the given `rigid_motion` (TOML) and `more` keys.
+fn rigid_phase(motion: Option<&str>, more: &str) -> String {
+    format!(
+        "[[phase]]\nid = 2\ndensity = 7800.0\npsd = \"mono:d=0.002\"\n{}{more}\n",
+        motion.map_or_else(String::new, |m| format!("rigid_motion = {m}\n"))
+    )
+}
+
+#[test]
+fn a_rigid_phase_reaches_the_solver_and_its_bad_keys_are_refused_by_name() {
+    let s = parse_in(
+        &scene(
+            "",
+            &rigid_phase(
+                Some("[{ rotate = { center = [0.0, 0.01, 0.0], axis = [0.0, 0.0, 2.0], omega = 3.0 } }]"),
+                "",
+            ),
+        ),
+        Path::new("."),
+    )
+    .unwrap();
+    let cfg = s.solver_config(None, &[]);
+    assert_eq!(cfg.rigid.len(), 1);
+    let g = &cfg.rigid[0];
+    assert_eq!(g.phase, 2);
+    // The torque centre defaults to the rotation's centre; the axis is normalised.
+    assert_eq!(g.torque_center, polydem_core::Vec3::new(0.0, 0.01, 0.0));
+    match &g.motion.motions[..] {
+        [polydem_solver::motion::Motion::Rotate { axis, .. }] => {
+            assert_eq!(*axis, polydem_core::Vec3::z());
+        }
+        m => panic!("{m:?}"),
+    }
+    // Named rigid_<phase>, numbered after the one plane: a wall monitor may name it.
+    assert_eq!(s.moving_wall_names(), vec![("rigid_2".to_owned(), 1)]);
+    assert_eq!(s.rigid_phases().collect::<Vec<_>>(), vec![2]);
+    // The effective TOML reads back to the same scene.
+    let again = parse_in(&s.effective_toml(), Path::new(".")).unwrap();
+    assert_eq!(again.file(), s.file());
+    // Refusals name the key.
+    invalid(
+        "",
+        &rigid_phase(
+            Some(
+                "[{ rotate = { center = [0.0, 0.0, 0.0], axis = [0.0, 0.0, 0.0], omega = 1.0 } }]",
+            ),
+            "",
+        ),
+        "phase[2].rigid_motion[1].rotate.axis",
+        "non-zero",
+    );
+    invalid(
+        "",
+        &rigid_phase(None, "rigid_torque_center = [0.0, 0.0, 0.0]"),
+        "phase[2].rigid_torque_center",
+        "rigid_motion",
+    );
+    invalid(
+        "",
+        &rigid_phase(
+            Some("[]"),
+            "[[inlet]]\nphase = 2\nshape = \"circle\"\ncenter = [0.0, 0.0, 0.04]\n\
+             normal = [0.0, 0.0, -1.0]\nradius = 0.01\nvelocity = [0.0, 0.0, -0.1]\nsolids_fraction = 0.1",
+        ),
+        "inlet[1].phase",
+        "rigid group",
+    );
+}

@@ -154,13 +154,22 @@ fn sphere_mass(rho: f64, d: f64) -> f64 {
 /// particles' ids, diameters and given positions: the group's reference geometry).
 ///
 /// # Errors
-/// [`SolverError::Config`] (`rigid[k]`) for a phase that does not exist or is named twice.
+/// [`SolverError::Config`] (`rigid[k]`) for a phase that does not exist or is named twice,
+/// (`rigid`) in a periodic box or for two rigid particles sharing an id.
 fn rigid_groups(
     cfg: &SolverConfig,
     t: &ParticleTable,
 ) -> Result<(ParticleTable, Vec<crate::walls::SphereGroup>), SolverError> {
     if cfg.rigid.is_empty() {
         return Ok((t.clone(), Vec::new()));
+    }
+    if cfg.periodic.is_some() {
+        // A group is a wall, whole on every rank, without periodic images: a free particle
+        // across a periodic face from it would not see it.
+        return Err(config_err(
+            "rigid",
+            "rigid particle groups in a periodic box are not supported",
+        ));
     }
     let n_ph = cfg.phases.len() as u32;
     let mut groups = Vec::new();
