@@ -16,7 +16,9 @@
 //!   `bc_wall_omega` and `is_wall_omega`, constant or keyframed.
 //! - **`bc_wall_vel(bc,1..3)`, `bc_wall_omega(bc,1..3)`, `bc_wall_rot_center(bc,1..3)`** on
 //!   a CG_ wall: the wall stays and its surface moves at v + ω × (x − c) (MFiX 25 takes it at
-//!   each facet's centroid; polydem at the contact point, exactly). One CG wall: the
+//!   each facet's centroid, normal part included in the relative velocity; polydem at the
+//!   contact point, exactly, its tangential part only: the same for the three decks' belts,
+//!   shells and end plates, whose fields are tangent to them; see `SurfaceVelocity`). One CG wall: the
 //!   `[geometry]` mesh's `surface`. Several CG walls with different velocities (a vessel and
 //!   belts): each is its own STL (`geometry_NNNN.stl`, MFiX's STL of BC NNNN): the static
 //!   one stays the `[geometry]` mesh and each moving one is a `[[geometry.mesh]]` (one-sided:

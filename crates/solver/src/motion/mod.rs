@@ -176,6 +176,20 @@ impl MotionChain {
 /// The velocity of a wall's surface that does not move it (a conveyor belt, a drum shell
 /// whose mesh stays put): v(x) = v + ω × (x − c), tangential part only at a contact (the
 /// surface cannot move along its own normal without moving).
+///
+/// MFiX 25 differs here (`get_stl_data.f`, `CFRELVEL_WALL` in `calc_collision_wall_mod.f`): for
+/// a BC wall with `bc_wall_vel`/`bc_wall_omega` it takes one velocity per facet, at its
+/// centroid, v + ω × (centroid − c), splits it into the facet normal's part and the rest, and
+/// subtracts both from the particle's: the normal part enters the normal relative velocity
+/// (the dashpot) although the geometry stays. polydem takes the velocity at the contact point
+/// and drops its normal part. The two agree wherever the field is tangent to the surface at the
+/// contact — a belt moving in its plane, a cylindrical shell or an end plate turning about its
+/// own axis — up to the centroid's offset, ω × (contact − centroid), at most ω times a facet's
+/// size; they differ for a field with a normal part (a plane given a velocity across itself, a
+/// shell turning about an axis off its own), where MFiX's dashpot sees a wall approaching that
+/// never moves. A wall whose geometry moves ([`MotionChain`]) has its exact rigid velocity at
+/// the contact point, normal part included, as MFiX's moving internal surfaces (theirs the
+/// vertices' one-step finite difference, averaged over the facet).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SurfaceVelocity {
     /// Translational velocity components, m/s.
