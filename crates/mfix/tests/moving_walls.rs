@@ -226,6 +226,16 @@ fn keyframes_mfix_cannot_give_us_are_refused_by_name_with_file_and_line() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("d.mfx:21: `kf_interp(3)`"), "{e}");
+    // A rigid motion set on a phase that is not rigid is ignored, as MFiX ignores it.
+    let t = load(&write(&dir, "des_rigid_motion_vel(1,2) = 0.5\n")).unwrap();
+    assert!(t.scene.phases[0].rigid_motion.is_none());
+    assert!(
+        t.notes
+            .iter()
+            .any(|n| n.contains("des_rigid_motion_vel(1,2)") && n.contains("ignored")),
+        "{:?}",
+        t.notes
+    );
     // A keyframe driving a rigid motion of a phase that is not rigid.
     let e = load(&write(
         &dir,

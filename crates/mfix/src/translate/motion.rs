@@ -372,6 +372,17 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
             if !ok_axis {
                 return Err(cx.invalid(key, &i, "needs two indices: (BC, IS or phase, axis 1..3)"));
             }
+            if !owner_ok && key.starts_with("des") && cx.entry(key, &i).is_some() {
+                // MFiX reads a rigid motion only for a phase with des_rigid_motion = .True.
+                // (the GUI writes zeros for the others).
+                notes.push(format!(
+                    "{} is ignored, as MFiX ignores it: phase {} is not a rigid group (des_rigid_motion({}) is not .True.)",
+                    display_key(key, &i),
+                    i[0],
+                    i[0]
+                ));
+                continue;
+            }
             if !owner_ok {
                 let shown = display_key(key, &i);
                 return Err(if cx.entry(key, &i).is_some() {
