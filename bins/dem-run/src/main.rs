@@ -251,8 +251,9 @@ fn run(
     #[cfg(not(feature = "mpi"))]
     let shared: Option<String> = None;
     // On several ranks each takes its share of the checkpoint (written on any number).
-    if let Some(ck) = &resume {
-        run.restore_state(ck.run.clone())?;
+    if let (Some(ck), Some(path)) = (&resume, &cli.restart) {
+        run.restore_state(ck.run.clone())
+            .with_context(|| format!("checkpoint {}", path.display()))?;
     }
     if cli.checkpoint.is_some() {
         run.set_checkpoint_interval(ck_every)?;

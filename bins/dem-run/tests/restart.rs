@@ -218,6 +218,53 @@ fn restarts_refuse_a_damaged_checkpoint_or_another_scene_by_name() {
     ok(&go(&["--restart", ck.to_str().unwrap()]));
 }
 
+#[test]
+fn a_resealed_checkpoint_with_a_broken_field_exits_1_naming_it() {
+    let dir = scratch("reseal");
+    let ck = dir.join("a.ck");
+    let go = |args: &[&str]| {
+        dem_run()
+            .arg(SCENE)
+            .args(["--end-time", "0.006", "-q"])
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    ok(&go(&[
+        "--checkpoint",
+        ck.to_str().unwrap(),
+        "--checkpoint-interval",
+        "0.004",
+    ]));
+    let good = bytes(&ck);
+    let mut hash = [0u8; 32];
+    hash.copy_from_slice(&good[12..44]);
+    let intact = polydem_checkpoint::decode(&ck, &good, &hash).unwrap();
+    type Edit = fn(&mut polydem_checkpoint::Checkpoint);
+    let edits: [(&str, Edit); 5] = [
+        ("pos[3]", |c| c.run.solver.pos[3][0] = f64::NAN),
+        ("pos[3]", |c| c.run.solver.pos[3][2] = 1e308),
+        ("pair_j[0]", |c| c.run.solver.pair_j[0] = u32::MAX - 22),
+        ("diameter[0]", |c| c.run.solver.diameter[0] = -1.0),
+        ("next_id", |c| c.run.next_id = 0),
+    ];
+    for (field, edit) in edits {
+        let mut c = intact.clone();
+        edit(&mut c);
+        // Resealed: the header's length and the CRC-32 are right again.
+        std::fs::write(&ck, polydem_checkpoint::encode(&hash, &c)).unwrap();
+        let o = go(&["--restart", ck.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        assert_eq!(o.status.code(), Some(1), "{field}: {err} {:?}", o.status);
+        assert!(
+            err.contains(&format!("`{field}`")) && err.contains("a.ck") && !err.contains("panic"),
+            "{field}: {err}"
+        );
+    }
+    std::fs::write(&ck, &good).unwrap();
+    ok(&go(&["--restart", ck.to_str().unwrap()]));
+}
+
 const READ_VTK: &str = r#"
 import json, sys
 from vtkmodules.vtkIOXML import vtkXMLPolyDataReader

@@ -167,6 +167,17 @@ pub enum SceneError {
         /// What is wrong.
         problem: String,
     },
+    /// A run state given to [`Run::restore_state`] (a checkpoint's) breaks an invariant the
+    /// run relies on: `field` names it as [`RunState`] spells it (`next_id`,
+    /// `inlets[0].pending`); the solver's own fields are refused by the solver
+    /// ([`polydem_solver::SolverError::State`]).
+    #[error("restored state `{field}`: {problem}")]
+    State {
+        /// The offending field.
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
     /// The solver refused the configuration or stopped.
     #[error(transparent)]
     Solver(#[from] polydem_solver::SolverError),

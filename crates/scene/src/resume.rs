@@ -130,29 +130,12 @@ impl Run {
     /// Continue from `s`, captured from a run of the same scene.
     ///
     /// # Errors
-    /// [`SceneError::Invalid`] (key `checkpoint`) when the inlets do not match, or the
-    /// solver's refusal ([`SceneError::Solver`]); the run is unchanged then.
+    /// [`SceneError::State`] naming the field when the inlets or monitors do not match the
+    /// scene's or a value breaks what the run relies on ([`Run::check_state`]), or the
+    /// solver's refusal ([`SceneError::Solver`], [`polydem_solver::SolverError::State`]);
+    /// the run is unchanged then.
     pub fn restore_state(&mut self, s: RunState) -> Result<(), SceneError> {
-        if s.inlets.len() != self.inlets.len() {
-            return Err(invalid(
-                "checkpoint",
-                format!(
-                    "holds {} inlets, the scene has {}",
-                    s.inlets.len(),
-                    self.inlets.len()
-                ),
-            ));
-        }
-        if s.monitors.0.len() != self.monitors.len() {
-            return Err(invalid(
-                "checkpoint",
-                format!(
-                    "holds {} monitors, the scene has {}",
-                    s.monitors.0.len(),
-                    self.monitors.len()
-                ),
-            ));
-        }
+        self.check_state(&s)?;
         self.solver.restore_state(s.solver)?;
         for (m, next) in self.monitors.iter_mut().zip(&s.monitors.0) {
             m.next = *next;
@@ -178,6 +161,122 @@ impl Run {
         self.last_leaks = s.leaks.2 as usize;
         self.wall_time = std::time::Duration::from_secs_f64(s.wall_seconds.max(0.0));
         self.frame_clock = (std::time::Instant::now(), self.solver.steps());
+        Ok(())
+    }
+
+    /// What [`Run::restore_state`] checks before the solver's own checks: the inlets and
+    /// monitors the scene has, each inlet's state finite with a pending diameter > 0, an id
+    /// for the next particle above every id in the state, the next frame within a frame
+    /// interval of the state's time and each monitor's next sample no earlier than one of
+    /// its intervals before it (an earlier one would never catch up), finite counters of
+    /// time.
+    fn check_state(&self, s: &RunState) -> Result<(), SceneError> {
+        let bad = |field: String, problem: String| SceneError::State { field, problem };
+        if s.inlets.len() != self.inlets.len() {
+            return Err(bad(
+                "inlets".into(),
+                format!(
+                    "{} inlets, the scene has {}",
+                    s.inlets.len(),
+                    self.inlets.len()
+                ),
+            ));
+        }
+        if s.monitors.0.len() != self.monitors.len() {
+            return Err(bad(
+                "monitors".into(),
+                format!(
+                    "{} monitors, the scene has {}",
+                    s.monitors.0.len(),
+                    self.monitors.len()
+                ),
+            ));
+        }
+        // A time that is not one is the solver's to refuse (`time`); what is measured from
+        // it waits for that.
+        let t = s.solver.time;
+        let t_ok = t.is_finite() && t >= 0.0;
+        for (k, (st, _, _)) in s.inlets.iter().enumerate() {
+            let times = [
+                ("t_last", Some(st.t_last)),
+                ("due_since", st.due_since),
+                ("retry_at", st.retry_at),
+            ];
+            let stats = &st.stats;
+            let finite = [
+                ("owed", st.owed),
+                ("stats.injected_volume", stats.injected_volume),
+                ("stats.requested_volume", stats.requested_volume),
+                ("stats.max_deficit_volume", stats.max_deficit_volume),
+                ("stats.max_wait", stats.max_wait),
+            ];
+            for (name, x) in finite
+                .into_iter()
+                .chain(times.into_iter().filter_map(|(n, x)| x.map(|x| (n, x))))
+            {
+                if !x.is_finite() {
+                    return Err(bad(
+                        format!("inlets[{k}].{name}"),
+                        format!("{x} is not finite"),
+                    ));
+                }
+            }
+            if !(st.pending.is_finite() && st.pending > 0.0) {
+                return Err(bad(
+                    format!("inlets[{k}].pending"),
+                    format!("{} m is not a diameter > 0", st.pending),
+                ));
+            }
+            if t_ok && st.due_since.is_some_and(|d| d > t) {
+                return Err(bad(
+                    format!("inlets[{k}].due_since"),
+                    format!("after the state's time {t} s"),
+                ));
+            }
+        }
+        if let Some(max) = s.solver.max_id()
+            && s.next_id <= max
+        {
+            return Err(bad(
+                "next_id".into(),
+                format!(
+                    "{} is not above the state's largest particle id {max}",
+                    s.next_id
+                ),
+            ));
+        }
+        let fi = self.frame_interval;
+        if let Some(nf) = s.next_frame
+            && t_ok
+            && !(nf >= t - fi && nf <= t + 2.0 * fi)
+        {
+            return Err(bad(
+                "next_frame".into(),
+                format!("{nf} s is not within a frame interval ({fi} s) of the state's time {t} s"),
+            ));
+        }
+        for (k, (m, &next)) in self.monitors.iter().zip(&s.monitors.0).enumerate() {
+            if t_ok && !(next.is_finite() && next >= t - m.interval) {
+                return Err(bad(
+                    format!("monitors[{k}]"),
+                    format!(
+                        "next sample at {next} s, not a time after {t} s less its interval {} s",
+                        m.interval
+                    ),
+                ));
+            }
+        }
+        if let Some(c) = s.next_checkpoint
+            && !c.is_finite()
+        {
+            return Err(bad("next_checkpoint".into(), format!("{c} is not a time")));
+        }
+        if !(s.wall_seconds.is_finite() && (0.0..1e12).contains(&s.wall_seconds)) {
+            return Err(bad(
+                "wall_seconds".into(),
+                format!("{} is not a duration in seconds", s.wall_seconds),
+            ));
+        }
         Ok(())
     }
 }

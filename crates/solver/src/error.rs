@@ -35,6 +35,17 @@ pub enum SolverError {
         #[source]
         source: polydem_geometry::GeometryError,
     },
+    /// A state given to [`crate::Solver::restore_state`] (a checkpoint's) breaks an invariant
+    /// a later step relies on: `field` names it the way the state spells it
+    /// (`pos[12]`, `particles[3].diameter`, `pair_start`), `problem` says how. The solver is
+    /// unchanged then.
+    #[error("restored state `{field}`: {problem}")]
+    State {
+        /// The offending field (with the particle's index or record where there is one).
+        field: String,
+        /// What is wrong with it.
+        problem: String,
+    },
     /// A user time step above the integrator's measured stability limit (and not forced).
     #[error(
         "time step {dt:e} s is {ratio:.3} of the shortest collision time {t_c:e} s, above the \
@@ -79,6 +90,13 @@ pub enum SolverError {
     /// The observer failed; the run stopped.
     #[error(transparent)]
     Observer(#[from] ObserverError),
+}
+
+pub(crate) fn state_err(field: impl Into<String>, problem: impl Into<String>) -> SolverError {
+    SolverError::State {
+        field: field.into(),
+        problem: problem.into(),
+    }
 }
 
 pub(crate) fn config_err(key: impl Into<String>, problem: impl Into<String>) -> SolverError {

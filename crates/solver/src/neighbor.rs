@@ -89,7 +89,9 @@ impl Grid {
         let r50 = *r50;
         let ext = hi - lo;
         let mut cell = 2.0 * (r50 + h_min);
-        let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor() as usize + 1);
+        // Saturated per axis (far below usize::MAX, so the + 1 cannot wrap): the loop below
+        // coarsens the cells until the grid is small.
+        let dims = |c: f64| [0, 1, 2].map(|k| (ext[k] / c).floor().min(1e15) as usize + 1);
         let mut nd = dims(cell);
         // Bound the grid (a stray particle far away must not blow up memory; the prefix sum
         // over cells is then at most a few passes over the particles). Correctness does not

@@ -31,7 +31,7 @@ use polydem_core::Vec3;
 use serde::{Deserialize, Serialize};
 
 use crate::domain::GhostTable;
-use crate::error::{SolverError, config_err};
+use crate::error::{SolverError, state_err};
 use crate::exact::ExactSum;
 use crate::kin::Kin;
 use crate::neighbor::PairList;
@@ -141,8 +141,23 @@ pub struct SolverState {
     pub gathered: bool,
 }
 
-fn bad(problem: impl Into<String>) -> SolverError {
-    config_err("checkpoint", problem)
+impl SolverState {
+    /// The largest particle id the state holds (None when it holds none); a damaged gathered
+    /// state is read as far as its records go (its restore refuses it).
+    pub fn max_id(&self) -> Option<u64> {
+        if !self.gathered {
+            return self.id.iter().copied().max();
+        }
+        let (w, mut k, mut best) = (&self.particles, 0usize, None);
+        while let Some(&len) = w.get(k) {
+            best = w.get(k + 1).copied().max(best);
+            k = match usize::try_from(len).ok().and_then(|l| k.checked_add(1 + l)) {
+                Some(next) => next,
+                None => break,
+            };
+        }
+        best
+    }
 }
 
 impl Solver {
@@ -270,41 +285,29 @@ impl Solver {
     /// configuration (same phases, walls and contact law; the thread count may differ).
     ///
     /// # Errors
-    /// [`SolverError::Config`] (key `checkpoint`) when the state does not fit this solver
-    /// (inconsistent array lengths, a phase or wall that does not exist, a duplicate id);
-    /// the solver is unchanged then.
+    /// [`SolverError::State`] naming the field when the state does not fit this solver or
+    /// breaks an invariant a later step relies on (`state_check.rs` lists them: array
+    /// lengths, phases, walls and triangles, duplicate ids, non-finite or far-off values,
+    /// the pair list's and the wall lists' indices, the time step); the solver is
+    /// unchanged then.
     pub fn restore_state(&mut self, s: SolverState) -> Result<(), SolverError> {
         if s.gathered {
             let pool = Arc::clone(&self.pool);
             return pool.install(|| self.restore_gathered(s));
         }
         if self.ranks() > 1 {
-            return Err(bad(
+            return Err(state_err(
+                "gathered",
                 "was written by a run on one process: it continues on one rank only (a run \
                  on several ranks writes one that continues on any number)",
             ));
         }
+        // Everything the ghosts of the build positions are made from first, then the list
+        // that indexes them.
+        let d_max = s.diameter.iter().copied().fold(0.0, f64::max);
+        self.check_scalars(&s, d_max)?;
+        self.check_plain(&s)?;
         let n = s.id.len();
-        let per_particle = [
-            ("phase", s.phase.len()),
-            ("diameter", s.diameter.len()),
-            ("radius", s.radius.len()),
-            ("mass", s.mass.len()),
-            ("inv_mass", s.inv_mass.len()),
-            ("inv_inertia", s.inv_inertia.len()),
-            ("pos", s.pos.len()),
-            ("vel", s.vel.len()),
-            ("omega", s.omega.len()),
-            ("force", s.force.len()),
-            ("torque", s.torque.len()),
-            ("x_build", s.x_build.len()),
-            ("half_skin", s.half_skin.len()),
-        ];
-        for (name, len) in per_particle {
-            if len != n {
-                return Err(bad(format!("{name} has {len} entries for {n} particles")));
-            }
-        }
         let m = s.pair_j.len();
         // In a periodic box the list also indexes the ghosts of the last build: they are a
         // function of the positions then (`x_build`), the diameters and the skin.
@@ -329,73 +332,8 @@ impl Solver {
         } else {
             GhostTable::default()
         };
-        let n_all = n + ghosts.len();
-        let offsets_ok = |v: &[u32], len: usize| {
-            v.len() <= n_all + 1
-                && v.windows(2).all(|w| w[0] <= w[1])
-                && v.last().is_none_or(|&l| l as usize <= len)
-        };
-        if s.pair_i.len() != m
-            || s.pair_rev_pos.len() != m
-            || s.pair_rev_pos.iter().any(|&k| k as usize >= m)
-            || s.pair_touch.len() != m
-            || !(s.pair_xi.is_empty() || s.pair_xi.len() == m)
-            || !(s.pair_roll.is_empty() || s.pair_roll.len() == m)
-            || s.pair_start.len() != n_all + 1
-            || s.pair_rev_start.len() != n_all + 1
-            || !offsets_ok(&s.pair_start, m)
-            || !offsets_ok(&s.pair_rev_start, m)
-            || s.pair_i
-                .iter()
-                .chain(&s.pair_j)
-                .any(|&k| k as usize >= n_all)
-        {
-            return Err(bad("the pair list is inconsistent"));
-        }
-        if s.wall_start.len() != n + 1
-            || s.wall_obj.len() != s.wall_tri.len()
-            || !offsets_ok(&s.wall_start[..], s.wall_obj.len())
-            || s.wall_spring_start.len() != n + 1
-            || !offsets_ok(&s.wall_spring_start, s.wall_springs.len())
-        {
-            return Err(bad("the wall lists are inconsistent"));
-        }
-        let n_walls = self.walls.count() as u32;
-        if s.wall_obj
-            .iter()
-            .chain(s.wall_springs.iter().map(|w| &w.obj))
-            .any(|&o| o >= n_walls)
-        {
-            return Err(bad(format!(
-                "a wall object beyond the scene's {n_walls} walls"
-            )));
-        }
-        let n_ph = self.phases_density.len();
-        if let Some(p) = s.phase.iter().find(|&&p| p == 0 || p as usize > n_ph) {
-            return Err(bad(format!("phase {p} is not configured (1..={n_ph})")));
-        }
-        if s.dt_sized_for.len() != n_ph
-            || s.kin_v.len() != s.kin_w.len()
-            || s.kin_v.len() > n
-            || s.kp.len() > n
-        {
-            return Err(bad("per-phase or packed arrays are inconsistent"));
-        }
-        if s.outlets.len() != self.outlets.len()
-            || s.outlets
-                .iter()
-                .any(|o| o.count.len() != n_ph || o.mass.len() != n_ph)
-        {
-            return Err(bad(format!(
-                "outlet statistics for {} outlets, the scene has {}",
-                s.outlets.len(),
-                self.outlets.len()
-            )));
-        }
+        Self::check_pair_list(&s, n + ghosts.len())?;
         let ids: HashSet<u64> = s.id.iter().copied().collect();
-        if ids.len() != n {
-            return Err(bad("duplicate particle ids"));
-        }
         let wall_hist = (0..n)
             .map(|k| {
                 let (a, b) = (

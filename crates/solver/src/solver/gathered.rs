@@ -13,7 +13,7 @@ use std::collections::HashSet;
 use polydem_core::Vec3;
 
 use crate::domain::GhostTable;
-use crate::error::{SolverError, config_err};
+use crate::error::{SolverError, state_err};
 use crate::kin::Kin;
 use crate::neighbor;
 use crate::outlet::OutletStats;
@@ -22,12 +22,7 @@ use super::Solver;
 use super::checkpoint::SolverState;
 use super::migrate::{HEAD, WALL_WORDS};
 use super::pairs::PartnerOut;
-
-/// Words after the migration record (with no pair springs): packed velocity and spin (6),
-/// build position (3), half-skin (1), then the count of pair entries.
-const EXTRA: usize = 11;
-/// Words per pair entry: owner id, partner id, tangential (3), rolling (3), touch.
-const PAIR: usize = 9;
+use super::state_check::{EXTRA, PAIR};
 
 type Entry = (u64, u64, Vec3, Vec3, u8);
 
@@ -169,58 +164,39 @@ impl Solver {
 
     /// Continue from a gathered state (see the module docs), on any number of ranks.
     pub(super) fn restore_gathered(&mut self, s: SolverState) -> Result<(), SolverError> {
-        let bad = |p: String| config_err("checkpoint", p);
-        let n_ph = self.phases_density.len();
-        if s.dt_sized_for.len() != n_ph
-            || s.outlets.len() != self.outlets.len()
-            || s.outlets
-                .iter()
-                .any(|o| o.count.len() != n_ph || o.mass.len() != n_ph)
-        {
-            return Err(bad(
-                "its phases or outlets do not match the scene's".to_owned()
-            ));
-        }
-        // Parse every record first: a damaged one leaves the solver as it was.
+        // Parse and check every record first: a damaged one leaves the solver as it was.
+        // Every rank reads them all, so each gives the same answer.
         let mut recs: Vec<&[u64]> = Vec::new();
         let mut k = 0;
         let w = &s.particles;
-        let n_walls = self.walls.count() as u64;
+        let mut d_max = 0.0_f64;
+        let mut all_ids: HashSet<u64> = HashSet::new();
         while k < w.len() {
-            let len = w[k] as usize;
-            let r = w
-                .get(k + 1..k + 1 + len)
-                .ok_or_else(|| bad("a particle record is cut short".to_owned()))?;
-            let (head, ww) = (HEAD, WALL_WORDS);
-            let ok = r.len() >= head
-                && (1..=n_ph as u64).contains(&r[1])
-                && r[23] == 0
-                && (r[22] as usize)
-                    .checked_mul(ww)
-                    .and_then(|x| x.checked_add(head))
-                    .filter(|&base| r.len() >= base + EXTRA)
-                    .is_some_and(|base| {
-                        (0..r[22] as usize).all(|h| r[head + h * ww] < n_walls)
-                            && (r[base + EXTRA - 1] as usize)
-                                .checked_mul(PAIR)
-                                .and_then(|x| x.checked_add(base + EXTRA))
-                                == Some(r.len())
-                            && v3(&r[base + 6..]).iter().all(|x| x.is_finite())
-                    });
-            if !ok {
-                return Err(bad(format!(
-                    "particle record {} is inconsistent",
-                    recs.len()
-                )));
+            let len = usize::try_from(w[k]).unwrap_or(usize::MAX);
+            let r = k
+                .checked_add(1 + len)
+                .and_then(|end| w.get(k + 1..end))
+                .ok_or_else(|| {
+                    state_err(
+                        format!("particles[{}].length", recs.len()),
+                        "the record runs past the end of the state",
+                    )
+                })?;
+            let p = self.check_record(recs.len(), r)?;
+            if !all_ids.insert(p.id) {
+                return Err(state_err(
+                    format!("particles[{}].id", recs.len()),
+                    format!("particle id {} appears twice", p.id),
+                ));
             }
+            d_max = d_max.max(p.diameter);
             recs.push(r);
             k += 1 + len;
         }
-        // Over every record (each rank reads them all): the same answer on every rank.
-        let all_ids: HashSet<u64> = recs.iter().map(|r| r[0]).collect();
-        if all_ids.len() != recs.len() {
-            return Err(bad("duplicate particle ids".to_owned()));
+        for (k, r) in recs.iter().enumerate() {
+            Self::check_record_partners(k, r, &all_ids)?;
         }
+        self.check_scalars(&s, d_max)?;
         let me = self.rank();
         let owned: Vec<&[u64]> = recs
             .into_iter()

@@ -38,6 +38,7 @@ mod remove;
 mod run;
 mod simd;
 mod springs;
+mod state_check;
 mod summary;
 /// The time step and the integrators' stability limits (public as `crate::timestep`).
 pub mod time_step;
