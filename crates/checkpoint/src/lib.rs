@@ -26,6 +26,12 @@
 //! the current scene's is refused with an error naming the file and the reason, before
 //! anything is decoded.
 //!
+//! A payload that passes these checks was still maybe edited and resealed (its length and
+//! CRC-32 made right again) or written by a buggy writer: what it holds is checked again
+//! where it is restored, against the run it goes into (`Run::restore_state` in
+//! polydem-scene, the solver's `state_check.rs`), and refused with the field named
+//! (`SceneError::State`, `SolverError::State`) before any of it is taken.
+//!
 //! [`write`] is atomic: the file is written as `FILE.tmp`, synced, renamed over `FILE` and
 //! the folder synced, so a kill at any instant leaves either the previous checkpoint or the
 //! new one, whole.

@@ -333,7 +333,8 @@ fn an_edited_and_resealed_state_is_refused_by_field_never_a_panic() {
         let p = &gathered.solver.particles[w0..];
         HEAD_WORDS + p[22] as usize * 10 + 11
     };
-    let cases: Vec<(String, Box<dyn Fn(&mut Vec<u64>)>)> = vec![
+    type WordEdit<'a> = (String, Box<dyn Fn(&mut Vec<u64>) + 'a>);
+    let cases: Vec<WordEdit<'_>> = vec![
         (
             "particles[0].diameter".into(),
             Box::new(move |p| p[word(0, 2)] = f64::NAN.to_bits()),

@@ -581,8 +581,9 @@ impl Solver {
             }
         }
         for j in 0..n_all {
-            for slot in s.pair_rev_start[j] as usize..s.pair_rev_start[j + 1] as usize {
-                let p = pair_of[slot] as usize;
+            let slots = s.pair_rev_start[j] as usize..s.pair_rev_start[j + 1] as usize;
+            for &p in &pair_of[slots] {
+                let p = p as usize;
                 if s.pair_j[p] as usize != j {
                     return Err(state_err(
                         format!("pair_rev_pos[{p}]"),
