@@ -150,10 +150,11 @@ pub fn summary(scene: &Scene, run: &Run, out: &Outcome, tot: &Totals, cli: &Cli)
     }
     if tot.ranks > 1 {
         eprintln!(
-            "dem-run: {} ranks: {} ghosts now, {} moves between ranks; particles per rank: max {} / mean {:.1} = {:.3} (pairs across a cut are listed on both sides)",
+            "dem-run: {} ranks: {} ghosts now, {} moves between ranks ({} rebuilds exchanged with every rank, the others with neighbours only); particles per rank: max {} / mean {:.1} = {:.3} (pairs across a cut are listed on both sides)",
             tot.ranks,
             tot.ghosts,
             tot.migrations,
+            tot.migration_fallbacks,
             tot.most_per_rank,
             tot.mean_per_rank,
             tot.most_per_rank as f64 / tot.mean_per_rank.max(1e-300)

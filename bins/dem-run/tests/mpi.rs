@@ -102,6 +102,11 @@ fn same_bytes_on_every_rank_count(scene: &str, end: &str, dir: &Path) -> Vec<Str
         a.extend(outputs(dir, &tag));
         let err = ok(&mpirun(n, &a));
         same_files(dir, "serial", &tag);
+        // Migration went to the neighbours alone.
+        assert!(
+            n == 1 || err.contains("(0 rebuilds exchanged with every rank"),
+            "{tag}: {err}"
+        );
         logs.push(err);
     }
     logs

@@ -189,6 +189,72 @@ impl Brick {
         out
     }
 
+    /// Whether new slab `a` (of `self`) along axis `k` meets old slab `c` (of `old`)
+    /// widened by `w`, directly or one period away along a periodic axis (the wrap moves a
+    /// centre by one period); the edge slabs of an open axis reach to infinity.
+    fn meets(&self, old: &Brick, k: usize, a: usize, c: usize, w: f64) -> bool {
+        let open = !self.periodic[k];
+        let last = self.dims[k] - 1;
+        let edge = |s: usize, lo: bool| open && if lo { s == 0 } else { s == last };
+        let (n_lo, n_hi) = (
+            if edge(a, true) {
+                f64::NEG_INFINITY
+            } else {
+                self.cuts[k][a]
+            },
+            if edge(a, false) {
+                f64::INFINITY
+            } else {
+                self.cuts[k][a + 1]
+            },
+        );
+        let (o_lo, o_hi) = (
+            if edge(c, true) {
+                f64::NEG_INFINITY
+            } else {
+                old.cuts[k][c] - w
+            },
+            if edge(c, false) {
+                f64::INFINITY
+            } else {
+                old.cuts[k][c + 1] + w
+            },
+        );
+        let l = self.hi[k] - self.lo[k];
+        let shifts: &[f64] = if open { &[0.0] } else { &[0.0, l, -l] };
+        shifts.iter().any(|&s| n_lo < o_hi + s && o_lo + s < n_hi)
+    }
+
+    /// The ranks a rebuild's migration exchanges with, for rank `me`, when the cuts were
+    /// `old` at the last rebuild and are `self`'s now: a particle it owned then sits in its
+    /// old sub-domain, and one that has moved less than `w` beyond it lies in the new
+    /// sub-domain of a rank whose new slabs meet its old ones widened by `w` along every
+    /// axis. Returns (the ranks it sends to, the ranks it receives from), ascending (itself
+    /// among them unless the cuts moved past its old slab); rank q is in `me`'s first list
+    /// exactly when `me` is in q's second, so every
+    /// message sent is awaited. Neither list grows with the rank count, only with how far
+    /// the cuts moved.
+    pub fn migration_peers(&self, old: &Brick, me: usize, w: f64) -> (Vec<usize>, Vec<usize>) {
+        let c = self.coords_of(me);
+        let list = |f: &dyn Fn(usize, usize) -> bool| -> Vec<usize> {
+            let along: [Vec<usize>; 3] =
+                [0, 1, 2].map(|k| (0..self.dims[k]).filter(|&a| f(k, a)).collect());
+            let mut out = Vec::new();
+            for &x in &along[0] {
+                for &y in &along[1] {
+                    for &z in &along[2] {
+                        out.push(self.rank_of([x, y, z]));
+                    }
+                }
+            }
+            out.sort_unstable();
+            out
+        };
+        let to = list(&|k, a| self.meets(old, k, a, c[k], w));
+        let from = list(&|k, a| self.meets(old, k, c[k], a, w));
+        (to, from)
+    }
+
     /// Refuse slabs narrower than the ghost width `w`, naming the largest rank count along
     /// that axis that fits.
     #[allow(clippy::needless_range_loop)] // k indexes dims, cuts, lo, hi and AXES alike
@@ -379,6 +445,69 @@ mod tests {
                 for (r, _) in &out {
                     assert!(peers[me].contains(r), "{p:?}: {me} → {r}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn migration_peers_agree_and_hold_every_new_owner_within_the_margin() {
+        for (per, ranks) in [
+            ([false; 3], 8),
+            ([true, true, false], 12),
+            ([true; 3], 27),
+            ([false, false, true], 2),
+        ] {
+            let old = Brick::new(Vec3::zeros(), Vec3::new(1.0, 0.7, 0.4), per, ranks);
+            // The balancer moved the cuts (by more than a slab's width in places).
+            let mut new = old.clone();
+            for k in 0..3 {
+                let p = new.dims[k];
+                for c in 1..p {
+                    let u = c as f64 / p as f64;
+                    new.cuts[k][c] = new.lo[k] + (new.hi[k] - new.lo[k]) * u * u * u;
+                }
+            }
+            let w = 0.02;
+            let peers: Vec<_> = (0..ranks)
+                .map(|r| new.migration_peers(&old, r, w))
+                .collect();
+            for a in 0..ranks {
+                let (to, from) = old.migration_peers(&old, a, w);
+                assert!(to.contains(&a) && from.contains(&a) && to == from);
+                for q in 0..ranks {
+                    assert_eq!(
+                        peers[a].0.contains(&q),
+                        peers[q].1.contains(&a),
+                        "{a} → {q}"
+                    );
+                }
+            }
+            // Unmoved cuts: the neighbours (and the ranks across periodic faces) only.
+            let (to, _) = old.migration_peers(&old, 0, w);
+            let d = old.dims.map(|n| n.min(3));
+            assert!(to.len() <= d[0] * d[1] * d[2], "{to:?}");
+            let mut rng = 99u64;
+            let mut u = || {
+                rng = rng
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (rng >> 11) as f64 / (1u64 << 53) as f64
+            };
+            for _ in 0..5000 {
+                let p = Vec3::new(u(), 0.7 * u(), 0.4 * u());
+                let me = old.owner_of(&p);
+                // Moved by less than w along each axis, then wrapped as the solver does.
+                let mut q = p + Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * (1.9 * w);
+                for k in 0..3 {
+                    let l = old.hi[k] - old.lo[k];
+                    if per[k] && q[k] < old.lo[k] {
+                        q[k] += l;
+                    } else if per[k] && q[k] >= old.hi[k] {
+                        q[k] -= l;
+                    }
+                }
+                let to = new.owner_of(&q);
+                assert!(peers[me].0.contains(&to), "{p:?} → {q:?}: {me} → {to}");
             }
         }
     }

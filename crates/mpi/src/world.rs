@@ -5,8 +5,14 @@
 //! then the eight words of [`Kin`]) go point to point between peer ranks only (those whose
 //! slabs are within two ghost widths, [`Brick::peers`]), as LAMMPS' `comm_brick` swaps with
 //! its neighbours: what a rank sends and waits for does not grow with the rank count. The
-//! migration of particles at rebuilds is one `MPI_Alltoallv` (after the balancer moves the
-//! cuts a particle may belong to any rank). The sender adds the shift,
+//! migration of particles at rebuilds goes point to point too, to the ranks whose new
+//! sub-domains meet the sender's old one widened by the ghost width
+//! ([`Brick::migration_peers`]: the neighbours, or more after the balancer moved the cuts
+//! far); each message's length is the count. A particle that has moved further than that
+//! since the last rebuild (the rebuild trigger keeps it within its half-skin, so only a bug
+//! or an edited state does it) is not refused: one `MPI_Allreduce` of a flag per migration
+//! tells every rank, and that migration falls back to one `MPI_Alltoallv` over every rank
+//! (counted: [`MpiDomain::fallbacks`]). The sender adds the shift,
 //! with the serial box's one addition per shifted coordinate. Reductions are `MPI_Allreduce`
 //! of f64 maxima and minima (exact) and of integer sums (exact: the solver's sums travel as
 //! the limbs of [`polydem_solver::exact::ExactSum`]).
@@ -33,9 +39,38 @@ fn world() -> SimpleCommunicator {
     SimpleCommunicator::world()
 }
 
-/// Message tags: ghost layers at rebuilds, forward refreshes every step.
+/// Message tags: ghost layers at rebuilds, forward refreshes every step, migrations.
 const TAG_GHOSTS: i32 = 11;
 const TAG_FORWARD: i32 = 12;
+const TAG_MIGRATE: i32 = 13;
+
+/// Send `send[i]` to rank `to[i]` and receive one message from each rank of `from`, in
+/// `from`'s order (every rank that sends here must be in it, and each sends one).
+fn exchange(to: &[usize], send: &[Vec<u64>], from: &[usize], tag: i32) -> Vec<Vec<u64>> {
+    let w = world();
+    mpi::request::scope(|scope| {
+        let reqs: Vec<_> = to
+            .iter()
+            .zip(send)
+            .map(|(&r, m)| {
+                w.process_at_rank(r as i32)
+                    .immediate_send_with_tag(scope, &m[..], tag)
+            })
+            .collect();
+        let got: Vec<Vec<u64>> = from
+            .iter()
+            .map(|&r| {
+                w.process_at_rank(r as i32)
+                    .receive_vec_with_tag::<u64>(tag)
+                    .0
+            })
+            .collect();
+        for q in reqs {
+            q.wait();
+        }
+        got
+    })
+}
 
 /// Send `send[r]` to each peer r and receive one message from each, in `peers`' order.
 fn swap(peers: &[usize], send: &[Vec<u64>], tag: i32) -> Vec<Vec<u64>> {
@@ -105,6 +140,12 @@ pub struct MpiDomain {
     rebuilds: u64,
     /// Cut moves so far.
     balanced: u64,
+    /// The cuts at the last rebuild, before the balancer moved them (None: unmoved since).
+    before: Option<Brick>,
+    /// The ghost width of the last rebuild: the margin of the migration's peers, m.
+    width: f64,
+    /// Migrations that fell back to an exchange among every rank.
+    fallbacks: u64,
 }
 
 impl MpiDomain {
@@ -122,7 +163,16 @@ impl MpiDomain {
             balance_every,
             rebuilds: 0,
             balanced: 0,
+            before: None,
+            width: 0.0,
+            fallbacks: 0,
         }
+    }
+
+    /// Migrations that fell back to an exchange among every rank (a particle beyond the
+    /// peers of the rank that held it; see the module docs).
+    pub fn fallbacks(&self) -> u64 {
+        self.fallbacks
     }
 
     /// The brick as it stands (the balancer moves its cuts).
@@ -173,12 +223,31 @@ impl Domain for MpiDomain {
     }
 
     fn migrate(&mut self, out: Vec<(usize, Vec<u64>)>) -> Vec<Vec<u64>> {
-        let mut send = vec![Vec::new(); self.ranks()];
-        for (to, rec) in out {
-            send[to].push(rec.len() as u64);
-            send[to].extend(rec);
-        }
-        let recv = all_to_all(&send);
+        let old = self.before.take();
+        let (to, from) =
+            self.brick
+                .migration_peers(old.as_ref().unwrap_or(&self.brick), self.rank, self.width);
+        let mut far = [u64::from(
+            out.iter().any(|(r, _)| to.binary_search(r).is_err()),
+        )];
+        self.sum_u64(&mut far);
+        let recv = if far[0] == 0 {
+            let mut send = vec![Vec::new(); to.len()];
+            for (r, rec) in out {
+                let i = to.binary_search(&r).unwrap_or_default();
+                send[i].push(rec.len() as u64);
+                send[i].extend(rec);
+            }
+            exchange(&to, &send, &from, TAG_MIGRATE).concat()
+        } else {
+            self.fallbacks += 1;
+            let mut send = vec![Vec::new(); self.ranks()];
+            for (r, rec) in out {
+                send[r].push(rec.len() as u64);
+                send[r].extend(rec);
+            }
+            all_to_all(&send)
+        };
         let mut got = Vec::new();
         let mut k = 0;
         while k < recv.len() {
@@ -289,8 +358,13 @@ impl Domain for MpiDomain {
         self.brick.check_width(width)
     }
 
+    fn migration_fallbacks(&self) -> u64 {
+        self.fallbacks
+    }
+
     fn rebalance(&mut self, pos: &[Vec3], weight: &[u64], width: f64) -> bool {
         self.rebuilds += 1;
+        self.width = width;
         if self.balance_every == 0
             || self.ranks() == 1
             || !(self.rebuilds - 1).is_multiple_of(self.balance_every)
@@ -312,9 +386,11 @@ impl Domain for MpiDomain {
         }
         self.sum_u64(&mut flat);
         let hist = [0, 1, 2].map(|k| flat[k * BALANCE_BINS..(k + 1) * BALANCE_BINS].to_vec());
+        let before = self.brick.clone();
         let moved = self.brick.balance(&hist, width);
         if moved {
             self.balanced += 1;
+            self.before = Some(before);
         }
         moved
     }

@@ -20,6 +20,8 @@ pub struct Totals {
     pub wraps: u64,
     /// Moves of particles between ranks so far.
     pub migrations: u64,
+    /// Rebuilds whose migration went to every rank, not the neighbours alone.
+    pub migration_fallbacks: u64,
     /// Ghost particles now.
     pub ghosts: u64,
     /// Σ over steps of the particle count.
@@ -80,6 +82,7 @@ impl Run {
             listed_pairs: sum(s.listed_pairs() as u64),
             wraps: sum(s.wraps()),
             migrations: sum(s.migrations()),
+            migration_fallbacks: s.migration_fallbacks(),
             ghosts: sum(s.ghosts() as u64),
             particle_steps: sum(u64::try_from(out.particle_steps).unwrap_or(u64::MAX)),
             most_per_rank: most as u64,

@@ -270,6 +270,11 @@ pub trait Domain: std::fmt::Debug + Send + Sync {
         let _ = width;
         Ok(())
     }
+    /// Migrations so far that could not go to the neighbours alone and were exchanged
+    /// among every rank (a particle had moved beyond them), the same count on every rank.
+    fn migration_fallbacks(&self) -> u64 {
+        0
+    }
     /// At a rebuild: move the cut planes by the load `weight` of the owned particles at
     /// `pos` (summed over the ranks), keeping sub-domains at least `width` wide. True when
     /// a cut moved (particles then change owners through [`Domain::migrate`]).

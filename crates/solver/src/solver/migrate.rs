@@ -89,6 +89,12 @@ impl Solver {
         self.migrations
     }
 
+    /// Rebuilds whose migration was exchanged among every rank rather than the neighbours
+    /// alone (a particle had moved beyond them; the same count on every rank).
+    pub fn migration_fallbacks(&self) -> u64 {
+        self.domain.as_ref().map_or(0, |d| d.migration_fallbacks())
+    }
+
     /// Number of ranks the run is shared among (1: serial).
     pub fn ranks(&self) -> usize {
         self.domain.as_ref().map_or(1, |d| d.ranks())
