@@ -299,7 +299,8 @@ impl Solver {
     /// unchanged then.
     pub fn restore_state(&mut self, s: SolverState) -> Result<(), SolverError> {
         if s.rigid != self.walls.group_reference_words() {
-            return Err(bad(
+            return Err(state_err(
+                "rigid",
                 "its rigid groups' particles differ from the ones this run was built with",
             ));
         }

@@ -471,9 +471,12 @@ impl Solver {
         let planes = self.walls.planes.len();
         for (c, (&o, &t)) in s.wall_obj.iter().zip(&s.wall_tri).enumerate() {
             let o = o as usize;
+            // A candidate's second index: a plane's 0, a mesh's triangle, a rigid group's sphere.
+            let meshes = self.walls.meshes.len();
             let tris = match o.checked_sub(planes) {
                 None => Some(1),
-                Some(m) => self.walls.meshes.get(m).map(|m| m.tris.len()),
+                Some(m) if m < meshes => Some(self.walls.meshes[m].tris.len()),
+                Some(m) => self.walls.groups.get(m - meshes).map(|g| g.ids.len()),
             };
             let Some(tris) = tris else {
                 return Err(state_err(
@@ -484,7 +487,7 @@ impl Solver {
             if t as usize >= tris {
                 return Err(state_err(
                     format!("wall_tri[{c}]"),
-                    format!("triangle {t} of wall {o}, which has {tris} (a plane's is 0)"),
+                    format!("triangle (or sphere) {t} of wall {o}, which has {tris} (a plane's is 0)"),
                 ));
             }
         }
