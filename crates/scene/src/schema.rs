@@ -13,7 +13,8 @@
 //!                     young_modulus, poisson_ratio
 //! [contact]           normal = hooke|hertz, damping = restitution|mfix|tsuji,
 //!                     tangential = none|linear_history|mindlin (default: by friction),
-//!                     rolling = none|constant|epsd, wall_young_modulus, wall_poisson_ratio
+//!                     rolling = none|constant|epsd, wall_young_modulus, wall_poisson_ratio,
+//!                     cohesion = none|vdw|sjkr|sjkr2|dmt|jkr
 //! [contact.particles] the contact parameters, as polydem_solver::contact_parameters! lists
 //!                     them (kn, restitution, friction, …)
 //! [contact.wall]      the same for every phase–wall pair (default: as particles)
@@ -446,6 +447,31 @@ pub enum RollingKw {
     Epsd,
 }
 
+/// Cohesion models.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CohesionKw {
+    /// None.
+    #[default]
+    None,
+    /// MFiX's van der Waals (hamaker_constant, vdw_inner_cutoff, vdw_outer_cutoff, asperities).
+    Vdw,
+    /// LIGGGHTS' simplified JKR (cohesion_energy_density).
+    Sjkr,
+    /// LIGGGHTS' sjkr2 (cohesion_energy_density).
+    Sjkr2,
+    /// LAMMPS' DMT (work_of_adhesion; hertz).
+    Dmt,
+    /// LAMMPS' JKR (work_of_adhesion; hertz).
+    Jkr,
+}
+
+impl CohesionKw {
+    fn is_none(&self) -> bool {
+        *self == CohesionKw::None
+    }
+}
+
 /// `[contact]`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -462,6 +488,9 @@ pub struct Contact {
     /// Rolling model.
     #[serde(default = "default_rolling")]
     pub rolling: RollingKw,
+    /// Cohesion model (default none; its parameters are in the parameter tables).
+    #[serde(default, skip_serializing_if = "CohesionKw::is_none")]
+    pub cohesion: CohesionKw,
     /// Wall Young's modulus, Pa (Hertz).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_young_modulus: Option<f64>,

@@ -164,16 +164,26 @@ mod tests {
         match rule {
             ParamRule::HookeStiffness => 100.0 + k as f64,
             ParamRule::Fraction => 0.125 + 0.0625 * (k % 12) as f64,
-            ParamRule::NonNegative => 0.5 + 0.25 * k as f64,
+            ParamRule::NonNegative | ParamRule::Vdw | ParamRule::Sjkr | ParamRule::Adhesion => {
+                0.5 + 0.25 * k as f64
+            }
         }
     }
 
-    /// `name = value` lines of every contact parameter, value `valid(rule, k + shift)`.
+    /// Whether the scenes of these tests (`hooke`, no cohesion) use a parameter of this rule:
+    /// the cohesions' are refused without their law (tested in `cohesion_parameters_…`).
+    fn applies(rule: ParamRule) -> bool {
+        !matches!(rule, ParamRule::Vdw | ParamRule::Sjkr | ParamRule::Adhesion)
+    }
+
+    /// `name = value` lines of every contact parameter the scene's law uses, value
+    /// `valid(rule, k + shift)`.
     fn table(shift: usize) -> String {
         Interaction::default()
             .fields()
             .iter()
             .enumerate()
+            .filter(|(_, (_, _, rule))| applies(*rule))
             .map(|(k, (name, _, rule))| format!("{name} = {:?}\n", valid(*rule, k + shift)))
             .collect()
     }
@@ -222,8 +232,58 @@ end_time = 0.01
             .fields()
             .iter()
             .enumerate()
-            .map(|(k, (_, _, rule))| valid(*rule, k + shift))
+            .map(|(k, (_, default, rule))| {
+                if applies(*rule) {
+                    valid(*rule, k + shift)
+                } else {
+                    *default
+                }
+            })
             .collect()
+    }
+
+    #[test]
+    fn cohesion_parameters_reach_the_solver_under_their_law_and_are_refused_without_it() {
+        let vdw = "kn = 100.0\nhamaker_constant = 1e-19\nvdw_inner_cutoff = 4e-10\nvdw_outer_cutoff = 1e-7\nasperities = 1e-8\n";
+        let text = scene(vdw, vdw, "", "").replace(
+            "normal = \"hooke\"\n",
+            "normal = \"hooke\"\ncohesion = \"vdw\"\n",
+        );
+        let s = Scene::parse(&text, Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
+        let c = s.solver_config(None, &[]).contact;
+        assert_eq!(c.spec.cohesion_name(), "vdw");
+        assert_eq!(c.pair_default.hamaker_constant, 1e-19);
+        assert_eq!(c.wall_default.vdw_outer_cutoff, 1e-7);
+        // The printed scene reads back the same.
+        let again = Scene::parse(&s.effective_toml(), Path::new(".")).unwrap();
+        assert_eq!(again.file(), s.file());
+        // Without `cohesion = "vdw"`: refused by key.
+        let m = Scene::parse(&scene(vdw, vdw, "", ""), Path::new("."))
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            m.contains("`contact.particles.hamaker_constant`") && m.contains("vdw"),
+            "{m}"
+        );
+        // jkr needs hertz.
+        let m = Scene::parse(
+            &scene(
+                "kn = 100.0\nwork_of_adhesion = 0.1\n",
+                "kn = 100.0\n",
+                "",
+                "",
+            )
+            .replace(
+                "normal = \"hooke\"\n",
+                "normal = \"hooke\"\ncohesion = \"jkr\"\n",
+            ),
+            Path::new("."),
+        )
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+        assert!(m.contains("contact.cohesion") && m.contains("hertz"), "{m}");
     }
 
     #[test]
@@ -243,7 +303,11 @@ end_time = 0.01
         let eff = s.effective_toml();
         let again = Scene::parse(&eff, Path::new(".")).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(again.file(), s.file());
-        for (name, _, _) in Interaction::default().fields() {
+        for (name, _, _) in Interaction::default()
+            .fields()
+            .into_iter()
+            .filter(|f| applies(f.2))
+        {
             assert_eq!(
                 eff.matches(&format!("\n{name} = ")).count(),
                 4,
@@ -256,9 +320,12 @@ end_time = 0.01
     fn every_contact_parameter_out_of_range_is_refused_in_each_table_naming_its_key() {
         let fields = Interaction::default().fields();
         for (k, (name, _, rule)) in fields.iter().enumerate() {
+            if !applies(*rule) {
+                continue;
+            }
             let bad = match rule {
-                ParamRule::HookeStiffness | ParamRule::NonNegative => -1.0,
                 ParamRule::Fraction => 1.5,
+                _ => -1.0,
             };
             let line = format!("{name} = {bad:?}\n");
             let ok = table(0);

@@ -9,16 +9,16 @@ use std::path::PathBuf;
 
 use polydem_psd::{Psd, PsdSpec};
 use polydem_seed::{LatticeParams, Quantity};
-use polydem_solver::contact::RollingModel;
 use polydem_solver::contact::registry::{ContactSpec, NormalKind, TangentialKind};
+use polydem_solver::contact::{CohesionModel, RollingModel};
 use polydem_solver::{InletShape, Interaction};
 
 use crate::inlets::inlet_shape;
 use crate::motion::{SceneWall, WallKinematics, wall_kinematics};
 use crate::scene::{Scene, largest_diameter};
 use crate::schema::{
-    Contact, DampingKw, NormalKw, OutletShapeKw, Output, Params, RollingKw, Run, SceneFile,
-    ShapeKw, TangentialKw,
+    CohesionKw, Contact, DampingKw, NormalKw, OutletShapeKw, Output, Params, RollingKw, Run,
+    SceneFile, ShapeKw, TangentialKw,
 };
 use crate::seeding::lattice_kind;
 use crate::{SceneError, invalid};
@@ -268,7 +268,21 @@ fn contact(f: &SceneFile) -> Result<ContactSpec, SceneError> {
             RollingKw::Constant => RollingModel::ConstantTorque,
             RollingKw::Epsd => RollingModel::Epsd,
         },
+        cohesion: match c.cohesion {
+            CohesionKw::None => CohesionModel::None,
+            CohesionKw::Vdw => CohesionModel::Vdw,
+            CohesionKw::Sjkr => CohesionModel::Sjkr,
+            CohesionKw::Sjkr2 => CohesionModel::Sjkr2,
+            CohesionKw::Dmt => CohesionModel::Dmt,
+            CohesionKw::Jkr => CohesionModel::Jkr,
+        },
     };
+    if law.cohesion.needs_hertz() && normal != NormalKind::Hertz {
+        return Err(invalid(
+            "contact.cohesion",
+            "\"dmt\" and \"jkr\" need normal = \"hertz\" (their E*), as LAMMPS' adhesive models",
+        ));
+    }
     check_params("contact.particles", &c.particles, &law)?;
     if hooke && c.particles.kn.is_none() {
         return Err(invalid(

@@ -6,8 +6,8 @@
 
 use polydem_core::{MeshData, Vec3};
 
-use crate::contact::RollingModel;
 use crate::contact::registry::{ContactSpec, NormalKind, TangentialKind};
+use crate::contact::{CohesionModel, RollingModel};
 use crate::motion::{MotionChain, SurfaceVelocity};
 use crate::outlet::OutletConfig;
 
@@ -69,6 +69,18 @@ macro_rules! contact_parameters {
             friction: default 0.0, rule $crate::config::ParamRule::NonNegative;
             /// Rolling resistance coefficient μ_r (dimensionless: the torque arm is μ_r·R*).
             rolling_friction: default 0.0, rule $crate::config::ParamRule::NonNegative;
+            /// Hamaker constant A, J (MFiX `HAMAKER_CONSTANT` / `WALL_HAMAKER_CONSTANT`; `vdw` cohesion).
+            hamaker_constant: default 0.0, rule $crate::config::ParamRule::Vdw;
+            /// Inner cutoff D₀ of the van der Waals force, m: the plateau below it (MFiX `VDW_INNER_CUTOFF`; `vdw`).
+            vdw_inner_cutoff: default 0.0, rule $crate::config::ParamRule::Vdw;
+            /// Outer cutoff of the van der Waals force, m: none beyond it (MFiX `VDW_OUTER_CUTOFF`; `vdw`).
+            vdw_outer_cutoff: default 0.0, rule $crate::config::ParamRule::Vdw;
+            /// Asperity radius of the van der Waals force, m (MFiX `ASPERITIES`; `vdw`).
+            asperities: default 0.0, rule $crate::config::ParamRule::Vdw;
+            /// Cohesion energy density k, J/m³ (LIGGGHTS `cohesionEnergyDensity`; `sjkr`, `sjkr2`).
+            cohesion_energy_density: default 0.0, rule $crate::config::ParamRule::Sjkr;
+            /// Work of adhesion w, J/m² (twice LAMMPS' surface energy γ; `dmt`, `jkr`).
+            work_of_adhesion: default 0.0, rule $crate::config::ParamRule::Adhesion;
         }
     };
 }
@@ -83,6 +95,12 @@ pub enum ParamRule {
     Fraction,
     /// A coefficient ≥ 0.
     NonNegative,
+    /// A parameter ≥ 0 of the `vdw` cohesion only.
+    Vdw,
+    /// A parameter ≥ 0 of the `sjkr` and `sjkr2` cohesions only.
+    Sjkr,
+    /// A parameter ≥ 0 of the `dmt` and `jkr` cohesions only.
+    Adhesion,
 }
 
 impl ParamRule {
@@ -97,6 +115,19 @@ impl ParamRule {
                     "applies to normal = \"hooke\" only (hertz takes its stiffness from young_modulus and poisson_ratio)",
                 )
             }
+            ParamRule::Vdw if law.cohesion != CohesionModel::Vdw => {
+                Some("applies to cohesion = \"vdw\" only")
+            }
+            ParamRule::Sjkr
+                if !matches!(law.cohesion, CohesionModel::Sjkr | CohesionModel::Sjkr2) =>
+            {
+                Some("applies to cohesion = \"sjkr\" or \"sjkr2\" only")
+            }
+            ParamRule::Adhesion
+                if !matches!(law.cohesion, CohesionModel::Dmt | CohesionModel::Jkr) =>
+            {
+                Some("applies to cohesion = \"dmt\" or \"jkr\" only")
+            }
             _ => None,
         }
     }
@@ -110,7 +141,9 @@ impl ParamRule {
             ParamRule::Fraction => {
                 (!(0.0..=1.0).contains(&v)).then(|| format!("must be in [0, 1] (got {v})"))
             }
-            ParamRule::NonNegative => (!(v >= 0.0)).then(|| format!("must be ≥ 0 (got {v})")),
+            ParamRule::NonNegative | ParamRule::Vdw | ParamRule::Sjkr | ParamRule::Adhesion => {
+                (!(v >= 0.0)).then(|| format!("must be ≥ 0 (got {v})"))
+            }
         }
     }
 }
@@ -187,6 +220,7 @@ impl ContactConfig {
                     TangentialKind::None
                 },
                 rolling: RollingModel::None,
+                cohesion: CohesionModel::None,
             },
             pair_default: i,
             pairs: Vec::new(),
@@ -214,6 +248,7 @@ impl ContactConfig {
                     TangentialKind::None
                 },
                 rolling: RollingModel::None,
+                cohesion: CohesionModel::None,
             },
             pair_default: i,
             pairs: Vec::new(),

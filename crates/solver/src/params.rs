@@ -2,15 +2,77 @@
 
 use crate::config::{Interaction, SolverConfig};
 use crate::contact::registry::{ContactSpec, NormalKind};
-use crate::contact::{PairParams, damping_ratio_from_restitution, hertz};
+use crate::contact::{
+    CohesionModel, CohesionParams, PairParams, damping_ratio_from_restitution, hertz,
+};
 use crate::error::{SolverError, config_err};
 
-/// Resolved parameters: `pp[a * n + b]` for phases a, b (0-based), `pw[a]` for phase–wall.
+/// Resolved parameters: `pp[a * n + b]` for phases a, b (0-based), `pw[a]` for phase–wall;
+/// the cohesion's in `cp` and `cw` alike (a table of their own, so a run without cohesion
+/// gathers nothing more per contact).
 #[derive(Debug, Clone)]
 pub(crate) struct ParamTable {
     pub n: usize,
     pub pp: Vec<PairParams>,
     pub pw: Vec<PairParams>,
+    pub cp: Vec<CohesionParams>,
+    pub cw: Vec<CohesionParams>,
+}
+
+impl ParamTable {
+    /// Whether any pair or wall attracts under `law` (all its parameters 0: no cohesion).
+    pub(crate) fn any_cohesion(&self, law: CohesionModel) -> bool {
+        self.cp.iter().chain(&self.cw).any(|c| match law {
+            CohesionModel::None => false,
+            CohesionModel::Vdw => c.hamaker > 0.0,
+            CohesionModel::Sjkr | CohesionModel::Sjkr2 => c.energy_density > 0.0,
+            CohesionModel::Dmt | CohesionModel::Jkr => c.work > 0.0,
+        })
+    }
+
+    /// The largest outer cutoff of the `vdw` pairs and walls that attract, m.
+    pub(crate) fn max_vdw_outer(&self) -> f64 {
+        self.cp
+            .iter()
+            .chain(&self.cw)
+            .filter(|c| c.hamaker > 0.0)
+            .map(|c| c.outer)
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The cohesion parameters of one interaction, checked for its law: with `vdw` and A > 0,
+/// 0 < D₀ < D₁ (MFiX's check that both cutoffs are given, as a range).
+fn cohesion(key: &str, i: &Interaction, law: CohesionModel) -> Result<CohesionParams, SolverError> {
+    let c = CohesionParams {
+        hamaker: i.hamaker_constant,
+        inner: i.vdw_inner_cutoff,
+        outer: i.vdw_outer_cutoff,
+        asperities: i.asperities,
+        energy_density: i.cohesion_energy_density,
+        work: i.work_of_adhesion,
+    };
+    if law == CohesionModel::Vdw && c.hamaker > 0.0 {
+        if !(c.inner > 0.0) {
+            return Err(config_err(
+                format!("{key}.vdw_inner_cutoff"),
+                format!(
+                    "the `vdw` cohesion needs an inner cutoff > 0 m with hamaker_constant > 0 (got {})",
+                    c.inner
+                ),
+            ));
+        }
+        if !(c.outer > c.inner) {
+            return Err(config_err(
+                format!("{key}.vdw_outer_cutoff"),
+                format!(
+                    "must be > vdw_inner_cutoff = {} m (got {})",
+                    c.inner, c.outer
+                ),
+            ));
+        }
+    }
+    Ok(c)
 }
 
 /// Every parameter finite, `kn` > 0 for the `hooke` law, then each parameter the law uses
@@ -164,10 +226,14 @@ pub(crate) fn resolve(cfg: &SolverConfig, spec: &ContactSpec) -> Result<ParamTab
         restitution: i.restitution,
     };
     let mut pp = vec![PairParams::default(); n * n];
+    let mut cp = vec![CohesionParams::default(); n * n];
+    let mut cw = vec![CohesionParams::default(); n];
     for a in 0..n {
         for b in 0..n {
             let i = pair_of(a as u32 + 1, b as u32 + 1);
-            check_interaction(&format!("contact.pair[{},{}]", a + 1, b + 1), &i, spec)?;
+            let key = format!("contact.pair[{},{}]", a + 1, b + 1);
+            check_interaction(&key, &i, spec)?;
+            cp[a * n + b] = cohesion(&key, &i, spec.cohesion)?;
             let mut p = base(&i);
             if spec.normal == NormalKind::HookeMfix {
                 let (ma, mb) = (nominal_mass(cfg, a)?, nominal_mass(cfg, b)?);
@@ -188,7 +254,9 @@ pub(crate) fn resolve(cfg: &SolverConfig, spec: &ContactSpec) -> Result<ParamTab
     let mut pw = vec![PairParams::default(); n];
     for (a, slot) in pw.iter_mut().enumerate() {
         let i = wall_of(a as u32 + 1);
-        check_interaction(&format!("contact.wall[{}]", a + 1), &i, spec)?;
+        let key = format!("contact.wall[{}]", a + 1);
+        check_interaction(&key, &i, spec)?;
+        cw[a] = cohesion(&key, &i, spec.cohesion)?;
         let mut p = base(&i);
         if spec.normal == NormalKind::HookeMfix {
             let m = nominal_mass(cfg, a)?;
@@ -222,5 +290,5 @@ pub(crate) fn resolve(cfg: &SolverConfig, spec: &ContactSpec) -> Result<ParamTab
         }
         *slot = p;
     }
-    Ok(ParamTable { n, pp, pw })
+    Ok(ParamTable { n, pp, pw, cp, cw })
 }

@@ -3,8 +3,8 @@
 //! DTSOLID for LSD.
 
 use polydem_scene::schema::{
-    Contact, DampingKw, NormalKw, PairOverride, Params, Phase, PhaseWallOverride, RollingKw,
-    TangentialKw,
+    CohesionKw, Contact, DampingKw, NormalKw, PairOverride, Params, Phase, PhaseWallOverride,
+    RollingKw, TangentialKw,
 };
 use polydem_solver::contact::{damping_ratio_from_restitution, lsd_contact_time};
 
@@ -128,6 +128,7 @@ pub(super) fn section(
         damping: DampingKw::Mfix,
         tangential: Some(TangentialKw::LinearHistory),
         rolling: RollingKw::None,
+        cohesion: CohesionKw::None,
         wall_young_modulus: None,
         wall_poisson_ratio: None,
         particles: Params {

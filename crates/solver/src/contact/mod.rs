@@ -1,6 +1,6 @@
-//! Contact laws as small parts: normal (with its damping), tangential, rolling.
+//! Contact laws as small parts: normal (with its damping), tangential, rolling, cohesion.
 //!
-//! A law is `normal + damping`, `tangential` and `rolling`, each a small type; the hot loop is
+//! A law is `normal + damping`, `tangential`, `rolling` and `cohesion`, each a small type; the hot loop is
 //! generic over the normal and tangential types (static dispatch, as MercuryDPM's species
 //! templates) and [`registry`] is the only place that maps keywords to types.
 //!
@@ -9,6 +9,7 @@
 //! `v_n` the approach speed (positive while closing), `v_t` the tangential velocity of `i`
 //! relative to `j` at the contact point. The force on `i` is `−F_n·normal + F_t`.
 
+pub mod cohesion;
 pub mod hertz;
 pub mod hooke;
 pub mod registry;
@@ -20,6 +21,7 @@ use pulp::Simd;
 
 use crate::lanes::{F, V};
 
+pub use cohesion::{CohesionModel, CohesionParams, Cohesive, LaneCohesion, Partner};
 pub use hertz::Hertz;
 pub use hooke::Hooke;
 pub use rolling::RollingModel;

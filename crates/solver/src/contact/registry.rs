@@ -13,9 +13,11 @@
 //! | damping | `restitution` (per actual pair mass), `mfix` (nominal phase masses, `hooke`), `tsuji` (`hertz`) |
 //! | tangential | `none`, `linear_history`, `mindlin` |
 //! | rolling | `none`, `constant`, `epsd` |
+//! | cohesion | `none`, `vdw`, `sjkr`, `sjkr2`, `dmt` (`hertz`), `jkr` (`hertz`) |
 
 use super::{
-    Hertz, Hooke, LinearHistory, Mindlin, NoFriction, NormalModel, RollingModel, TangentialModel,
+    CohesionModel, Hertz, Hooke, LinearHistory, Mindlin, NoFriction, NormalModel, RollingModel,
+    TangentialModel,
 };
 use crate::error::{SolverError, config_err};
 
@@ -50,6 +52,8 @@ pub struct ContactSpec {
     pub tangential: TangentialKind,
     /// Rolling.
     pub rolling: RollingModel,
+    /// Cohesion.
+    pub cohesion: CohesionModel,
 }
 
 /// Something generic over the law's types, called by [`ContactSpec::dispatch`].
@@ -118,17 +122,64 @@ impl ContactSpec {
             normal,
             tangential,
             rolling,
+            cohesion: CohesionModel::None,
         })
+    }
+
+    /// This choice with the cohesion of keyword `cohesion`.
+    ///
+    /// # Errors
+    /// [`SolverError::Config`] naming `contact.cohesion` for an unknown keyword or a law that
+    /// needs `hertz` under another normal model.
+    pub fn with_cohesion(mut self, cohesion: &str) -> Result<Self, SolverError> {
+        self.cohesion = match cohesion {
+            "none" => CohesionModel::None,
+            "vdw" => CohesionModel::Vdw,
+            "sjkr" => CohesionModel::Sjkr,
+            "sjkr2" => CohesionModel::Sjkr2,
+            "dmt" => CohesionModel::Dmt,
+            "jkr" => CohesionModel::Jkr,
+            c => {
+                return Err(config_err(
+                    "contact.cohesion",
+                    format!("unknown cohesion model `{c}` (none, vdw, sjkr, sjkr2, dmt, jkr)"),
+                ));
+            }
+        };
+        self.check()?;
+        Ok(self)
+    }
+
+    /// The cohesion's keyword.
+    pub fn cohesion_name(&self) -> &'static str {
+        match self.cohesion {
+            CohesionModel::None => "none",
+            CohesionModel::Vdw => "vdw",
+            CohesionModel::Sjkr => "sjkr",
+            CohesionModel::Sjkr2 => "sjkr2",
+            CohesionModel::Dmt => "dmt",
+            CohesionModel::Jkr => "jkr",
+        }
     }
 
     /// Check a choice made by type: the combinations keywords cannot express are refused in
     /// [`ContactSpec::from_keywords`] already (a damping belongs to its normal part in
-    /// [`NormalKind`]); `mindlin` needs `hertz`.
+    /// [`NormalKind`]); `mindlin` needs `hertz`, and so do the `dmt` and `jkr` cohesions.
     ///
     /// # Errors
-    /// [`SolverError::Config`] naming `contact.tangential`.
+    /// [`SolverError::Config`] naming `contact.tangential` or `contact.cohesion`.
     pub fn check(&self) -> Result<(), SolverError> {
-        check_tangential(self.normal, self.tangential)
+        check_tangential(self.normal, self.tangential)?;
+        if self.cohesion.needs_hertz() && self.normal != NormalKind::Hertz {
+            return Err(config_err(
+                "contact.cohesion",
+                format!(
+                    "`{}` needs the `hertz` normal model (its E*), as LAMMPS' adhesive models",
+                    self.cohesion_name()
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// Call `v` with the concrete types of this choice (static dispatch inside).
@@ -191,5 +242,11 @@ mod tests {
         assert!(e.to_string().contains("contact.tangential"), "{e}");
         let e = ContactSpec::from_keywords("hertz", "mfix", "none", "none").unwrap_err();
         assert!(e.to_string().contains("contact.damping"), "{e}");
+        let h = ContactSpec::from_keywords("hooke", "restitution", "none", "none").unwrap();
+        assert_eq!(h.with_cohesion("vdw").unwrap().cohesion_name(), "vdw");
+        let e = h.with_cohesion("jkr").unwrap_err();
+        assert!(e.to_string().contains("contact.cohesion"), "{e}");
+        let e = h.with_cohesion("glue").unwrap_err();
+        assert!(e.to_string().contains("contact.cohesion"), "{e}");
     }
 }

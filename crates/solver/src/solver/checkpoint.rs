@@ -410,6 +410,9 @@ impl Solver {
                         h: PairHist {
                             xi: v3(&w.xi),
                             roll: v3(&w.roll),
+                            // JKR's flag is not in the checkpoint yet: a wall bond in
+                            // tension is lost at a restart.
+                            formed: false,
                         },
                     })
                     .collect()

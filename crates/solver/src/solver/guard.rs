@@ -9,7 +9,7 @@ use rayon::prelude::*;
 
 use crate::config::GuardConfig;
 use crate::contact::registry::LawVisitor;
-use crate::contact::{ContactGeometry, NormalModel, TangentialModel};
+use crate::contact::{CohesionModel, ContactGeometry, NormalModel, TangentialModel};
 use crate::error::{SolverError, config_err};
 use crate::exact::{ExactSum, LIMBS};
 use crate::walls::{RawBuf, WallContact};
@@ -207,7 +207,8 @@ impl Solver {
         }
         // A moving wall or surface works on the particles: no energy budget holds. The
         // overlap check above still catches a blow-up.
-        if self.walls.any_kinematics() {
+        // Nor does the cohesion's attraction, whose potential energy is not measured.
+        if self.walls.any_kinematics() || self.spec.cohesion != CohesionModel::None {
             return Ok(());
         }
         let e = m.kinetic + m.potential + m.elastic;
@@ -324,7 +325,9 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                     continue;
                 }
                 let (ki, kj) = (&s.kin[i], &s.kin[j]);
-                if let Some((g, _, _)) = pair_geometry(s, (qi[3], qj[3]), ki, kj, sep, rot, false) {
+                if let Some((g, _, _)) =
+                    pair_geometry(s, (qi[3], qj[3]), ki, kj, sep, rot, false, 0.0)
+                {
                     let pp = pair_params(s, ki, kj);
                     part.contacts += 1;
                     part.el.add(nm.energy(pp, g.overlap, g.r_eff));

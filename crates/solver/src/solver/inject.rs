@@ -221,6 +221,10 @@ impl Solver {
             d.min_f64(&mut g);
             gap = g[0];
         }
+        if self.coh_reach > 0.0 {
+            // The new pairs must be listed before they come within the cohesion's reach.
+            gap -= self.coh_reach;
+        }
         if !(gap > 0.0) {
             return false;
         }
@@ -267,7 +271,7 @@ impl Solver {
             let h = 0.5 * self.lists.skin;
             self.lists.half_skin.push(h);
             self.walls
-                .push_candidates(&self.pos[k], self.radius[k], h, &mut buf);
+                .push_candidates(&self.pos[k], self.radius[k] + self.coh_reach, h, &mut buf);
         }
         self.lists.need_rebuild = false;
         true

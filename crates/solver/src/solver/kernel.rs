@@ -3,7 +3,10 @@
 
 use polydem_core::Vec3;
 
-use crate::contact::{ContactGeometry, NormalModel, PairParams, RollingModel, TangentialModel};
+use crate::contact::{
+    CohesionModel, ContactGeometry, NormalForce, NormalModel, PairParams, Partner, RollingModel,
+    TangentialModel,
+};
 use crate::kin::Kin;
 
 use super::Solver;
@@ -26,8 +29,10 @@ pub(super) fn separation(qi: &[f64; 4], qj: &[f64; 4]) -> (Vec3, f64) {
 // the 10⁴ bed, callgrind; 9 % more wall time on the tutorial).
 
 /// Geometry of a pair given its separation, or None when apart. With `margin`, pairs up to ½|v_rel| dt apart are
-/// returned too (negative overlap), for the linear dashpot's start/end fraction.
+/// returned too (negative overlap), for the linear dashpot's start/end fraction; pairs less
+/// than `reach` apart (the cohesion's, 0 without) too.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(super) fn pair_geometry(
     s: &Solver,
     (ri, rj): (f64, f64),
@@ -36,6 +41,7 @@ pub(super) fn pair_geometry(
     (d, dist2): (Vec3, f64),
     rot: bool,
     margin: bool,
+    reach: f64,
 ) -> Option<(ContactGeometry, f64, f64)> {
     let rs = ri + rj;
     let mut v = ki.v - kj.v;
@@ -45,7 +51,10 @@ pub(super) fn pair_geometry(
     }
     let overlap = rs - dist;
     // Apart by less than ½|v| dt (squares: no second square root).
-    if overlap <= 0.0 && (!margin || overlap * overlap * 4.0 >= s.dt * s.dt * v.norm_squared()) {
+    if overlap <= 0.0
+        && (!margin || overlap * overlap * 4.0 >= s.dt * s.dt * v.norm_squared())
+        && overlap <= -reach
+    {
         return None;
     }
     let inv = 1.0 / dist;
@@ -91,17 +100,45 @@ pub(super) fn pair_kernel<N: NormalModel, T: TangentialModel>(
     radii: (f64, f64),
     (ki, kj): (&Kin, &Kin),
     sep: (Vec3, f64),
-    xi: &mut Vec3,
-    roll: &mut Vec3,
+    (xi, roll): (&mut Vec3, &mut Vec3),
+    formed: bool,
 ) -> Option<(Vec3, Vec3, Vec3)> {
     let z = Vec3::zeros();
-    // Apart: None (the caller resets the springs).
-    let (g, ai, aj) = pair_geometry(s, radii, ki, kj, sep, rot, N::DASHPOT_JUMPS)?;
     let pp = pair_params(s, ki, kj);
+    let coh = s.spec.cohesion;
+    let cidx = ki.phase as usize * s.table.n + kj.phase as usize;
+    let reach = if coh == CohesionModel::None {
+        0.0
+    } else {
+        let r_eff = radii.0 * radii.1 / (radii.0 + radii.1);
+        coh.reach(&s.table.cp[cidx], pp, r_eff, formed)
+    };
+    // Apart: None (the caller resets the springs).
+    let (g, ai, aj) = pair_geometry(s, radii, ki, kj, sep, rot, N::DASHPOT_JUMPS, reach)?;
     let nf = nm.force(pp, &g);
-    let mut f = g.normal * (-nf.total);
+    // The cohesion's attraction, and the normal force the friction limit sees.
+    let (total, nf) = if coh == CohesionModel::None {
+        (nf.total, nf)
+    } else {
+        let c = coh.force(
+            &s.table.cp[cidx],
+            pp,
+            &g,
+            &nf,
+            Partner::Particle(radii.0, radii.1),
+            formed,
+        );
+        (nf.total - c.attraction, NormalForce { total: c.cap, ..nf })
+    };
+    let mut f = g.normal * (-total);
     if g.overlap <= 0.0 {
-        // Dashpot fraction only (about to touch or just parted): springs are kept.
+        // Dashpot fraction or attraction only (about to touch or just parted): springs are
+        // kept, but for a cohesion without a bond (apart, they are MFiX's and LIGGGHTS'
+        // zero).
+        if coh != CohesionModel::None && !coh.has_bond() {
+            *xi = z;
+            *roll = z;
+        }
         return Some((f, z, z));
     }
     let (mut ti, mut tj) = (z, z);

@@ -189,6 +189,155 @@ fn slide_stick(s: &Solver) -> (usize, usize) {
     (slide, stick)
 }
 
+/// The cohesive laws (each cohesion with a normal, tangential and rolling part it goes with),
+/// strong enough at the bed's scale (1–3 mm, forces of order its weights, 1e-4 N, to 1e-3 N)
+/// that pairs attract apart (vdW's 0.1 mm outer cutoff) and hold in tension (JKR).
+pub(super) fn cohesive_laws() -> Vec<(&'static str, ContactConfig)> {
+    let mut out = Vec::new();
+    for (normal, damping, tangential, rolling, cohesion) in [
+        ("hooke", "restitution", "linear_history", "none", "vdw"),
+        ("hertz", "tsuji", "linear_history", "constant", "vdw"),
+        ("hooke", "mfix", "linear_history", "epsd", "sjkr"),
+        (
+            "hooke",
+            "restitution",
+            "linear_history",
+            "constant",
+            "sjkr2",
+        ),
+        ("hertz", "tsuji", "mindlin", "none", "dmt"),
+        ("hertz", "tsuji", "mindlin", "epsd", "jkr"),
+        ("hertz", "tsuji", "none", "none", "jkr"),
+    ] {
+        let mut c = ContactConfig::lsd(2000.0, 0.6, 0.3);
+        c.spec = ContactSpec::from_keywords(normal, damping, tangential, rolling)
+            .unwrap()
+            .with_cohesion(cohesion)
+            .unwrap();
+        if tangential == "none" {
+            c.pair_default.friction = 0.0;
+            c.wall_default.friction = 0.0;
+        }
+        for i in [&mut c.pair_default, &mut c.wall_default] {
+            i.rolling_friction = 0.05;
+            i.hamaker_constant = 1e-18;
+            i.vdw_inner_cutoff = 4e-10;
+            i.vdw_outer_cutoff = 1e-4;
+            i.asperities = 1e-8;
+            i.cohesion_energy_density = 5e4;
+            i.work_of_adhesion = 0.5;
+        }
+        c.wall_default.hamaker_constant = 3e-18;
+        c.wall_young_modulus = Some(1e7);
+        c.wall_poisson_ratio = Some(0.3);
+        let mut i12 = c.pair_default;
+        i12.friction = c.pair_default.friction * 0.5;
+        i12.kn = 1500.0;
+        i12.restitution = 0.3;
+        i12.hamaker_constant = 5e-19;
+        i12.vdw_outer_cutoff = 5e-5;
+        i12.cohesion_energy_density = 2e4;
+        i12.work_of_adhesion = 0.2;
+        c.pairs.push((1, 2, i12));
+        let name: &'static str = Box::leak(
+            format!("{normal}/{damping}+{tangential}+{rolling}+{cohesion}").into_boxed_str(),
+        );
+        out.push((name, c));
+    }
+    out
+}
+
+/// Listed pairs apart (gap > 0) within `gap`, and pairs apart whose touch flag is set (JKR
+/// bonds in tension).
+fn apart_within(s: &Solver, gap: f64) -> (usize, usize) {
+    let (mut near, mut held) = (0, 0);
+    for p in 0..s.lists.pairs.pj.len() {
+        let (i, j) = (s.lists.pairs.pi[p] as usize, s.lists.pairs.pj[p] as usize);
+        let (qi, qj) = (s.kp[i], s.kp[j]);
+        let d =
+            ((qj[0] - qi[0]).powi(2) + (qj[1] - qi[1]).powi(2) + (qj[2] - qi[2]).powi(2)).sqrt();
+        let h = d - qi[3] - qj[3];
+        if h > 0.0 && h < gap {
+            near += 1;
+            if s.springs.touch[p] != 0 {
+                held += 1;
+            }
+        }
+    }
+    (near, held)
+}
+
+#[test]
+fn simd_kernel_matches_the_scalar_oracle_bit_for_bit_with_cohesion() {
+    let levels = KernelChoice::available();
+    let particles = bed(700, 3);
+    let mut checked = 0;
+    for (name, law) in cohesive_laws() {
+        let reference = |steps: u64| {
+            let mut s = Solver::new(&config(law.clone(), KernelChoice::Scalar, 1), &particles)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            s.run_steps(steps).unwrap_or_else(|e| panic!("{name}: {e}"));
+            s
+        };
+        let (r1, r1000) = (reference(1), reference(1000));
+        assert_eq!(
+            r1.model_summary().cohesion,
+            law.spec.cohesion_name(),
+            "{name}"
+        );
+        // The lanes this test is about: pairs attracting apart (vdW), bonds in tension (JKR).
+        let (near, _) = apart_within(&r1, 1e-4);
+        let (_, held) = apart_within(&r1000, 1e-4);
+        eprintln!(
+            "{name}: {near} pairs apart within 0.1 mm at step 1, {held} of them interacting apart at step 1000"
+        );
+        if law.spec.cohesion == crate::contact::CohesionModel::Vdw {
+            assert!(
+                near > 50,
+                "{name}: only {near} pairs within the outer cutoff apart"
+            );
+        }
+        if law.spec.cohesion == crate::contact::CohesionModel::Jkr {
+            assert!(held > 0, "{name}: no JKR bond held in tension");
+        }
+        for &level in &levels {
+            for threads in [1, 2] {
+                for (steps, want) in [(1, &r1), (1000, &r1000)] {
+                    let mut s =
+                        Solver::new(&config(law.clone(), level, threads), &particles).unwrap();
+                    s.run_steps(steps).unwrap();
+                    assert_eq!(s.id, want.id, "{name} {level:?} {threads} threads");
+                    let mut st = state(&s);
+                    st.push((
+                        "touch",
+                        s.springs.touch.iter().map(|&t| [u64::from(t); 3]).collect(),
+                    ));
+                    let mut ex = state(want);
+                    ex.push((
+                        "touch",
+                        want.springs
+                            .touch
+                            .iter()
+                            .map(|&t| [u64::from(t); 3])
+                            .collect(),
+                    ));
+                    for ((what, got), (_, exp)) in st.into_iter().zip(ex) {
+                        let bad = got.iter().zip(&exp).position(|(a, b)| a != b);
+                        assert!(
+                            got.len() == exp.len() && bad.is_none(),
+                            "{name}, {level:?}, {threads} threads, after {steps} steps: {what} differ \
+                             (first at {bad:?} of {})",
+                            exp.len()
+                        );
+                    }
+                    checked += 1;
+                }
+            }
+        }
+    }
+    assert!(checked >= cohesive_laws().len() * 4);
+}
+
 #[test]
 fn simd_kernel_matches_the_scalar_oracle_bit_for_bit() {
     let levels = KernelChoice::available();

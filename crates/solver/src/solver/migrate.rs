@@ -287,6 +287,9 @@ impl Solver {
                 h: PairHist {
                     xi: v3(&r[4..]),
                     roll: v3(&r[7..]),
+                    // JKR's flag does not travel yet: a wall bond in tension is lost
+                    // when its particle changes ranks.
+                    formed: false,
                 },
             });
             k += WALL_WORDS;

@@ -10,8 +10,8 @@ use polydem_core::observer::FrameView;
 use polydem_core::{ParticleTable, Vec3};
 
 use crate::config::{IntegratorKind, SolverConfig, TimeStepRule};
-use crate::contact::RollingModel;
 use crate::contact::registry::{ContactSpec, TangentialKind};
+use crate::contact::{CohesionModel, RollingModel};
 use crate::domain::{Domain, GhostTable, OwnedFrame};
 use crate::error::{SolverError, config_err};
 use crate::kin::Kin;
@@ -72,6 +72,9 @@ pub struct Solver {
     phases_min_d: Vec<Option<f64>>,
     rotation: bool,
     history: bool,
+    /// How far apart (a gap, m) the cohesion may still act at the current sizes: the lists,
+    /// the wall candidates and the ghost layer reach this much further (0 without cohesion).
+    coh_reach: f64,
     // particle state
     id: Vec<u64>,
     ids: HashSet<u64>,
@@ -174,12 +177,19 @@ impl Solver {
             spec.rolling = RollingModel::None;
             left_out.push(LeftOut::RollingResistance);
         }
+        if spec.cohesion != CohesionModel::None && !table.any_cohesion(spec.cohesion) {
+            spec.cohesion = CohesionModel::None;
+            left_out.push(LeftOut::Cohesion);
+        }
         let rotation =
             spec.tangential != TangentialKind::None || spec.rolling != RollingModel::None;
         if !rotation {
             left_out.push(LeftOut::Rotation);
         }
-        let history = spec.tangential != TangentialKind::None || spec.rolling.has_history();
+        // JKR's formed flag of a wall contact lives with its springs.
+        let history = spec.tangential != TangentialKind::None
+            || spec.rolling.has_history()
+            || spec.cohesion.has_bond();
         if !cfg.gravity.iter().all(|g| g.is_finite()) {
             return Err(config_err("gravity", "must be finite"));
         }
@@ -220,6 +230,8 @@ impl Solver {
             threads,
             kernel: lanes.name(),
             skin: 0.0,
+            cohesion: spec.cohesion_name(),
+            cohesion_reach: 0.0,
             left_out,
         };
         let mut s = Solver {
@@ -233,6 +245,7 @@ impl Solver {
             phases_min_d: cfg.phases.iter().map(|p| p.min_diameter).collect(),
             rotation,
             history,
+            coh_reach: 0.0,
             id: Vec::new(),
             ids: HashSet::new(),
             phase1: Vec::new(),
@@ -254,6 +267,7 @@ impl Solver {
             springs: PairSprings::new(
                 spec.tangential != TangentialKind::None,
                 spec.rolling.has_history(),
+                spec.cohesion.has_bond(),
             ),
             partner_out: Vec::new(),
             walls,
@@ -284,6 +298,7 @@ impl Solver {
             s.max_diameter = b.max_diameter.unwrap_or(0.0);
         }
         s.append(particles)?;
+        s.coh_reach = s.cohesion_reach();
         if cfg.hertz_reference_speed.is_none() {
             // Two particles at the top speed can meet head on: twice the speed.
             let vmax = s.vel.iter().map(|v| v.norm()).fold(0.0, f64::max);

@@ -84,6 +84,9 @@ pub(super) struct Contacts {
     /// 1 where the pair interacts this step, 0 where it turned out apart (its springs are
     /// then zero).
     pub hit: Vec<u8>,
+    /// Per contact, with a cohesion that keeps a bond (JKR): its touch flag of the last step,
+    /// the bond (padded as `pair`); empty otherwise.
+    pub was: Vec<u8>,
 }
 
 impl Contacts {
@@ -125,6 +128,13 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
         0.0
     };
     s.lists.look_ahead = pad;
+    // The compaction's reach beyond r_i + r_j: the dashpot's look-ahead, and the cohesion's
+    // reach (the lists cover it: `Solver::rebuild`).
+    let reach = if s.coh_reach > 0.0 {
+        pad + s.coh_reach
+    } else {
+        pad
+    };
     let mut touch = std::mem::take(&mut s.springs.touch);
     let mut xis = std::mem::take(&mut s.springs.xi);
     let mut rolls = std::mem::take(&mut s.springs.roll);
@@ -171,7 +181,7 @@ pub(super) fn pair_pass<N: NormalModel, T: TangentialModel>(s: &mut Solver, nm: 
                         roll,
                         base: bstart[b] as usize,
                     };
-                    compact(sr, i0..i0 + fs.len(), pad, tch, &mut sp, cs);
+                    compact(sr, i0..i0 + fs.len(), reach, tch, &mut sp, cs);
                     simd::contacts(sr.lanes, sr, nm, tm, &mut sp, cs);
                     accumulate(sr, i0, fs, ts, tch, sp.base, cs);
                 });
@@ -205,6 +215,10 @@ pub(super) fn compact(
         cs.owner.resize(e0 - a0 + PAD, 0);
         cs.partner.resize(e0 - a0 + PAD, 0);
     }
+    let bonds = sr.spec.cohesion.has_bond();
+    if bonds && cs.was.len() < e0 - a0 + PAD {
+        cs.was.resize(e0 - a0 + PAD, 0);
+    }
     let mut c = 0;
     let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
     for i in owners {
@@ -218,8 +232,11 @@ pub(super) fn compact(
             cs.pair[c] = p as u32;
             cs.owner[c] = i as u32;
             cs.partner[c] = j;
-            c += usize::from(inside);
             let k = p - a0;
+            if bonds {
+                cs.was[c] = tch[k];
+            }
+            c += usize::from(inside);
             if !inside && tch[k] != 0 {
                 // Parted: its springs and share are reset (a spring is only set while touching).
                 tch[k] = 0;
@@ -239,6 +256,9 @@ pub(super) fn compact(
         let last = (cs.pair[c - 1], cs.owner[c - 1], cs.partner[c - 1]);
         for k in c..c.div_ceil(PAD) * PAD {
             (cs.pair[k], cs.owner[k], cs.partner[k]) = last;
+            if bonds {
+                cs.was[k] = cs.was[c - 1];
+            }
         }
     }
 }
@@ -262,6 +282,7 @@ pub(super) fn scalar_contacts<N: NormalModel, T: TangentialModel>(
         let (qi, qj) = (&sr.kp[i], &sr.kp[j]);
         let x = if has_xi { &mut sp.xi[k] } else { &mut d1 };
         let r = if has_roll { &mut sp.roll[k] } else { &mut d2 };
+        let formed = cs.was.get(c).is_some_and(|&w| w != 0);
         let hit = pair_kernel(
             sr,
             nm,
@@ -271,8 +292,8 @@ pub(super) fn scalar_contacts<N: NormalModel, T: TangentialModel>(
             (qi[3], qj[3]),
             (&sr.kin[i], &sr.kin[j]),
             separation(qi, qj),
-            x,
-            r,
+            (x, r),
+            formed,
         );
         match hit {
             Some((f, ti, tj)) => {

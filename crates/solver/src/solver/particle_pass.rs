@@ -77,6 +77,12 @@ pub(super) fn particle_pass<N: NormalModel, T: TangentialModel>(
                         } else {
                             0.0
                         };
+                        // Walls within the cohesion's reach too.
+                        let margin = if sr.coh_reach > 0.0 {
+                            margin.max(sr.coh_reach)
+                        } else {
+                            margin
+                        };
                         sr.walls.contacts(
                             sr.pos[i],
                             sr.radius[i],

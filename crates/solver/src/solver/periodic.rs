@@ -102,10 +102,15 @@ pub(super) fn check_periodic(
 
 impl Solver {
     /// The ghost width: the largest diameter the run can hold (declared, present, or
-    /// `extra_d`) plus the skin. No listed pair reaches further (half-skins are capped to
-    /// fit, [`Solver::rebuild`]).
+    /// `extra_d`) plus the skin, plus the cohesion's reach. No listed pair reaches further
+    /// (half-skins are capped to fit, [`Solver::rebuild`]).
     pub(super) fn ghost_width(&self, extra_d: f64) -> f64 {
-        self.largest_diameter(extra_d) + self.lists.skin
+        let w = self.largest_diameter(extra_d) + self.lists.skin;
+        if self.coh_reach > 0.0 {
+            w + self.coh_reach
+        } else {
+            w
+        }
     }
 
     /// The largest diameter present (over every rank), declared, or `extra_d`.
@@ -141,10 +146,11 @@ impl Solver {
                     "periodic",
                     format!(
                         "the periodic {} axis is {l} m long, not longer than two ghost widths \
-                         2 × {w} m (largest diameter {} m + skin {} m)",
+                         2 × {w} m (largest diameter {} m + skin {} m + cohesion reach {} m)",
                         AXES[k],
                         self.largest_diameter(extra_d),
-                        self.lists.skin
+                        self.lists.skin,
+                        self.coh_reach
                     ),
                 ));
             }
@@ -209,8 +215,8 @@ impl Solver {
     }
 
     /// The width of the ghost layer at a rebuild: no listed pair reaches further than
-    /// r_i + h_i + r_j + h_j ≤ 2 max(r + h) (over every rank), nor than the ghost width of
-    /// the checks.
+    /// r_i + h_i + r_j + h_j (+ the cohesion's reach) ≤ 2 max(r + h) + reach (over every
+    /// rank), nor than the ghost width of the checks.
     pub(super) fn layer_width(&self) -> f64 {
         let reach = self
             .radius
@@ -218,7 +224,11 @@ impl Solver {
             .zip(&self.lists.half_skin)
             .map(|(r, h)| r + h)
             .fold(0.0, f64::max);
-        let mut w = [2.0 * reach];
+        let mut w = [if self.coh_reach > 0.0 {
+            2.0 * reach + self.coh_reach
+        } else {
+            2.0 * reach
+        }];
         if let Some(d) = &self.domain
             && d.ranks() > 1
         {
@@ -243,7 +253,7 @@ impl Solver {
         else {
             return;
         };
-        let most = 0.25 * l * (1.0 - 1e-12);
+        let most = 0.25 * l * (1.0 - 1e-12) - 0.5 * self.coh_reach;
         for (h, r) in self.lists.half_skin.iter_mut().zip(&self.radius) {
             *h = h.min(most - r);
         }

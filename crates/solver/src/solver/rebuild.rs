@@ -7,6 +7,8 @@ use polydem_core::Vec3;
 use rayon::prelude::*;
 
 use crate::config::SolverConfig;
+use crate::contact::CohesionModel;
+use crate::contact::cohesion::jkr_separation;
 use crate::domain::GhostTable;
 use crate::kin::Kin;
 use crate::neighbor::{self, PairList};
@@ -184,6 +186,8 @@ impl Solver {
         // their springs (kept here until the new list takes them).
         let arrivals = self.migrate(&old_id, old_owned);
         let renumbered = if sort { self.sort_particles() } else { None };
+        self.coh_reach = self.cohesion_reach();
+        self.summary.cohesion_reach = self.coh_reach;
         self.lists.half_skin = self.half_skins();
         self.cap_half_skins();
         let n = self.pos.len();
@@ -194,7 +198,7 @@ impl Solver {
             GhostTable::default()
         };
         let mut list_id = self.id.clone();
-        let new = if self.ghosts.is_empty() {
+        let new = if self.ghosts.is_empty() && self.coh_reach == 0.0 {
             neighbor::build(&self.pos, &self.radius, &self.lists.half_skin, &self.id, n)
         } else {
             // Owned particles, then the ghosts, as the pair pass will see them.
@@ -207,6 +211,14 @@ impl Solver {
             r.extend_from_slice(&self.ghosts.radius);
             h.extend_from_slice(&self.ghosts.half_skin);
             list_id.extend_from_slice(&self.ghosts.id);
+            // Cohesion acting up to a gap `coh_reach`: every pair is listed as if each radius
+            // were half that larger, so a pair within the reach is listed while no particle
+            // outruns its half-skin.
+            if self.coh_reach > 0.0 {
+                for x in &mut r {
+                    *x += 0.5 * self.coh_reach;
+                }
+            }
             neighbor::build(&p, &r, &h, &list_id, n)
         };
         let sorted = renumbered
@@ -262,8 +274,42 @@ impl Solver {
     /// skin.
     pub(super) fn find_wall_candidates(&mut self) {
         let l = &self.lists;
-        self.walls
-            .find_candidates(&l.x_build, &self.radius, &l.half_skin);
+        if self.coh_reach > 0.0 {
+            // Walls within the cohesion's reach too.
+            let r: Vec<f64> = self.radius.iter().map(|r| r + self.coh_reach).collect();
+            self.walls.find_candidates(&l.x_build, &r, &l.half_skin);
+        } else {
+            self.walls
+                .find_candidates(&l.x_build, &self.radius, &l.half_skin);
+        }
+    }
+
+    /// How far apart the cohesion may act at the current sizes, m: the largest outer cutoff
+    /// (`vdw`), JKR's largest separation |δ_c| at the largest radius present or declared
+    /// (over every rank; |δ_c| grows with R*, and R* ≤ R), else 0.
+    pub(super) fn cohesion_reach(&self) -> f64 {
+        match self.spec.cohesion {
+            CohesionModel::Vdw => self.table.max_vdw_outer(),
+            CohesionModel::Jkr => {
+                let mut r = [self
+                    .radius
+                    .iter()
+                    .copied()
+                    .fold(0.5 * self.max_diameter, f64::max)];
+                if let Some(d) = &self.domain
+                    && d.ranks() > 1
+                {
+                    d.max_f64(&mut r);
+                }
+                let t = &self.table;
+                t.cp.iter()
+                    .zip(&t.pp)
+                    .chain(t.cw.iter().zip(&t.pw))
+                    .map(|(c, p)| jkr_separation(c.work, p.e_star, r[0]))
+                    .fold(0.0, f64::max)
+            }
+            _ => 0.0,
+        }
     }
 
     pub(super) fn update_kin(&mut self) {

@@ -14,7 +14,10 @@ use polydem_core::Vec3;
 use pulp::{Simd, WithSimd};
 
 use crate::config::KernelChoice;
-use crate::contact::{LaneGeometry, LaneParams, NormalModel, RollingModel, TangentialModel};
+use crate::contact::{
+    CohesionModel, LaneCohesion, LaneGeometry, LaneNormal, LaneParams, NormalModel, RollingModel,
+    TangentialModel,
+};
 use crate::error::{SolverError, config_err};
 use crate::lanes::{F, M, V};
 
@@ -194,8 +197,11 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     let (rot, rolling) = (sr.rotation, sr.spec.rolling);
     let (has_xi, has_roll) = (!sp.xi.is_empty(), !sp.roll.is_empty());
     let np = sr.table.n;
+    let coh = sr.spec.cohesion;
+    let cohesive = coh != CohesionModel::None;
     // Gather: contact c0 + lane, transposed into lanes.
     let mut pp = [&sr.table.pp[0]; 8];
+    let mut cp = [&sr.table.cp[0]; 8];
     let rows = &mut buf.rows;
     // The list is padded to whole batches with copies of its last contact (`PAD`).
     let (pair, owner, partner) = (
@@ -229,6 +235,9 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
         }
         if np > 1 {
             pp[lane] = &sr.table.pp[ki.phase as usize * np + kj.phase as usize];
+            if cohesive {
+                cp[lane] = &sr.table.cp[ki.phase as usize * np + kj.phase as usize];
+            }
         }
     }
     // Six records per lane (kp and the two `Kin` rows of owner and partner), each row of four
@@ -258,6 +267,27 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     } else {
         le0
     };
+    let pl = if np > 1 {
+        LaneParams::gather(s, &pp)
+    } else {
+        LaneParams::splat(s, &sr.table.pp[0])
+    };
+    // The cohesion: its parameters, JKR's bonds (last step's touch flags), and its reach
+    // (pairs closer than it are not apart).
+    let (lc, formed, apart) = if cohesive {
+        let lc = LaneCohesion::gather(s, &cp);
+        let mut w = [0.0; 8];
+        if !cs.was.is_empty() {
+            for (x, &b) in w.iter_mut().zip(&cs.was[c0..c0 + l]) {
+                *x = f64::from(b);
+            }
+        }
+        let formed = F::load(s, &w).gt(zero);
+        let reach = coh.reach_lanes(&lc, pl.e_star, ri * rj / rs, formed);
+        (Some(lc), formed, apart.and(overlap.le(-reach)))
+    } else {
+        (None, le0, apart)
+    };
     let none = dist.eq(zero).or(apart);
     let inv = c(1.0) / dist;
     let normal = d.scale(inv);
@@ -279,13 +309,15 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
         dt: c(sr.dt),
     };
     // pair_kernel
-    let pl = if np > 1 {
-        LaneParams::gather(s, &pp)
-    } else {
-        LaneParams::splat(s, &sr.table.pp[0])
-    };
     let nf = nm.force_lanes(&pl, &g);
-    let f0 = normal.scale(-nf.total);
+    let (total, nf) = match &lc {
+        None => (nf.total, nf),
+        Some(lc) => {
+            let (att, cap) = coh.force_lanes(lc, pl.e_star, &g, &nf, (ri, rj), formed);
+            (nf.total - att, LaneNormal { total: cap, ..nf })
+        }
+    };
+    let f0 = normal.scale(-total);
     let (mut f, mut ti, mut tj) = (f0, V::zeros(s), V::zeros(s));
     let (mut xi1, mut roll1) = (xi0, roll0);
     if T::ACTIVE {
@@ -318,8 +350,14 @@ fn batch<S: Simd, N: NormalModel, T: TangentialModel>(
     let f = dashpot_only.select3(f0, f);
     let ti = dashpot_only.select3(z3, ti);
     let tj = dashpot_only.select3(z3, tj);
-    let xi1 = none.select3(z3, dashpot_only.select3(xi0, xi1));
-    let roll1 = none.select3(z3, dashpot_only.select3(roll0, roll1));
+    // A cohesion without a bond zeroes the springs of pairs not touching.
+    let (xi_kept, roll_kept) = if cohesive && !coh.has_bond() {
+        (z3, z3)
+    } else {
+        (xi0, roll0)
+    };
+    let xi1 = none.select3(z3, dashpot_only.select3(xi_kept, xi1));
+    let roll1 = none.select3(z3, dashpot_only.select3(roll_kept, roll1));
     for (k, x) in [f.x, f.y, f.z, ti.x, ti.y, ti.z, tj.x, tj.y, tj.z]
         .into_iter()
         .enumerate()

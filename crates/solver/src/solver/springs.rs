@@ -21,14 +21,22 @@ pub(super) struct PairSprings {
     tangential: bool,
     /// Whether rolling springs are kept.
     rolling: bool,
+    /// Whether the touch flags are a state of their own (JKR's formed flag: a contact in
+    /// tension has no spring to mark it), carried into a new list by ids.
+    bonds: bool,
+    /// The touch flags carried into the new list (with `bonds`), for
+    /// [`PairSprings::mark_carried`].
+    carried_touch: Vec<u8>,
 }
 
 impl PairSprings {
-    /// No pair yet; keeping tangential and/or rolling springs.
-    pub(super) fn new(tangential: bool, rolling: bool) -> Self {
+    /// No pair yet; keeping tangential and/or rolling springs, and with `bonds` the touch
+    /// flags across rebuilds.
+    pub(super) fn new(tangential: bool, rolling: bool, bonds: bool) -> Self {
         Self {
             tangential,
             rolling,
+            bonds,
             ..Self::default()
         }
     }
@@ -71,6 +79,10 @@ impl PairSprings {
             self.roll = carry(&self.roll);
             self.roll.resize(pairs, Vec3::zeros());
         }
+        if self.bonds {
+            self.carried_touch = neighbor::carry_history(old, &self.touch, new, new_of_old);
+            self.carried_touch.resize(pairs, 0);
+        }
     }
 
     /// Touch flags for `pairs` pairs from the springs: set where a spring is (the pair pass
@@ -81,6 +93,12 @@ impl PairSprings {
         let set = |v: Option<&Vec3>| v.is_some_and(|v| *v != Vec3::zeros());
         for (k, t) in self.touch.iter_mut().enumerate() {
             *t = u8::from(set(self.xi.get(k)) || set(self.roll.get(k)));
+        }
+        if self.bonds {
+            for (t, c) in self.touch.iter_mut().zip(&self.carried_touch) {
+                *t |= *c;
+            }
+            self.carried_touch.clear();
         }
     }
 

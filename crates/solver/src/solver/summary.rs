@@ -61,6 +61,8 @@ pub enum LeftOut {
     RollingResistance,
     /// Rotation: with neither friction nor rolling resistance no torque can arise.
     Rotation,
+    /// Cohesion: every parameter of the chosen cohesion is 0.
+    Cohesion,
 }
 
 impl std::fmt::Display for LeftOut {
@@ -69,6 +71,7 @@ impl std::fmt::Display for LeftOut {
             LeftOut::TangentialSprings => "tangential springs (every friction coefficient is 0)",
             LeftOut::RollingResistance => "rolling resistance (every rolling coefficient is 0)",
             LeftOut::Rotation => "rotation (no torque can arise)",
+            LeftOut::Cohesion => "cohesion (every cohesion parameter is 0)",
         })
     }
 }
@@ -104,6 +107,10 @@ pub struct ModelSummary {
     pub kernel: &'static str,
     /// Verlet skin, m.
     pub skin: f64,
+    /// Cohesion keyword (`none` when off).
+    pub cohesion: &'static str,
+    /// How far apart the cohesion still acts (the lists' extra reach), m.
+    pub cohesion_reach: f64,
     /// What was left out, and why (in the order the solver decided).
     pub left_out: Vec<LeftOut>,
 }
@@ -134,6 +141,13 @@ impl std::fmt::Display for ModelSummary {
                 self.moving_walls
             )?;
         }
+        if self.cohesion != "none" {
+            write!(
+                f,
+                "; cohesion {} (reach {:e} m; energy guard off: its work is not in the budget)",
+                self.cohesion, self.cohesion_reach
+            )?;
+        }
         for l in &self.left_out {
             write!(f, "; left out: {l}")?;
         }
@@ -162,6 +176,8 @@ mod tests {
             threads: 1,
             kernel: "scalar",
             skin: 4e-4,
+            cohesion: "none",
+            cohesion_reach: 0.0,
             left_out: vec![
                 LeftOut::TangentialSprings,
                 LeftOut::RollingResistance,

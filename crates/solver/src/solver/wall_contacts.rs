@@ -7,7 +7,10 @@ use polydem_core::Vec3;
 use rayon::prelude::*;
 
 use crate::config::{SolverConfig, WallRef};
-use crate::contact::{ContactGeometry, NormalModel, RollingModel, TangentialModel};
+use crate::contact::{
+    CohesionModel, ContactGeometry, NormalForce, NormalModel, Partner, RollingModel,
+    TangentialModel,
+};
 use crate::domain::Domain;
 use crate::error::{SolverError, config_err};
 use crate::exact::{ExactSum, LIMBS};
@@ -16,11 +19,13 @@ use crate::walls::{Plane, RawBuf, TriMesh, WallContact, mesh_contacts};
 
 use super::{GRAIN, Solver};
 
-/// One contact's springs (tangential and rolling).
+/// One contact's springs (tangential and rolling) and JKR's formed flag.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub(super) struct PairHist {
     pub(super) xi: Vec3,
     pub(super) roll: Vec3,
+    /// JKR: the contact formed (touched) and has not broken since.
+    pub(super) formed: bool,
 }
 
 /// A wall contact's springs, matched step to step by wall object and contact point.
@@ -570,9 +575,26 @@ pub(super) fn wall_force<N: NormalModel, T: TangentialModel>(
         dt: s.dt,
     };
     let nf = nm.force(pw, &g);
-    let mut f = n * (-nf.total);
+    let coh = s.spec.cohesion;
+    // The cohesion's attraction, and the normal force the friction limit sees.
+    let (total, nf) = if coh == CohesionModel::None {
+        (nf.total, nf)
+    } else {
+        let cw = &s.table.cw[s.phase1[i] as usize - 1];
+        let formed = h.formed;
+        let c = coh.force(cw, pw, &g, &nf, Partner::Wall, formed);
+        if coh.has_bond() {
+            h.formed = g.overlap > 0.0 || (formed && g.overlap > -coh.reach(cw, pw, g.r_eff, true));
+        }
+        (nf.total - c.attraction, NormalForce { total: c.cap, ..nf })
+    };
+    let mut f = n * (-total);
     let mut t = Vec3::zeros();
     if wc.overlap <= 0.0 {
+        if coh != CohesionModel::None && !coh.has_bond() {
+            h.xi = Vec3::zeros();
+            h.roll = Vec3::zeros();
+        }
         return (f, t);
     }
     if T::ACTIVE {

@@ -1,3 +1,4 @@
+mod cohesion;
 mod common;
 mod hertz;
 mod inject;
