@@ -405,3 +405,35 @@ fn mfix25_mixer_paddles_move_the_bed() {
         assert!((r["x"].powi(2) + r["y"].powi(2)).sqrt() < 0.1 && r["z"].abs() < 0.1);
     }
 }
+
+/// Our own cohesive deck (crates/mfix/tests/fixtures/vdw_box.mfx: settle_box with MFiX's van
+/// der Waals keywords) runs; the log names the cohesion; 1 and 2 threads give the same bytes.
+#[test]
+fn an_mfix_deck_with_van_der_waals_cohesion_runs_byte_identically_on_1_and_2_threads() {
+    let deck = repo().join("crates/mfix/tests/fixtures/vdw_box.mfx");
+    let dir = scratch("vdw_box");
+    let run = |threads: &str| {
+        let out = dir.join(format!("final_{threads}.csv"));
+        let o = dem_run()
+            .arg(&deck)
+            .args([
+                "--end-time",
+                "0.01",
+                "--seed",
+                "3",
+                "--threads",
+                threads,
+                "-o",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        (ok(&o), std::fs::read(&out).unwrap())
+    };
+    let (err, one) = run("1");
+    assert!(err.contains("deck: use_cohesion + van_der_waals"), "{err}");
+    assert!(err.contains("cohesion vdw (reach 1e-6 m"), "{err}");
+    let (_, two) = run("2");
+    assert!(one == two, "1 and 2 threads differ");
+    assert!(one.len() > 100);
+}

@@ -611,3 +611,50 @@ fn particle_input_dat_gives_the_initial_particles() {
         "{e}"
     );
 }
+
+/// MFiX's van der Waals cohesion (issue 24): translated onto the scene's `vdw` cohesion, the
+/// particle constants on the pairs and the `wall_` ones on the walls; MFiX's own checks are
+/// errors naming the keyword.
+#[test]
+fn van_der_waals_cohesion_translates_and_mfix_checks_name_their_keyword() {
+    let vdw = "use_cohesion = .T.\nvan_der_waals = .T.\nhamaker_constant = 1e-19\n\
+               vdw_inner_cutoff = 4e-10\nvdw_outer_cutoff = 1e-7\nwall_hamaker_constant = 2e-19\n\
+               wall_vdw_inner_cutoff = 5e-10\nwall_vdw_outer_cutoff = 2e-7\nasperities = 1e-8\n";
+    let t = with(vdw).unwrap_or_else(|e| panic!("{e}"));
+    let c = &t.scene.contact;
+    assert_eq!(c.cohesion, polydem_scene::schema::CohesionKw::Vdw);
+    assert_eq!(c.particles.hamaker_constant, Some(1e-19));
+    assert_eq!(c.particles.vdw_outer_cutoff, Some(1e-7));
+    let w = c.wall.as_ref().unwrap();
+    assert_eq!(w.hamaker_constant, Some(2e-19));
+    assert_eq!(w.vdw_inner_cutoff, Some(5e-10));
+    assert_eq!(w.asperities, Some(1e-8));
+    assert!(
+        t.notes.iter().any(|n| n.contains("factor_rlm")),
+        "{:?}",
+        t.notes
+    );
+    // Off unless use_cohesion: MFiX turns van_der_waals off.
+    let t = with("van_der_waals = .T.\n").unwrap();
+    assert_eq!(
+        t.scene.contact.cohesion,
+        polydem_scene::schema::CohesionKw::None
+    );
+    // MFiX's checks, by keyword.
+    refused(
+        with("use_cohesion = .T.\n"),
+        &["use_cohesion", "van_der_waals"],
+    );
+    refused(
+        with(&vdw.replace("vdw_inner_cutoff = 4e-10\n", "")),
+        &["vdw_inner_cutoff", "UNDEFINED"],
+    );
+    refused(
+        with(&vdw.replace("wall_hamaker_constant = 2e-19\n", "")),
+        &["wall_hamaker_constant"],
+    );
+    refused(
+        with(&vdw.replace("asperities = 1e-8", "asperities = -1e-8")),
+        &["asperities", "≥ 0"],
+    );
+}

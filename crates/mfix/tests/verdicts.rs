@@ -45,7 +45,7 @@ fn mfix_keywords_the_tutorials_set_are_known_and_reported() {
     let t = with(
         "resid_string(1) = 'P0'\nresid_string(2) = 'U0'\nppg_den = 1.0\nphip = 0.6\n\
          vtk_u_g(1) = .T.\nvtk_geo(1,1) = 'is_0001.stl'\nnfactor = 500\nleq_pc(1) = 'NONE'\n\
-         ps_massflow_g(1) = 0.001\nps_x_w(1) = 0.0\nppo = .False.\nvan_der_waals = .False.\n",
+         ps_massflow_g(1) = 0.001\nps_x_w(1) = 0.0\nppo = .False.\ndes_le_bc = .False.\n",
     )
     .unwrap();
     let flat: Vec<&String> = t.irrelevant.iter().flat_map(|g| &g.1).collect();
@@ -59,7 +59,7 @@ fn mfix_keywords_the_tutorials_set_are_known_and_reported() {
         "leq_pc",
         "ps_massflow_g",
         "ps_x_w",
-        "van_der_waals",
+        "des_le_bc",
     ] {
         assert!(flat.iter().any(|x| *x == k), "{k} not reported: {flat:?}");
     }
@@ -67,8 +67,7 @@ fn mfix_keywords_the_tutorials_set_are_known_and_reported() {
     assert!(
         t.irrelevant
             .iter()
-            .any(|(why, k)| why.contains("inactive value")
-                && k.contains(&"van_der_waals".to_owned()))
+            .any(|(why, k)| why.contains("inactive value") && k.contains(&"des_le_bc".to_owned()))
     );
     assert!(!t.preprocess_only);
 }

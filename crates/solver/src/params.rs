@@ -42,7 +42,8 @@ impl ParamTable {
 }
 
 /// The cohesion parameters of one interaction, checked for its law: with `vdw` and A > 0,
-/// 0 < D₀ < D₁ (MFiX's check that both cutoffs are given, as a range).
+/// D₀ > 0 (MFiX's check that it is given). An outer cutoff at or below D₀ is MFiX's too
+/// (its `wall_vdw_outer_cutoff` defaults to 0): the plateau then acts only up to it.
 fn cohesion(key: &str, i: &Interaction, law: CohesionModel) -> Result<CohesionParams, SolverError> {
     let c = CohesionParams {
         hamaker: i.hamaker_constant,
@@ -52,25 +53,14 @@ fn cohesion(key: &str, i: &Interaction, law: CohesionModel) -> Result<CohesionPa
         energy_density: i.cohesion_energy_density,
         work: i.work_of_adhesion,
     };
-    if law == CohesionModel::Vdw && c.hamaker > 0.0 {
-        if !(c.inner > 0.0) {
-            return Err(config_err(
-                format!("{key}.vdw_inner_cutoff"),
-                format!(
-                    "the `vdw` cohesion needs an inner cutoff > 0 m with hamaker_constant > 0 (got {})",
-                    c.inner
-                ),
-            ));
-        }
-        if !(c.outer > c.inner) {
-            return Err(config_err(
-                format!("{key}.vdw_outer_cutoff"),
-                format!(
-                    "must be > vdw_inner_cutoff = {} m (got {})",
-                    c.inner, c.outer
-                ),
-            ));
-        }
+    if law == CohesionModel::Vdw && c.hamaker > 0.0 && !(c.inner > 0.0) {
+        return Err(config_err(
+            format!("{key}.vdw_inner_cutoff"),
+            format!(
+                "the `vdw` cohesion needs an inner cutoff > 0 m with hamaker_constant > 0 (got {})",
+                c.inner
+            ),
+        ));
     }
     Ok(c)
 }

@@ -730,16 +730,9 @@ pub const IRRELEVANT: &[Irrelevant] = &[
         keys: &["des_usr_var_size"],
     },
     Irrelevant {
-        reason: "settings that act only together with a feature polydem refuses when it is on (rigid particle groups, cohesion, Lees–Edwards boundaries), so alone they change nothing",
+        reason: "settings that act only together with a feature polydem refuses when it is on (rigid particle groups, Lees–Edwards boundaries), so alone they change nothing",
         keys: &[
             "des_rigid_motion_rot_center",
-            "hamaker_constant",
-            "wall_hamaker_constant",
-            "vdw_inner_cutoff",
-            "vdw_outer_cutoff",
-            "wall_vdw_inner_cutoff",
-            "wall_vdw_outer_cutoff",
-            "asperities",
             "des_le_rel_vel",
             "des_le_shear_dir",
         ],

@@ -118,11 +118,6 @@ pub const REFUSED: &[Refusal] = &[
         ],
     },
     Refusal {
-        reason: "cohesion (van der Waals) is not supported",
-        harmless: Harmless::False,
-        keys: &["van_der_waals"],
-    },
-    Refusal {
         reason: "Lees–Edwards shear boundaries are not supported",
         harmless: Harmless::False,
         keys: &["des_le_bc"],
@@ -324,11 +319,6 @@ pub const GUARDS: &[Refusal] = &[
         reason: "MFiX user routines (usr*.f) cannot run in polydem",
         harmless: Harmless::False,
         keys: &["call_usr"],
-    },
-    Refusal {
-        reason: "cohesion is not supported",
-        harmless: Harmless::False,
-        keys: &["use_cohesion"],
     },
     Refusal {
         reason: "only 'EULER' (MFiX's symplectic Euler); a scene can use integrator = \"velocity_verlet\"",

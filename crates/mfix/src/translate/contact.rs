@@ -196,6 +196,7 @@ pub(super) fn section(
             ));
         }
     }
+    notes.extend(cohesion(cx, &mut contact)?);
     Ok((
         ContactModel {
             contact,
@@ -204,6 +205,74 @@ pub(super) fn section(
         },
         notes,
     ))
+}
+
+/// MFiX's cohesion (`use_cohesion`, `van_der_waals` and its constants) as the scene's `vdw`
+/// cohesion: the particle constants on every phase pair, the `wall_` ones on every
+/// phase–wall pair, `asperities` on both (MFiX has one). MFiX's checks
+/// (`check_solids_dem.f`) become named errors: a cohesion model must be chosen, every
+/// constant it reads must be given (`wall_vdw_outer_cutoff` and `asperities` default to 0, as
+/// MFiX's namelist), `asperities` ≥ 0. Its `factor_rlm` check (the neighbour search must
+/// reach the outer cutoff) is satisfied automatically: polydem's lists and wall candidates
+/// reach the cutoff.
+fn cohesion(cx: &Ctx, contact: &mut Contact) -> Result<Vec<String>, DeckError> {
+    let use_c = cx.logical("use_cohesion", &[])?.unwrap_or(false);
+    let vdw = cx.logical("van_der_waals", &[])?.unwrap_or(false);
+    if !use_c {
+        return Ok(if vdw {
+            vec!["van_der_waals = .True. with use_cohesion = .False.: no cohesion, as MFiX (it turns van_der_waals off)".into()]
+        } else {
+            Vec::new()
+        });
+    }
+    if !vdw {
+        return Err(cx.invalid(
+            "use_cohesion",
+            &[],
+            "use_cohesion = .True. needs a cohesion model: set van_der_waals = .True. (MFiX: \"A cohesion model was not selected\")",
+        ));
+    }
+    let what = |k: &str| {
+        format!(
+            "required by the van der Waals cohesion (MFiX: input parameter {} is UNDEFINED)",
+            k.to_uppercase()
+        )
+    };
+    let a = cx.need("hamaker_constant", &[], &what("hamaker_constant"))?;
+    let d0 = cx.need("vdw_inner_cutoff", &[], &what("vdw_inner_cutoff"))?;
+    let d1 = cx.need("vdw_outer_cutoff", &[], &what("vdw_outer_cutoff"))?;
+    let aw = cx.need("wall_hamaker_constant", &[], &what("wall_hamaker_constant"))?;
+    let d0w = cx.need("wall_vdw_inner_cutoff", &[], &what("wall_vdw_inner_cutoff"))?;
+    let d1w = cx.real("wall_vdw_outer_cutoff", &[])?.unwrap_or(0.0);
+    let asp = cx.real("asperities", &[])?.unwrap_or(0.0);
+    for (k, v, positive, unit) in [
+        ("hamaker_constant", a, false, "J"),
+        ("vdw_inner_cutoff", d0, true, "m"),
+        ("vdw_outer_cutoff", d1, false, "m"),
+        ("wall_hamaker_constant", aw, false, "J"),
+        ("wall_vdw_inner_cutoff", d0w, true, "m"),
+        ("wall_vdw_outer_cutoff", d1w, false, "m"),
+        ("asperities", asp, false, "m"),
+    ] {
+        let bad = if positive { !(v > 0.0) } else { !(v >= 0.0) };
+        if bad {
+            let rule = if positive { "> 0" } else { "≥ 0" };
+            return Err(cx.invalid(k, &[], format!("must be {rule} {unit} (got {v})")));
+        }
+    }
+    contact.cohesion = CohesionKw::Vdw;
+    contact.particles.hamaker_constant = Some(a);
+    contact.particles.vdw_inner_cutoff = Some(d0);
+    contact.particles.vdw_outer_cutoff = Some(d1);
+    contact.particles.asperities = Some(asp);
+    let wall = contact.wall.get_or_insert_with(Params::default);
+    wall.hamaker_constant = Some(aw);
+    wall.vdw_inner_cutoff = Some(d0w);
+    wall.vdw_outer_cutoff = Some(d1w);
+    wall.asperities = Some(asp);
+    Ok(vec![format!(
+        "use_cohesion + van_der_waals: MFiX's van der Waals force (pairs A = {a:e} J, cutoffs {d0:e}–{d1:e} m; walls A = {aw:e} J, {d0w:e}–{d1w:e} m; asperities {asp:e} m); MFiX's factor_rlm check is met by construction: the neighbour lists and wall candidates reach the outer cutoff"
+    )])
 }
 
 /// MFiX's DTSOLID for LSD: the shortest damped collision time of two D_P0 particles over
