@@ -429,3 +429,39 @@ fn a_kernel_the_cpu_lacks_is_refused_by_name() {
         }
     }
 }
+
+/// Every cohesive law restored from its captured state continues bit for bit on another
+/// thread count (JKR's pair bonds travel as the pairs' touch flags). The JKR runs have no
+/// floor: a wall bond's flag is not in the state yet.
+#[test]
+fn cohesive_runs_restored_from_their_state_continue_bit_for_bit() {
+    let particles = bed(400, 11);
+    for (name, law) in cohesive_laws() {
+        let mut cfg = config(law.clone(), KernelChoice::Auto, 1);
+        if law.spec.cohesion.has_bond() {
+            cfg.planes.clear();
+        }
+        let mut a = Solver::new(&cfg, &particles).unwrap();
+        a.run_steps(733).unwrap();
+        if law.spec.cohesion.has_bond() {
+            // Capture while some bond holds in tension (what the restore must carry).
+            while apart_within(&a, 1e-4).1 == 0 && a.step < 20_000 {
+                a.run_steps(37).unwrap();
+            }
+            let (_, held) = apart_within(&a, 1e-4);
+            assert!(held > 0, "{name}: no bond in tension at the capture");
+        }
+        let st = a.capture_state();
+        let mut two = cfg.clone();
+        two.threads = 2;
+        let mut b = Solver::new(&two, &particles).unwrap();
+        b.restore_state(st).unwrap();
+        a.run_steps(400).unwrap();
+        b.run_steps(400).unwrap();
+        assert_eq!(a.id, b.id, "{name}");
+        for ((what, x), (_, y)) in state(&a).into_iter().zip(state(&b)) {
+            assert!(x == y, "{name}: {what} differ after the restore");
+        }
+        assert_eq!(a.springs.touch, b.springs.touch, "{name}: touch flags");
+    }
+}
