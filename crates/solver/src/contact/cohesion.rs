@@ -124,6 +124,30 @@ pub fn jkr_force(w: f64, e: f64, r: f64, d: f64) -> f64 {
 }
 
 impl CohesionModel {
+    /// The shortest oscillation this cohesion adds to a contact of effective mass `m_eff` and
+    /// radius `r_eff` (`e_star` its E*), s: what the time step must also resolve.
+    ///
+    /// The rule: only a restoring (positive) stiffness can drive an oscillation the explicit
+    /// step must resolve. `vdw`'s force is bounded by its plateau and falls with the gap
+    /// (dF_a/dh < 0: it pulls harder the closer, an anti-spring), `sjkr`/`sjkr2`'s grows with
+    /// the overlap (it softens the contact: k_n − dF_a/dδ), `dmt`'s is constant: none of
+    /// them stiffens a contact, so the normal law's collision time stays the bound (∞ here).
+    /// A `jkr` contact is stiffer than Hertz at small load: dF/dδ = 2E*a·(2a^{3/2}/R −
+    /// 1.5c)/(2a^{3/2}/R − 0.5c) < 2E*a (c = √(2πw/E*)), so a bond at rest near zero load
+    /// (a ≈ a₀ = (9πwR²/(2E*))^{1/3}) oscillates no faster than π√(m*/(2E*a₀)), its
+    /// half-period with k = 2E*a₀; larger loads are the impacts the Hertz collision time
+    /// is sized for.
+    pub fn contact_time(self, c: &CohesionParams, e_star: f64, m_eff: f64, r_eff: f64) -> f64 {
+        match self {
+            CohesionModel::Jkr if c.work > 0.0 => {
+                let pi = std::f64::consts::PI;
+                let a0 = (9.0 * pi * c.work * r_eff * r_eff / (2.0 * e_star)).cbrt();
+                pi * (m_eff / (2.0 * e_star * a0)).sqrt()
+            }
+            _ => f64::INFINITY,
+        }
+    }
+
     /// Whether this law keeps a per-contact state (JKR's formed flag).
     pub fn has_bond(self) -> bool {
         self == CohesionModel::Jkr

@@ -18,7 +18,7 @@
 
 use crate::config::{IntegratorKind, TimeStepRule};
 use crate::contact::registry::LawVisitor;
-use crate::contact::{NormalModel, TangentialModel};
+use crate::contact::{CohesionModel, NormalModel, TangentialModel};
 use crate::error::{SolverError, config_err};
 
 use super::summary::SolverWarning;
@@ -86,6 +86,8 @@ impl Solver {
         let v = self.hertz_v_ref;
         let mut best = f64::INFINITY;
         let has_walls = !self.walls.is_empty();
+        // The cohesion's own bound (`CohesionModel::contact_time`: JKR's bond at rest).
+        let coh = self.spec.cohesion;
         for a in 0..n {
             if !dmin[a].is_finite() {
                 continue;
@@ -104,9 +106,25 @@ impl Solver {
                     ra * rb / (ra + rb),
                     v,
                 ));
+                if coh != CohesionModel::None {
+                    best = best.min(coh.contact_time(
+                        &self.table.cp[a * n + b],
+                        self.table.pp[a * n + b].e_star,
+                        ma * mb / (ma + mb),
+                        ra * rb / (ra + rb),
+                    ));
+                }
             }
             if has_walls {
                 best = best.min(nm.contact_time(&self.table.pw[a], ma, ra, v));
+                if coh != CohesionModel::None {
+                    best = best.min(coh.contact_time(
+                        &self.table.cw[a],
+                        self.table.pw[a].e_star,
+                        ma,
+                        ra,
+                    ));
+                }
             }
         }
         best

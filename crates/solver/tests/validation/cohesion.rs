@@ -366,3 +366,40 @@ fn sjkr_holds_a_sphere_under_a_ceiling_up_to_the_weight_k_a_allows() {
     assert!(hang(0.97), "held at 0.97 of the most F = k·A allows");
     assert!(!hang(1.03), "must fall at 1.03 of it");
 }
+
+/// The time step's rule with cohesion (`CohesionModel::contact_time`): JKR bounds the
+/// collision time by π√(m*/(2E*a₀)) where that is shorter than Hertz's, the other laws leave
+/// it as the normal law sets it.
+#[test]
+fn the_collision_time_accounts_for_jkr_bonds_and_only_for_them() {
+    let (r, e, nu, rho) = (1e-3, 1e7, 0.3, 2500.0);
+    let mut p = ParticleTable::default();
+    p.push(1, 1, 2.0 * r, [0.0, 0.0, 0.0]);
+    let t_c = |cohesion: &str, w: f64, k: f64| {
+        let mut c = ContactConfig::hertz_mindlin(0.5, 0.0);
+        c.spec = ContactSpec::from_keywords("hertz", "tsuji", "none", "none")
+            .unwrap()
+            .with_cohesion(cohesion)
+            .unwrap();
+        c.pair_default.work_of_adhesion = w;
+        c.pair_default.cohesion_energy_density = k;
+        let mut cfg = SolverConfig::new(vec![hertz_phase(rho, e, nu)], c);
+        cfg.hertz_reference_speed = Some(1.0);
+        Solver::new(&cfg, &p).unwrap().collision_time()
+    };
+    let hertz = t_c("none", 0.0, 0.0);
+    // Contact-only laws with a non-stiffening force: the same time, bit for bit.
+    assert_eq!(t_c("dmt", 5.0, 0.0), hertz);
+    assert_eq!(t_c("sjkr", 0.0, 1e6), hertz);
+    // JKR with a large w: a₀ large, its bond time shorter than Hertz's at 1 m/s.
+    let w = 50.0;
+    let e_star = e / (2.0 * (1.0 - nu * nu));
+    let (m_star, r_star) = (0.5 * rho * 4.0 / 3.0 * PI * r * r * r, 0.5 * r);
+    let a0 = (9.0 * PI * w * r_star * r_star / (2.0 * e_star)).cbrt();
+    let bond = PI * (m_star / (2.0 * e_star * a0)).sqrt();
+    assert!(bond < hertz, "{bond:e} vs {hertz:e}");
+    let got = t_c("jkr", w, 0.0);
+    assert!((got / bond - 1.0).abs() < 1e-12, "{got:e} vs {bond:e}");
+    // A weak bond leaves Hertz's.
+    assert_eq!(t_c("jkr", 1e-6, 0.0), hertz);
+}
