@@ -7,8 +7,9 @@
 //! counters) and where each output stood ([`Outputs`]), so that a restart cuts off what a
 //! killed run wrote after it and continues each output from there.
 //!
-//! # File format, version 3 (version 2 added the outlets' and monitors' state, version 3 the
-//! gathered state of a run on several ranks)
+//! # File format, version 4 (version 2 added the outlets' and monitors' state, version 3 the
+//! gathered state of a run on several ranks, version 4 JKR's formed flag in each wall spring
+//! and in the gathered records' wall words: a file of version 3 is refused by its version)
 //!
 //! All integers little-endian.
 //!
@@ -39,7 +40,7 @@ use serde::{Deserialize, Serialize};
 use sha2::Digest as _;
 
 /// The format version this build writes and reads.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 
 const MAGIC: &[u8; 8] = b"PDEMCKPT";
 const HEAD: usize = 52;

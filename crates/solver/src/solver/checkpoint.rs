@@ -69,6 +69,8 @@ pub struct WallSpring {
     pub xi: [f64; 3],
     /// Rolling spring.
     pub roll: [f64; 3],
+    /// JKR: the contact formed and holds (a bond in tension has no spring to show it).
+    pub formed: bool,
 }
 
 /// The solver's state (see the module docs for what is carried).
@@ -169,6 +171,7 @@ impl Solver {
                 point: a3(&w.point),
                 xi: a3(&w.h.xi),
                 roll: a3(&w.h.roll),
+                formed: w.h.formed,
             }));
             wall_spring_start.push(wall_springs.len() as u32);
         }
@@ -410,9 +413,7 @@ impl Solver {
                         h: PairHist {
                             xi: v3(&w.xi),
                             roll: v3(&w.roll),
-                            // JKR's flag is not in the checkpoint yet: a wall bond in
-                            // tension is lost at a restart.
-                            formed: false,
+                            formed: w.formed,
                         },
                     })
                     .collect()

@@ -431,16 +431,13 @@ fn a_kernel_the_cpu_lacks_is_refused_by_name() {
 }
 
 /// Every cohesive law restored from its captured state continues bit for bit on another
-/// thread count (JKR's pair bonds travel as the pairs' touch flags). The JKR runs have no
-/// floor: a wall bond's flag is not in the state yet.
+/// thread count (JKR's pair bonds travel as the pairs' touch flags, its wall bonds in the
+/// wall springs).
 #[test]
 fn cohesive_runs_restored_from_their_state_continue_bit_for_bit() {
     let particles = bed(400, 11);
     for (name, law) in cohesive_laws() {
-        let mut cfg = config(law.clone(), KernelChoice::Auto, 1);
-        if law.spec.cohesion.has_bond() {
-            cfg.planes.clear();
-        }
+        let cfg = config(law.clone(), KernelChoice::Auto, 1);
         let mut a = Solver::new(&cfg, &particles).unwrap();
         a.run_steps(733).unwrap();
         if law.spec.cohesion.has_bond() {
@@ -450,6 +447,8 @@ fn cohesive_runs_restored_from_their_state_continue_bit_for_bit() {
             }
             let (_, held) = apart_within(&a, 1e-4);
             assert!(held > 0, "{name}: no bond in tension at the capture");
+            let walls = a.walls.hist.iter().flatten().filter(|h| h.h.formed).count();
+            eprintln!("{name}: {held} pair bonds apart, {walls} wall bonds at the capture");
         }
         let st = a.capture_state();
         let mut two = cfg.clone();
@@ -464,4 +463,45 @@ fn cohesive_runs_restored_from_their_state_continue_bit_for_bit() {
         }
         assert_eq!(a.springs.touch, b.springs.touch, "{name}: touch flags");
     }
+}
+
+/// A sphere held under tension by a JKR wall bond (pulled off the floor at 0.9 of the
+/// pull-off force 1.5πwR, so it hangs apart, δ < 0, without breaking) restored from its state
+/// keeps the bond and continues bit for bit.
+#[test]
+fn a_jkr_wall_bond_in_tension_survives_a_restore() {
+    let (r, w) = (1e-3, 0.05);
+    let mut c = ContactConfig::hertz_mindlin(0.5, 0.0);
+    c.spec = ContactSpec::from_keywords("hertz", "tsuji", "none", "none")
+        .unwrap()
+        .with_cohesion("jkr")
+        .unwrap();
+    c.pair_default.work_of_adhesion = w;
+    c.wall_default.work_of_adhesion = w;
+    c.wall_young_modulus = Some(1e7);
+    c.wall_poisson_ratio = Some(0.3);
+    let mut cfg = config(c, KernelChoice::Auto, 1);
+    let m = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
+    let f_c = 1.5 * std::f64::consts::PI * w * r;
+    cfg.gravity = Vec3::new(0.0, 0.0, 0.9 * f_c / m);
+    let mut p = ParticleTable::default();
+    p.push(1, 1, 2.0 * r, [0.0, 0.0, r - 1e-7]);
+    let mut a = Solver::new(&cfg, &p).unwrap();
+    let bonded_apart = |s: &Solver| s.pos[0].z > r && s.walls.hist[0].iter().any(|h| h.h.formed);
+    while !bonded_apart(&a) && a.step < 200_000 {
+        a.run_steps(1).unwrap();
+    }
+    assert!(bonded_apart(&a), "no wall bond in tension");
+    let st = a.capture_state();
+    let mut two = cfg.clone();
+    two.threads = 2;
+    let mut b = Solver::new(&two, &p).unwrap();
+    b.restore_state(st).unwrap();
+    a.run_steps(500).unwrap();
+    b.run_steps(500).unwrap();
+    for ((what, x), (_, y)) in state(&a).into_iter().zip(state(&b)) {
+        assert!(x == y, "{what} differ after the restore");
+    }
+    // Still held: the bond did not break under 0.9 of its pull-off force.
+    assert!(a.walls.hist[0].iter().any(|h| h.h.formed), "the bond broke");
 }

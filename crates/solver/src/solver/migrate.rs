@@ -29,8 +29,8 @@ pub(super) struct Arrival {
 
 /// Fixed words of a record before its wall and pair springs.
 pub(super) const HEAD: usize = 24;
-/// Words per wall spring (object, contact point, tangential, rolling) and per pair spring.
-pub(super) const WALL_WORDS: usize = 10;
+/// Words per wall spring (object, contact point, tangential, rolling, JKR formed flag) and per pair spring.
+pub(super) const WALL_WORDS: usize = 11;
 const PAIR_WORDS: usize = 8;
 
 fn f(x: u64) -> f64 {
@@ -251,6 +251,7 @@ impl Solver {
             push3(&mut w, &h.point);
             push3(&mut w, &h.h.xi);
             push3(&mut w, &h.h.roll);
+            w.push(u64::from(h.h.formed));
         }
         for (a, b, xi, roll) in &springs {
             w.extend([*a, *b]);
@@ -287,9 +288,7 @@ impl Solver {
                 h: PairHist {
                     xi: v3(&r[4..]),
                     roll: v3(&r[7..]),
-                    // JKR's flag does not travel yet: a wall bond in tension is lost
-                    // when its particle changes ranks.
-                    formed: false,
+                    formed: r[10] != 0,
                 },
             });
             k += WALL_WORDS;
