@@ -719,9 +719,17 @@ pub(super) fn wall_force<N: NormalModel, T: TangentialModel>(
     let (total, nf) = if coh == CohesionModel::None {
         (nf.total, nf)
     } else {
-        let cw = &s.table.cw[s.phase1[i] as usize - 1];
+        // A wall's cohesion is the phase–wall one; a rigid group sphere's, the two phases'
+        // pair one with both radii (as between free particles).
+        let (cw, partner) = match &wc.sphere {
+            None => (&s.table.cw[ph], Partner::Wall),
+            Some(sc) => (
+                &s.table.cp[ph * s.table.n + sc.phase as usize],
+                Partner::Particle(s.radius[i], sc.radius),
+            ),
+        };
         let formed = h.formed;
-        let c = coh.force(cw, pw, &g, &nf, Partner::Wall, formed);
+        let c = coh.force(cw, pw, &g, &nf, partner, formed);
         if coh.has_bond() {
             h.formed = g.overlap > 0.0 || (formed && g.overlap > -coh.reach(cw, pw, g.r_eff, true));
         }

@@ -34,6 +34,8 @@ pub(crate) struct SphereGroup {
 pub(crate) struct SphereContact {
     /// The group's phase, 0-based (the pair parameters are the two phases').
     pub phase: u32,
+    /// The group sphere's radius R, m (the cohesion of a pair takes both radii).
+    pub radius: f64,
     /// Effective radius r·R/(r + R), m.
     pub r_eff: f64,
     /// Lever arm from the free particle's centre to the contact point, m (the pair kernel's
@@ -196,6 +198,7 @@ impl SphereGroup {
                 spin: Vec3::zeros(),
                 sphere: Some(SphereContact {
                     phase: self.phase - 1,
+                    radius: rs,
                     r_eff: r * rs / (r + rs),
                     arm,
                 }),
