@@ -11,6 +11,10 @@
 //!    from the other triangle of the edge.
 //! 3. A vertex contact counts only if d̂·e ≤ ε for every mesh edge e leaving the vertex, no
 //!    face or edge contact touches that vertex, and it was not counted already.
+//! 4. On a one-sided mesh a face contact whose centre is behind the face (pushed back out
+//!    along its normal) counts only if the centre is not in front of another touching
+//!    triangle lying wholly on the face's back side: beside an acute convex wedge (a chute's
+//!    slope over a ceiling) such a centre is in the open space, not in the wall.
 //!
 //! On a flat triangulated floor this leaves exactly the contact the analytic plane gives
 //! (rules 2–3 reject the points on seams unless the centre is exactly above the seam, where the
