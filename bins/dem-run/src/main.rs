@@ -107,6 +107,19 @@ struct Cli {
     /// End time, s (default: the scene's [run].end_time).
     #[arg(long)]
     end_time: Option<f64>,
+    /// The stability guard's overlap limit, a fraction of the smaller diameter (default: the
+    /// scene's [run] max_overlap, else 0.2). Raise it knowingly for soft contacts (MFiX
+    /// decks that run so): the summary reports the largest overlap reached.
+    #[arg(long)]
+    max_overlap: Option<f64>,
+    /// The stability guard's energy limit, a fraction of the energy scale (default: the
+    /// scene's [run] energy_tolerance, else 0.1).
+    #[arg(long)]
+    energy_tolerance: Option<f64>,
+    /// Steps between the stability guard's checks (default: the scene's [run]
+    /// guard_interval, else 25; never fewer than two checks per collision time).
+    #[arg(long)]
+    guard_interval: Option<u64>,
     /// No progress bar and no summary on stderr.
     #[arg(long, short = 'q')]
     quiet: bool,
@@ -217,6 +230,7 @@ fn run(
     // threads: the scene's count is meant for one process).
     let threads = cli.threads.or((ranks.size > 1).then_some(1));
     scene.set_run(cli.end_time, threads, cli.seed)?;
+    scene.set_guard(cli.max_overlap, cli.energy_tolerance, cli.guard_interval)?;
     let init = match cli.init.as_deref() {
         Some(p) => Some(read_init(p)?),
         None => deck_initial,
@@ -302,7 +316,7 @@ fn run(
     bar.finish();
     // Flush every output before reporting (also on error: the frames so far stay valid).
     drop(outputs);
-    let out = result?;
+    let out = result.map_err(report::guard_hint)?;
     if !cli.quiet {
         report::checkpoints(&tally, cli.checkpoint.as_deref());
     }

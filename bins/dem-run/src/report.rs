@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use polydem_scene::{Outcome, Run, Scene, Totals};
+use polydem_scene::{GuardLimit, Outcome, Run, Scene, SceneError, Totals};
 
 use crate::Cli;
 use crate::checkpoints::Tally;
@@ -233,6 +233,22 @@ pub fn summary(scene: &Scene, run: &Run, out: &Outcome, tot: &Totals, cli: &Cli)
                 .join(", ")
         );
     }
+    // The largest overlaps the guard saw (every rank's, the same on each), against its limit.
+    let (peaks, guard) = (s.overlap_peaks(), s.guard_config());
+    let since = if cli.restart.is_some() {
+        " since the restart"
+    } else {
+        ""
+    };
+    eprintln!(
+        "dem-run: largest overlap at the guard's checks{since}: particles {:.4} of the smaller diameter{}, walls {:.4} of the diameter{}; limit {} ({}, --max-overlap)",
+        peaks.pair.ratio,
+        at(peaks.pair),
+        peaks.wall.ratio,
+        at(peaks.wall),
+        guard.max_overlap_fraction,
+        Scene::guard_key(GuardLimit::MaxOverlap)
+    );
     eprintln!(
         "dem-run: leaks: {} frames with particles outside the geometry (at most {})",
         out.leak_frames, out.max_leaks
@@ -249,4 +265,34 @@ pub fn summary(scene: &Scene, run: &Run, out: &Outcome, tot: &Totals, cli: &Cli)
             eprintln!("dem-run: {flag} {}", p.display());
         }
     }
+}
+
+/// When a peak was seen (nothing before any contact).
+fn at(p: polydem_scene::OverlapPeak) -> String {
+    if p.ratio > 0.0 {
+        format!(" (t = {:.6} s, step {})", p.time, p.step)
+    } else {
+        String::new()
+    }
+}
+
+/// A run stopped by the stability guard: its error with the scene key and the flag that set
+/// the limit it exceeded, so the user can go on knowingly (other errors pass unchanged).
+pub fn guard_hint(e: anyhow::Error) -> anyhow::Error {
+    let Some(limit) = e
+        .chain()
+        .find_map(|c| c.downcast_ref::<SceneError>())
+        .and_then(SceneError::guard_limit)
+    else {
+        return e;
+    };
+    let flag = match limit {
+        GuardLimit::MaxOverlap => "--max-overlap",
+        GuardLimit::EnergyTolerance => "--energy-tolerance",
+    };
+    anyhow::anyhow!(
+        "{}; this limit is {} in the scene and {flag} on dem-run's command line: raise it only for contacts soft by design (as MFiX runs such decks), and read the largest overlap reached in the summary",
+        polydem_cli::error_line(&e),
+        Scene::guard_key(limit)
+    )
 }

@@ -149,8 +149,8 @@ pub struct Checkpoint {
 }
 
 /// The hash a checkpoint is tied to: SHA-256 of the effective scene as TOML, with the run's
-/// end time, thread count and checkpoint interval left out (a restart may change them:
-/// results do not depend on them), followed by the bytes of its STL file if it has one.
+/// end time, thread count, checkpoint interval and stability-guard limits left out (a
+/// restart may change them: results do not depend on them), followed by the bytes of its STL file if it has one.
 ///
 /// # Errors
 /// [`CheckpointError::Scene`] when the STL cannot be read.
@@ -159,6 +159,11 @@ pub fn scene_hash(scene: &Scene) -> Result<[u8; 32], CheckpointError> {
     f.run.end_time = 0.0;
     f.run.threads = 1;
     f.output.checkpoint_interval = None;
+    // The guard's limits change nothing a run computes until they stop it: a run stopped by
+    // the guard may continue from its last checkpoint with a raised limit.
+    f.run.max_overlap = None;
+    f.run.energy_tolerance = None;
+    f.run.guard_interval = None;
     let mut h = sha2::Sha256::new();
     h.update(toml::to_string(&f).unwrap_or_default().as_bytes());
     if let Some(p) = scene.stl_path() {

@@ -424,8 +424,9 @@ fn particle_input_csv_gives_the_initial_particles() {
 #[test]
 fn soft_contacts_for_the_decks_heights_raise_the_guard_with_a_warning() {
     // kn_w = 0.01 N/m: a 1 mm, 2500 kg/m³ sphere (m = 1.309e-6 kg) falling the 1 cm box
-    // (v = √(2·9.80665·0.01) = 0.4429 m/s) overlaps a wall by v·√(m/kn_w) = 5.07 mm = 5.07 d,
-    // so the limit is capped at 0.9; with kn_w = 100 (the base deck) 0.005 d: no change.
+    // (v = √(2·9.80665·0.01) = 0.4429 m/s) overlaps a wall by v·√(m/kn_w) = 5.07 mm = 5.07 d
+    // undamped, 3.76 d damped by des_en_wall_input = 0.5 (f = 0.742, softness.rs), so the
+    // limit is capped at 0.9; with kn_w = 100 (the base deck) 0.004 d: no change.
     let dir = scratch("soft");
     let t = load(&write(&dir, "")).unwrap();
     assert_eq!(t.scene.run.max_overlap, None);
@@ -439,7 +440,7 @@ fn soft_contacts_for_the_decks_heights_raise_the_guard_with_a_warning() {
         t.notes
             .iter()
             .any(|n| n.starts_with("warning: the contacts are soft")
-                && n.contains("overlaps it by 5.07")),
+                && n.contains("overlaps it by 3.76")),
         "{:?}",
         t.notes
     );

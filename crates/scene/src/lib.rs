@@ -84,6 +84,7 @@ use std::path::PathBuf;
 
 pub use inlets::InletRng;
 pub use left_out::LeftOut;
+pub use polydem_solver::{GuardLimit, OverlapPeak};
 pub use run::resume::RunState;
 pub use run::{Outcome, Progress, Run};
 pub use scene::Scene;
@@ -173,6 +174,17 @@ pub enum SceneError {
     /// An observer failed.
     #[error(transparent)]
     Observer(#[from] polydem_core::observer::ObserverError),
+}
+
+impl SceneError {
+    /// The stability guard's limit a run exceeded, when that is what stopped it
+    /// ([`Scene::guard_key`] names its key).
+    pub fn guard_limit(&self) -> Option<GuardLimit> {
+        match self {
+            SceneError::Solver(polydem_solver::SolverError::Unstable { limit, .. }) => *limit,
+            _ => None,
+        }
+    }
 }
 
 pub(crate) fn invalid(key: impl Into<String>, problem: impl Into<String>) -> SceneError {

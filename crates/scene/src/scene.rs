@@ -113,6 +113,39 @@ impl Scene {
         Ok(())
     }
 
+    /// Override the stability guard's limits (command-line flags: `--max-overlap`,
+    /// `--energy-tolerance`, `--guard-interval`), re-validated as the `[run]` keys they
+    /// replace. The limits change no result of a run that does not trip, so a checkpoint's
+    /// scene hash leaves them out: a run stopped by the guard continues from its last
+    /// checkpoint with a raised limit.
+    ///
+    /// # Errors
+    /// [`SceneError::Invalid`] naming the `[run]` key of an out-of-range value.
+    pub fn set_guard(
+        &mut self,
+        max_overlap: Option<f64>,
+        energy_tolerance: Option<f64>,
+        guard_interval: Option<u64>,
+    ) -> Result<(), SceneError> {
+        if max_overlap.is_none() && energy_tolerance.is_none() && guard_interval.is_none() {
+            return Ok(());
+        }
+        let mut f = self.file.clone();
+        f.run.max_overlap = max_overlap.or(f.run.max_overlap);
+        f.run.energy_tolerance = energy_tolerance.or(f.run.energy_tolerance);
+        f.run.guard_interval = guard_interval.or(f.run.guard_interval);
+        *self = Scene::validate(f, self.base.clone(), self.name.clone())?;
+        Ok(())
+    }
+
+    /// The `[run]` key that sets a limit of the stability guard (named when it trips).
+    pub fn guard_key(limit: polydem_solver::GuardLimit) -> &'static str {
+        match limit {
+            polydem_solver::GuardLimit::MaxOverlap => "[run] max_overlap",
+            polydem_solver::GuardLimit::EnergyTolerance => "[run] energy_tolerance",
+        }
+    }
+
     /// The scene with every default filled in, as TOML (the recording's text document).
     pub fn effective_toml(&self) -> String {
         toml::to_string(&self.file)

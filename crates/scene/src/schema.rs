@@ -786,9 +786,18 @@ pub struct Run {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_overlap: Option<f64>,
     /// The stability guard's overlap limit, a fraction of the smaller diameter (default 0.2):
-    /// a run stops when an overlap exceeds it.
+    /// a run stops when an overlap exceeds it (`dem-run --max-overlap`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_overlap: Option<f64>,
+    /// The stability guard's energy limit: the growth of the mechanical energy with no source
+    /// allowed, a fraction of the run's energy scale (default 0.1; `dem-run
+    /// --energy-tolerance`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub energy_tolerance: Option<f64>,
+    /// Steps between the stability guard's checks (default 25, and never fewer than two per
+    /// shortest collision time; `dem-run --guard-interval`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guard_interval: Option<u64>,
 }
 
 fn default_integrator() -> IntegratorKw {

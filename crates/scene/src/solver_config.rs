@@ -68,6 +68,12 @@ impl Scene {
         if let Some(m) = f.run.max_overlap {
             cfg.guard.max_overlap_fraction = m;
         }
+        if let Some(e) = f.run.energy_tolerance {
+            cfg.guard.energy_tolerance = e;
+        }
+        if let Some(n) = f.run.guard_interval {
+            cfg.guard.check_interval = n;
+        }
         // Renumber the particles in cell order every 1000 steps (as LIGGGHTS' `atom_modify
         // sort` does by default): outputs go by id, so only the speed shows it.
         cfg.sort_every = 1000;

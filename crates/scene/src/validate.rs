@@ -584,6 +584,27 @@ fn run(r: &Run) -> Result<(), SceneError> {
     {
         return Err(invalid("run.skin", format!("must be > 0 m (got {s})")));
     }
+    // Above 1 a small particle may sit wholly inside a large one, as MFiX lets soft decks
+    // run: allowed, knowingly.
+    if let Some(m) = r.max_overlap
+        && !(m.is_finite() && m > 0.0)
+    {
+        return Err(invalid(
+            "run.max_overlap",
+            format!("must be > 0 (a fraction of the smaller diameter; got {m})"),
+        ));
+    }
+    if let Some(e) = r.energy_tolerance
+        && !(e.is_finite() && e > 0.0)
+    {
+        return Err(invalid(
+            "run.energy_tolerance",
+            format!("must be > 0 (a fraction of the energy scale; got {e})"),
+        ));
+    }
+    if r.guard_interval == Some(0) {
+        return Err(invalid("run.guard_interval", "must be ≥ 1 step"));
+    }
     Ok(())
 }
 

@@ -282,6 +282,38 @@ pub struct GuardConfig {
     pub check_interval: u64,
 }
 
+/// Which of the guard's limits a trip exceeded ([`crate::SolverError::Unstable`]): the
+/// scene key and the CLI flag that set it are named by the layers above.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GuardLimit {
+    /// [`GuardConfig::max_overlap_fraction`].
+    MaxOverlap,
+    /// [`GuardConfig::energy_tolerance`].
+    EnergyTolerance,
+}
+
+/// The largest overlap the guard's checks saw, as a fraction of the smaller diameter of the
+/// pair (of the particle's for a wall), with when it was seen.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OverlapPeak {
+    /// The largest overlap / smaller diameter (0 before any contact).
+    pub ratio: f64,
+    /// The step of the check that saw it.
+    pub step: u64,
+    /// The time of that check, s.
+    pub time: f64,
+}
+
+/// The largest overlaps of a run at the guard's checks (every [`GuardConfig::check_interval`]
+/// steps or more often, see there), over every rank: between particles and against walls.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct OverlapPeaks {
+    /// Particle–particle.
+    pub pair: OverlapPeak,
+    /// Particle–wall.
+    pub wall: OverlapPeak,
+}
+
 impl Default for GuardConfig {
     fn default() -> Self {
         Self {

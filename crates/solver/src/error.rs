@@ -67,6 +67,9 @@ pub enum SolverError {
         ids: Vec<u64>,
         /// The likely cause, in words.
         cause: String,
+        /// The guard's limit that was exceeded (None for a non-finite state): the layers
+        /// above name the key and flag that raise it.
+        limit: Option<crate::config::GuardLimit>,
     },
     /// The thread pool could not be built.
     #[error("cannot build a thread pool of {threads} threads: {reason}")]

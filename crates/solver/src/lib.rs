@@ -52,8 +52,9 @@ pub mod walls;
 pub use solver::time_step as timestep;
 
 pub use config::{
-    ContactConfig, GuardConfig, IntegratorKind, Interaction, KernelChoice, MeshWallConfig,
-    PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig, TimeStepRule, WallMotion, WallRef,
+    ContactConfig, GuardConfig, GuardLimit, IntegratorKind, Interaction, KernelChoice,
+    MeshWallConfig, OverlapPeak, OverlapPeaks, PeriodicBox, PhaseMaterial, PlaneWall, SolverConfig,
+    TimeStepRule, WallMotion, WallRef,
 };
 pub use domain::{Domain, Ghost, GhostSource, GhostTable, OwnedFrame, PeriodicDomain};
 pub use error::SolverError;

@@ -41,6 +41,7 @@ mod output;
 mod phases;
 mod psd;
 mod run;
+mod softness;
 mod verdict;
 
 use std::path::{Path, PathBuf};
@@ -209,43 +210,17 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             )
         }
     };
-    // Soft contacts for the deck's heights (MFiX runs them): a particle falling the domain's
-    // height onto a wall (Hooke, kn_w, mass at D_P0) overlaps it by v·√(m/kn_w). When that
-    // exceeds the guard's 0.2 of a diameter, the limit is raised to 1.25 × it (at most 0.9).
-    let max_overlap = match (cx.real("kn_w", &[])?, max_overlap) {
-        (Some(kn_w), given)
-            if kn_w > 0.0 && cx.text("des_coll_model", &[])?.as_deref() != Some("HERTZIAN") =>
-        {
-            let g = run.gravity;
-            let gn = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
-            let h: f64 = if gn > 0.0 {
-                (0..3)
-                    .map(|a| g[a].abs() / gn * (domain.hi[a] - domain.lo[a]))
-                    .sum()
-            } else {
-                0.0
-            };
-            let v = (2.0 * gn * h).sqrt();
-            let worst = (0..solids.mmax as usize)
-                .map(|k| {
-                    let d = solids.d_p0[k];
-                    let m = solids.rho[k] * std::f64::consts::PI / 6.0 * d.powi(3);
-                    v * (m / kn_w).sqrt() / d
-                })
-                .fold(0.0, f64::max);
-            let soft = (worst > 0.2).then(|| ((1.25 * worst * 100.0).ceil() / 100.0).min(0.9));
-            if let Some(l) = soft {
-                notes.push(format!(
-                    "warning: the contacts are soft for the deck's sizes: a D_P0 particle falling the domain's height ({h:.3} m, {v:.2} m/s) onto a wall overlaps it by {worst:.2} of its diameter (kn_w = {kn_w} N/m), which MFiX runs; the stability guard's overlap limit is raised to {l} ([run] max_overlap, 1.25 × that overlap)"
-                ));
-            }
-            match (given, soft) {
-                (Some(a), Some(b)) => Some(a.max(b)),
-                (a, b) => a.or(b),
-            }
-        }
-        (_, given) => given,
-    };
+    // Soft contacts for the deck's heights and sizes (MFiX runs them): softness.rs.
+    let max_overlap =
+        softness::impact_limit(&cx, run.gravity, &domain, &solids, max_overlap, &mut notes)?;
+    notes.extend(softness::bed_weight_note(
+        &contact.contact,
+        &phase_set.phases,
+        &phase_set.d_range,
+        run.gravity,
+        &domain,
+        max_overlap,
+    ));
     let title = cx
         .entry("description", &[])
         .map(|e| e.value.to_string().trim_matches('\'').to_owned())
@@ -294,6 +269,8 @@ pub fn translate(deck: &Deck, dir: &Path) -> Result<Translation, DeckError> {
             skin: None,
             initial_overlap,
             max_overlap,
+            energy_tolerance: None,
+            guard_interval: None,
         },
     };
     Ok(Translation {

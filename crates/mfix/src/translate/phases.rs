@@ -73,6 +73,8 @@ pub(super) struct PhaseSet {
     /// MFiX's MAX_RADIUS: D_P0/2 of every phase and the max of every IC and BC PSD (a
     /// CUSTOM BC max excepted, which MFiX never adds), m.
     pub(super) max_radius: f64,
+    /// Each phase's smallest and largest diameter (its PSD's bounds), m.
+    pub(super) d_range: Vec<(f64, f64)>,
 }
 
 /// The phases with their PSDs: the one an IC or BC gives, else the range of the phase's
@@ -133,5 +135,13 @@ pub(super) fn section(
             (0.5 * d_p0[k]).max(0.5 * psd_max)
         })
         .fold(0.0, f64::max);
-    Ok((PhaseSet { phases, max_radius }, notes))
+    let d_range = psds.iter().map(|p| (p.min(), p.max())).collect();
+    Ok((
+        PhaseSet {
+            phases,
+            max_radius,
+            d_range,
+        },
+        notes,
+    ))
 }

@@ -7,7 +7,7 @@ use polydem_core::Vec3;
 use polydem_core::observer::StepStats;
 use rayon::prelude::*;
 
-use crate::config::GuardConfig;
+use crate::config::{GuardConfig, GuardLimit, OverlapPeak, OverlapPeaks};
 use crate::contact::registry::LawVisitor;
 use crate::contact::{ContactGeometry, NormalModel, TangentialModel};
 use crate::error::{SolverError, config_err};
@@ -36,6 +36,9 @@ pub(super) struct Guard {
     pub(super) scale: f64,
     /// Whether the budget and scale were measured (at the first step).
     pub(super) ready: bool,
+    /// The largest overlaps the checks saw since the solver was built (or restored: not
+    /// part of a checkpoint, it changes nothing the run computes).
+    pub(super) peaks: OverlapPeaks,
 }
 
 impl Guard {
@@ -58,6 +61,7 @@ impl Guard {
             events: ExactSum::new(),
             scale: 0.0,
             ready: false,
+            peaks: OverlapPeaks::default(),
         })
     }
 
@@ -84,6 +88,10 @@ pub(super) struct Measure {
     pub(super) elastic: f64,
     pub(super) contacts: usize,
     pub(super) max_ratio: f64,
+    /// The largest particle–particle overlap / smaller diameter.
+    pub(super) max_pair: f64,
+    /// The largest particle–wall overlap / diameter.
+    pub(super) max_wall: f64,
     /// Global ids of the worst pair (u64::MAX for a wall); None when this rank does not
     /// hold it.
     pub(super) worst: Option<(u64, u64)>,
@@ -95,12 +103,16 @@ pub(super) struct Part {
     contacts: usize,
     max_ratio: f64,
     worst: (u64, u64),
+    max_pair: f64,
+    max_wall: f64,
 }
 
 impl Part {
     pub(super) fn merge(mut self, o: Part) -> Part {
         self.el.merge(&o.el);
         self.contacts += o.contacts;
+        self.max_pair = self.max_pair.max(o.max_pair);
+        self.max_wall = self.max_wall.max(o.max_wall);
         if o.max_ratio > self.max_ratio {
             self.max_ratio = o.max_ratio;
             self.worst = o.worst;
@@ -171,14 +183,31 @@ impl Solver {
         }
     }
 
-    pub(super) fn unstable(&self, what: String, ids: Vec<u64>, cause: &str) -> SolverError {
+    pub(super) fn unstable(
+        &self,
+        what: String,
+        ids: Vec<u64>,
+        cause: &str,
+        limit: Option<GuardLimit>,
+    ) -> SolverError {
         SolverError::Unstable {
             step: self.step,
             time: self.time,
             what,
             ids,
             cause: cause.to_owned(),
+            limit,
         }
+    }
+
+    /// The guard's settings.
+    pub fn guard_config(&self) -> GuardConfig {
+        self.guard.config
+    }
+
+    /// The largest overlaps the guard's checks saw (pair and wall), over every rank.
+    pub fn overlap_peaks(&self) -> OverlapPeaks {
+        self.guard.peaks
     }
 
     /// `extra`: a check between the configured ones (short contacts, see `Guard::every`):
@@ -186,6 +215,17 @@ impl Solver {
     /// where no shadow-energy oscillation hides a gain).
     pub(super) fn check_guard(&mut self, extra: bool) -> Result<(), SolverError> {
         let m = self.measure();
+        let at = |ratio| OverlapPeak {
+            ratio,
+            step: self.step,
+            time: self.time,
+        };
+        if m.max_pair > self.guard.peaks.pair.ratio {
+            self.guard.peaks.pair = at(m.max_pair);
+        }
+        if m.max_wall > self.guard.peaks.wall.ratio {
+            self.guard.peaks.wall = at(m.max_wall);
+        }
         if m.max_ratio > self.guard.config.max_overlap_fraction {
             // The rank that holds the worst contact names it; the others name none.
             let (a, b) = m.worst.unwrap_or((u64::MAX, u64::MAX));
@@ -200,6 +240,7 @@ impl Solver {
                 ids,
                 "contacts too soft for the impact speeds (raise kn / E), time step too large, or particles \
                  injected overlapping",
+                Some(GuardLimit::MaxOverlap),
             ));
         }
         if extra && m.elastic > 1e-3 * self.guard.scale {
@@ -240,6 +281,7 @@ impl Solver {
                 ),
                 culprit,
                 "time step too large for the stiffest contact",
+                Some(GuardLimit::EnergyTolerance),
             ));
         }
         // Dissipation lowers the budget: energy lost is not allowed to come back.
@@ -333,6 +375,7 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                     }
                     // Diameters as twice the packed radii (exact), ghosts' included.
                     let ratio = g.overlap / (2.0 * qi[3]).min(2.0 * qj[3]);
+                    part.max_pair = part.max_pair.max(ratio);
                     if ratio > part.max_ratio {
                         part.max_ratio = ratio;
                         part.worst = (s.id[i], s.id_of(j));
@@ -371,6 +414,7 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
                             part.contacts += 1;
                             part.el.add(nm.energy(pw, wc.overlap, s.radius[i]));
                             let ratio = wc.overlap / s.diameter[i];
+                            part.max_wall = part.max_wall.max(ratio);
                             if ratio > part.max_ratio {
                                 part.max_ratio = ratio;
                                 part.worst = (s.id[i], u64::MAX);
@@ -422,7 +466,7 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
         wire.extend(e.to_wire());
     }
     wire.push(part.contacts as i64);
-    let mut top = [part.max_ratio];
+    let mut top = [part.max_ratio, part.max_pair, part.max_wall];
     if let Some(d) = &s.domain {
         d.sum_i64(&mut wire);
         d.max_f64(&mut top);
@@ -444,6 +488,8 @@ pub(super) fn measure<N: NormalModel, T: TangentialModel>(s: &Solver, nm: &N, tm
     m.elastic = total(6);
     m.contacts = wire[7 * w] as usize;
     m.max_ratio = top[0];
+    m.max_pair = top[1];
+    m.max_wall = top[2];
     m.worst = (part.max_ratio == top[0] && top[0] > 0.0).then_some(part.worst);
     m
 }

@@ -119,6 +119,7 @@ impl Solver {
                 "non-finite position or velocity of a particle on another rank".into(),
                 Vec::new(),
                 "time step too large for the stiffest contact, or a non-finite input",
+                None,
             ));
         }
         if bad != usize::MAX {
@@ -126,6 +127,7 @@ impl Solver {
                 format!("non-finite position or velocity of particle index {bad}"),
                 vec![self.id[bad]],
                 "time step too large for the stiffest contact, or a non-finite input",
+                None,
             ));
         }
         if !(excess <= 0.0) {
