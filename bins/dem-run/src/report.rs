@@ -286,12 +286,18 @@ pub fn guard_hint(e: anyhow::Error) -> anyhow::Error {
     else {
         return e;
     };
-    let flag = match limit {
-        GuardLimit::MaxOverlap => "--max-overlap",
-        GuardLimit::EnergyTolerance => "--energy-tolerance",
+    let (flag, when) = match limit {
+        GuardLimit::MaxOverlap => (
+            "--max-overlap",
+            "only for contacts soft by design (as MFiX runs such decks; the summary then reports the largest overlap reached)",
+        ),
+        GuardLimit::EnergyTolerance => (
+            "--energy-tolerance",
+            "only when the energy's growth is understood (a smaller time step is the usual cure)",
+        ),
     };
     anyhow::anyhow!(
-        "{}; this limit is {} in the scene and {flag} on dem-run's command line: raise it only for contacts soft by design (as MFiX runs such decks), and read the largest overlap reached in the summary",
+        "{}; this limit is {} in the scene and {flag} on dem-run's command line: raise it {when}",
         polydem_cli::error_line(&e),
         Scene::guard_key(limit)
     )

@@ -43,7 +43,7 @@ restitution = 1.0
 [output]
 frame_interval = 0.001
 [run]
-end_time = 0.006
+end_time = 0.01
 {extra_run}
 "#
     );
@@ -52,12 +52,12 @@ end_time = 0.006
     p
 }
 
-/// One sphere 0.1 mm above the floor, moving onto it at 1 m/s.
+/// One sphere 3 mm above the floor, moving onto it at 1 m/s (it meets the floor at 3 ms).
 fn init(dir: &Path) -> PathBuf {
     let p = dir.join("init.csv");
     std::fs::write(
         &p,
-        "id,phase,d,x,y,z,vx,vy,vz\n0,1,0.002,0.01,0.01,0.0011,0.0,0.0,-1.0\n",
+        "id,phase,d,x,y,z,vx,vy,vz\n0,1,0.002,0.01,0.01,0.004,0.0,0.0,-1.0\n",
     )
     .unwrap();
     p
@@ -137,12 +137,21 @@ fn the_guard_names_its_key_and_flag_and_a_raised_limit_runs_on_reporting_the_pea
     let b = dir.join("b.csv");
     ok(&run(&keyed, &init, &["-q", "-o", b.to_str().unwrap()]));
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
-    // The energy limit too (this collision conserves energy: a tight one holds).
-    ok(&run(
-        &plain,
-        &init,
-        &["-q", "--max-overlap", "0.5", "--energy-tolerance", "0.01"],
-    ));
+    // The energy limit: symplectic Euler's rebound off the undamped spring gains 1.9 % of
+    // the energy scale (the contact starts and ends between steps, ω dt = 0.044), inside the
+    // default 10 %; a 1 % limit stops the run, naming its key and flag.
+    failed(
+        &run(
+            &plain,
+            &init,
+            &["-q", "--max-overlap", "0.5", "--energy-tolerance", "0.01"],
+        ),
+        &[
+            "mechanical energy grew",
+            "[run] energy_tolerance",
+            "--energy-tolerance",
+        ],
+    );
     // Out of range: the key named, exit 1.
     for (flag, v, key) in [
         ("--max-overlap", "0", "run.max_overlap"),
@@ -166,7 +175,7 @@ fn a_run_the_guard_stopped_continues_from_its_checkpoint_with_a_raised_limit() {
     let plain = scene(&dir, "");
     let ck = dir.join("run.ck");
     let ck_s = ck.to_str().unwrap();
-    // Checkpoints every 0.2 ms: the overlap passes 0.2 d at about 0.5 ms, after two.
+    // Checkpoints every 0.5 ms: the guard sees the overlap past 0.2 d at 3.6 ms, after six.
     failed(
         &run(
             &plain,
@@ -176,7 +185,7 @@ fn a_run_the_guard_stopped_continues_from_its_checkpoint_with_a_raised_limit() {
                 "--checkpoint",
                 ck_s,
                 "--checkpoint-interval",
-                "0.0002",
+                "0.0005",
             ],
         ),
         &["stability guard tripped", "--max-overlap"],
@@ -191,7 +200,7 @@ fn a_run_the_guard_stopped_continues_from_its_checkpoint_with_a_raised_limit() {
             "--checkpoint",
             ck_s,
             "--checkpoint-interval",
-            "0.0002",
+            "0.0005",
             "--restart",
             ck_s,
             "--max-overlap",

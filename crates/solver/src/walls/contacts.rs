@@ -276,9 +276,10 @@ mod tests {
     #[test]
     fn a_centre_pushed_into_a_floor_at_a_concave_corner_is_still_pushed_back() {
         // A floor (fluid above, y > 0) and a wall (fluid at x > 0) meeting at a concave
-        // corner: a centre 0.02 below the floor and 0.03 from the wall is in the solid, and
-        // the floor pushes it back up by r + 0.02 (rule 4 keeps it: the wall is not on the
-        // floor's back side); the wall touches it by r − 0.03.
+        // corner: a centre 0.02 below the floor and 0.03 from the wall's plane is in the
+        // solid, and the floor pushes it back up by r + 0.02 (rule 4 keeps it: the wall is not
+        // on the floor's back side). Its nearest point on the wall is their shared edge, which
+        // the floor's face contact owns (rule 2): one contact.
         let w = quads(
             &[
                 [
@@ -297,13 +298,11 @@ mod tests {
             &[[0.0, 1.0, 0.0], [1.0, 0.0, 0.0]],
         );
         let r = 0.05;
-        let mut c = contacts(&w, Vec3::new(0.03, -0.02, 0.0), r);
-        c.sort_by(|a, b| b.1.total_cmp(&a.1));
-        assert_eq!(c.len(), 2, "{c:?}");
+        let c = contacts(&w, Vec3::new(0.03, -0.02, 0.0), r);
+        assert_eq!(c.len(), 1, "{c:?}");
         assert!(
             (c[0].1 - (r + 0.02)).abs() < 1e-15 && c[0].0.y == -1.0,
             "{c:?}"
         );
-        assert!((c[1].1 - (r - 0.03)).abs() < 1e-15, "{c:?}");
     }
 }
