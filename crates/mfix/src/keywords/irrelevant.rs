@@ -731,9 +731,6 @@ pub const IRRELEVANT: &[Irrelevant] = &[
     },
     Irrelevant {
         reason: "settings that act only together with a feature polydem refuses when it is on (Lees–Edwards boundaries), so alone they change nothing",
-        keys: &[
-            "des_le_rel_vel",
-            "des_le_shear_dir",
-        ],
+        keys: &["des_le_rel_vel", "des_le_shear_dir"],
     },
 ];

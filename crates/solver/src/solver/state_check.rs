@@ -487,7 +487,9 @@ impl Solver {
             if t as usize >= tris {
                 return Err(state_err(
                     format!("wall_tri[{c}]"),
-                    format!("triangle (or sphere) {t} of wall {o}, which has {tris} (a plane's is 0)"),
+                    format!(
+                        "triangle (or sphere) {t} of wall {o}, which has {tris} (a plane's is 0)"
+                    ),
                 ));
             }
         }
