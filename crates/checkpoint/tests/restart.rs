@@ -324,14 +324,14 @@ fn an_edited_and_resealed_state_is_refused_by_field_never_a_panic() {
         .iter()
         .position(|&(at, len)| {
             let p = &gathered.solver.particles[at..at + len];
-            p[HEAD_WORDS + p[22] as usize * 10 + 10] > 0
+            p[HEAD_WORDS + p[22] as usize * WALL_WORDS + 10] > 0
         })
         .unwrap();
     let (w0, _) = recs[with_pairs];
     let word = |k: usize, w: usize| recs[k].0 + w;
     let pair0 = {
         let p = &gathered.solver.particles[w0..];
-        HEAD_WORDS + p[22] as usize * 10 + 11
+        HEAD_WORDS + p[22] as usize * WALL_WORDS + 11
     };
     type WordEdit<'a> = (String, Box<dyn Fn(&mut Vec<u64>) + 'a>);
     let cases: Vec<WordEdit<'_>> = vec![
@@ -372,6 +372,9 @@ fn an_edited_and_resealed_state_is_refused_by_field_never_a_panic() {
 
 /// Words of a migration record before its wall springs (`migrate.rs`'s `HEAD`).
 const HEAD_WORDS: usize = 24;
+/// Words per wall spring of a record (`migrate.rs`'s `WALL_WORDS`: object, contact point,
+/// tangential, rolling, JKR's formed flag).
+const WALL_WORDS: usize = 11;
 
 /// Each record of a gathered state's words: (first word, length).
 fn record_offsets(w: &[u64]) -> Vec<(usize, usize)> {

@@ -175,8 +175,13 @@ impl Brick {
             };
             direct.min(across) < 2.0 * w
         };
+        self.ranks_where(&near)
+    }
+
+    /// The ranks whose slab a along every axis k satisfies `f(k, a)`, ascending.
+    fn ranks_where(&self, f: &dyn Fn(usize, usize) -> bool) -> Vec<usize> {
         let along: [Vec<usize>; 3] =
-            [0, 1, 2].map(|k| (0..self.dims[k]).filter(|&a| near(k, a)).collect());
+            [0, 1, 2].map(|k| (0..self.dims[k]).filter(|&a| f(k, a)).collect());
         let mut out = Vec::new();
         for &x in &along[0] {
             for &y in &along[1] {
@@ -236,22 +241,8 @@ impl Brick {
     /// the cuts moved.
     pub fn migration_peers(&self, old: &Brick, me: usize, w: f64) -> (Vec<usize>, Vec<usize>) {
         let c = self.coords_of(me);
-        let list = |f: &dyn Fn(usize, usize) -> bool| -> Vec<usize> {
-            let along: [Vec<usize>; 3] =
-                [0, 1, 2].map(|k| (0..self.dims[k]).filter(|&a| f(k, a)).collect());
-            let mut out = Vec::new();
-            for &x in &along[0] {
-                for &y in &along[1] {
-                    for &z in &along[2] {
-                        out.push(self.rank_of([x, y, z]));
-                    }
-                }
-            }
-            out.sort_unstable();
-            out
-        };
-        let to = list(&|k, a| self.meets(old, k, a, c[k], w));
-        let from = list(&|k, a| self.meets(old, k, c[k], a, w));
+        let to = self.ranks_where(&|k, a| self.meets(old, k, a, c[k], w));
+        let from = self.ranks_where(&|k, a| self.meets(old, k, c[k], a, w));
         (to, from)
     }
 

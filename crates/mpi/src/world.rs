@@ -46,7 +46,7 @@ const TAG_MIGRATE: i32 = 13;
 
 /// Send `send[i]` to rank `to[i]` and receive one message from each rank of `from`, in
 /// `from`'s order (every rank that sends here must be in it, and each sends one).
-fn exchange(to: &[usize], send: &[Vec<u64>], from: &[usize], tag: i32) -> Vec<Vec<u64>> {
+fn exchange(to: &[usize], send: &[&[u64]], from: &[usize], tag: i32) -> Vec<Vec<u64>> {
     let w = world();
     mpi::request::scope(|scope| {
         let reqs: Vec<_> = to
@@ -54,7 +54,7 @@ fn exchange(to: &[usize], send: &[Vec<u64>], from: &[usize], tag: i32) -> Vec<Ve
             .zip(send)
             .map(|(&r, m)| {
                 w.process_at_rank(r as i32)
-                    .immediate_send_with_tag(scope, &m[..], tag)
+                    .immediate_send_with_tag(scope, *m, tag)
             })
             .collect();
         let got: Vec<Vec<u64>> = from
@@ -74,28 +74,8 @@ fn exchange(to: &[usize], send: &[Vec<u64>], from: &[usize], tag: i32) -> Vec<Ve
 
 /// Send `send[r]` to each peer r and receive one message from each, in `peers`' order.
 fn swap(peers: &[usize], send: &[Vec<u64>], tag: i32) -> Vec<Vec<u64>> {
-    let w = world();
-    mpi::request::scope(|scope| {
-        let reqs: Vec<_> = peers
-            .iter()
-            .map(|&r| {
-                w.process_at_rank(r as i32)
-                    .immediate_send_with_tag(scope, &send[r][..], tag)
-            })
-            .collect();
-        let got: Vec<Vec<u64>> = peers
-            .iter()
-            .map(|&r| {
-                w.process_at_rank(r as i32)
-                    .receive_vec_with_tag::<u64>(tag)
-                    .0
-            })
-            .collect();
-        for q in reqs {
-            q.wait();
-        }
-        got
-    })
+    let msgs: Vec<&[u64]> = peers.iter().map(|&r| &send[r][..]).collect();
+    exchange(peers, &msgs, peers, tag)
 }
 
 fn displs(counts: &[Count]) -> Vec<Count> {
@@ -238,7 +218,8 @@ impl Domain for MpiDomain {
                 send[i].push(rec.len() as u64);
                 send[i].extend(rec);
             }
-            exchange(&to, &send, &from, TAG_MIGRATE).concat()
+            let msgs: Vec<&[u64]> = send.iter().map(Vec::as_slice).collect();
+            exchange(&to, &msgs, &from, TAG_MIGRATE).concat()
         } else {
             self.fallbacks += 1;
             let mut send = vec![Vec::new(); self.ranks()];

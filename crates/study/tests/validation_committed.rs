@@ -61,7 +61,11 @@ fn the_committed_drum_runs_say_what_the_page_says() {
     let frames = drum::read_csv(&repo().join("docs/validation/drum.csv")).unwrap();
     assert_eq!(
         drum::runs(&frames),
-        vec![("polydem".to_owned(), 1), ("liggghts".to_owned(), 1)]
+        vec![
+            ("polydem".to_owned(), 1),
+            ("liggghts".to_owned(), 1),
+            ("polydem_restitution".to_owned(), 1)
+        ]
     );
     let round1 = |x: f64| (x * 10.0).round() / 10.0;
     // "polydem 34.3° ± 1.2°, LIGGGHTS 34.5° ± 1.3° over the 41 frames from 1 s to 3 s".
@@ -150,4 +154,52 @@ fn committed_silo_runs_beside_liggghts_give_the_table_of_the_page() {
     assert_eq!(((bm / pm - 1.0) * 1000.0).round() / 10.0, 2.7);
     assert_eq!((bsd / bm * 1000.0).round() / 10.0, 5.7);
     assert!(bm - pm < bsd);
+}
+
+/// `drum.md`, "The core forms": polydem's drum scene run to 10 s (`polydem_restitution`,
+/// 201 frames): S's window means and smallest values as the page's table prints them, and
+/// positive in every frame from 7 s on (the small ones form the core).
+#[test]
+fn the_committed_10_s_drum_run_forms_a_core_of_small_spheres() {
+    use polydem_study::validation::drum;
+    let frames = drum::read_csv(&repo().join("docs/validation/drum.csv")).unwrap();
+    let run = drum::run(&frames, "polydem_restitution", 1);
+    assert_eq!(run.len(), 201);
+    assert!((run.last().unwrap().time - 10.0).abs() < 1e-3);
+    let window = |a: f64, b: f64| -> (f64, f64) {
+        let v: Vec<f64> = run
+            .iter()
+            .filter(|f| f.time >= a - 1e-3 && f.time < b + 1e-3)
+            .map(|f| f.segregation)
+            .collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        (mean, v.iter().copied().fold(f64::INFINITY, f64::min))
+    };
+    let round2 = |x: f64| (x * 100.0).round() / 100.0;
+    let table = [
+        ((1.0, 3.0), (-0.12, -0.56)),
+        ((3.0, 5.0), (-0.02, -0.36)),
+        ((5.0, 7.0), (0.10, -0.17)),
+        ((7.0, 9.0), (0.18, 0.015)),
+        ((8.0, 10.0), (0.22, 0.11)),
+        ((9.0, 10.0), (0.27, 0.14)),
+    ];
+    for ((a, b), (mean, min)) in table {
+        let (m, lo) = window(a, b);
+        assert_eq!(round2(m), mean, "mean over {a}-{b} s");
+        let lo_r = if min == 0.015 {
+            (lo * 1000.0).round() / 1000.0
+        } else {
+            round2(lo)
+        };
+        assert_eq!(lo_r, min, "smallest over {a}-{b} s");
+    }
+    assert!(
+        run.iter()
+            .filter(|f| f.time >= 7.0)
+            .all(|f| f.segregation > 0.0)
+    );
+    let (m, sd, n) = drum::steady_angle(&frames, "polydem_restitution", 1).unwrap();
+    let round1 = |x: f64| (x * 10.0).round() / 10.0;
+    assert_eq!((round1(m), round1(sd), n), (33.7, 1.2, 181));
 }

@@ -249,6 +249,37 @@ fn zero_or(s: &Option<SignalKw>) -> SignalKw {
     s.clone().unwrap_or(SignalKw::Const(0.0))
 }
 
+/// MFiX 25's composition of a keyframed motion: `translate v` (when any component is set),
+/// then `rotate` about z, y and x through `c` for each set component of ω (each later motion
+/// in the frame the earlier carry: R_z·R_y·R_x of the accumulated angles), with the names of
+/// the axes that turn.
+fn translate_then_rotate_zyx(
+    v: &[Option<SignalKw>],
+    w: &[Option<SignalKw>],
+    c: [f64; 3],
+) -> (Vec<MotionKw>, Vec<&'static str>) {
+    let mut motion = Vec::new();
+    if v.iter().any(Option::is_some) {
+        motion.push(MotionKw::Translate {
+            velocity: [zero_or(&v[0]), zero_or(&v[1]), zero_or(&v[2])],
+        });
+    }
+    let mut axes = Vec::new();
+    for a in [2usize, 1, 0] {
+        if let Some(omega) = &w[a] {
+            let mut axis = [0.0; 3];
+            axis[a] = 1.0;
+            motion.push(MotionKw::Rotate {
+                center: c,
+                axis,
+                omega: omega.clone(),
+            });
+            axes.push(AXES[a]);
+        }
+    }
+    (motion, axes)
+}
+
 fn center(cx: &Ctx, key: &str, i: u32) -> Result<[f64; 3], DeckError> {
     let mut c = [0.0; 3];
     for (a, v) in c.iter_mut().enumerate() {
@@ -517,25 +548,7 @@ pub(super) fn section(cx: &Ctx, walls: &mut Walls) -> Result<Noted<Moving>, Deck
         let v = kf.rates(cx, "is_wall_vel", n, 1.0)?;
         let w = kf.rates(cx, "is_wall_omega", n, factor)?;
         let c = center(cx, "is_wall_rot_center", n)?;
-        let mut motion = Vec::new();
-        if v.iter().any(Option::is_some) {
-            motion.push(MotionKw::Translate {
-                velocity: [zero_or(&v[0]), zero_or(&v[1]), zero_or(&v[2])],
-            });
-        }
-        let mut axes = Vec::new();
-        for a in [2usize, 1, 0] {
-            if let Some(omega) = &w[a] {
-                let mut axis = [0.0; 3];
-                axis[a] = 1.0;
-                motion.push(MotionKw::Rotate {
-                    center: c,
-                    axis,
-                    omega: omega.clone(),
-                });
-                axes.push(AXES[a]);
-            }
-        }
+        let (motion, axes) = translate_then_rotate_zyx(&v, &w, c);
         notes.push(format!(
             "internal surface {n}: {rel} is the mesh wall `is_{n}` (both sides solid){}",
             if motion.is_empty() {
@@ -642,25 +655,7 @@ fn rigid_motion(
             "a keyframed rigid group translating across its rotation axis: MFiX 25 turns it about a fixed centre, whose screw axis would then move in time, which polydem's motions do not express (give constant rates, or a velocity along the one rotation axis)",
         ));
     }
-    let mut motion = Vec::new();
-    if !vn.is_empty() {
-        motion.push(MotionKw::Translate {
-            velocity: [zero_or(&v[0]), zero_or(&v[1]), zero_or(&v[2])],
-        });
-    }
-    let mut axes = Vec::new();
-    for a in [2usize, 1, 0] {
-        if let Some(omega) = &w[a] {
-            let mut axis = [0.0; 3];
-            axis[a] = 1.0;
-            motion.push(MotionKw::Rotate {
-                center: c,
-                axis,
-                omega: omega.clone(),
-            });
-            axes.push(AXES[a]);
-        }
-    }
+    let (motion, axes) = translate_then_rotate_zyx(&v, &w, c);
     let note = format!(
         "keyframed: motion [{}{}] about des_rigid_motion_rot_center = {c:?}",
         if vn.is_empty() { "" } else { "translate, " },
