@@ -203,3 +203,37 @@ fn the_committed_10_s_drum_run_forms_a_core_of_small_spheres() {
     let round1 = |x: f64| (x * 10.0).round() / 10.0;
     assert_eq!((round1(m), round1(sd), n), (33.7, 1.2, 181));
 }
+
+/// `docs/validation.md`, "Beverloo", against `beverloo_runs.csv` (scripts/validate_beverloo.sh,
+/// five orifices): the page's table is the file's, and its claims hold.
+#[test]
+fn committed_beverloo_series_fits_the_published_ranges() {
+    use polydem_study::validation::beverloo;
+    let samples = beverloo::read_csv(&repo().join("docs/validation/beverloo_runs.csv")).unwrap();
+    let rates = beverloo::rates(&samples).unwrap();
+    // Five orifices from 6 to 20 d, each in a silo wider than 2.5 D + 6 d, each run steady.
+    let q: Vec<f64> = rates.iter().map(|r| r.orifice / r.particle).collect();
+    assert_eq!(q.len(), 5);
+    assert!(q[0] < 6.5 && q[4] > 19.5, "{q:?}");
+    assert!(q.iter().all(|&x| (5.5..=20.5).contains(&x)), "{q:?}");
+    for r in &rates {
+        assert!(r.silo >= 2.5 * r.orifice + 6.0 * r.particle, "{r:?}");
+        assert!(r.halves < 0.10, "{r:?}");
+    }
+    let fit = beverloo::fit(&rates).unwrap();
+    let page = std::fs::read_to_string(repo().join("docs/validation.md")).unwrap();
+    let table = beverloo::summary_table(&rates, &fit);
+    assert!(
+        page.contains(&table),
+        "docs/validation.md lacks the table:\n{table}"
+    );
+    // "C = 0.562, k = 1.79: both inside the published ranges, every run within 3.0 % of the
+    // fit (rms 1.8 %)"; the acceptance: C 0.55-0.65, k 1-3, every run within 5 %, rms < 3 %.
+    assert_eq!(
+        ((fit.c * 1000.0).round(), (fit.k * 100.0).round()),
+        (562.0, 179.0)
+    );
+    assert!((0.55..=0.65).contains(&fit.c) && (1.0..=3.0).contains(&fit.k));
+    assert!(fit.max_rel < 0.05 && fit.rms_rel < 0.03, "{fit:?}");
+    assert_eq!((fit.max_rel * 1000.0).round(), 30.0);
+}
