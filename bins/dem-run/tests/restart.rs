@@ -176,18 +176,21 @@ fn a_run_killed_at_random_instants_and_restarted_gives_the_uninterrupted_outputs
     assert_eq!(particle_steps(&cut.join("run.rrd")), steps);
 }
 
+/// `SCENE` run quietly to `end` (s) with `args`.
+fn run_to(end: &str, args: &[&str]) -> Output {
+    dem_run()
+        .arg(SCENE)
+        .args(["--end-time", end, "-q"])
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn restarts_refuse_a_damaged_checkpoint_or_another_scene_by_name() {
     let dir = scratch("refuse");
     let ck = dir.join("a.ck");
-    let go = |args: &[&str]| {
-        dem_run()
-            .arg(SCENE)
-            .args(["--end-time", "0.004", "-q"])
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let go = |args: &[&str]| run_to("0.004", args);
     ok(&go(&[
         "--checkpoint",
         ck.to_str().unwrap(),
@@ -222,14 +225,7 @@ fn restarts_refuse_a_damaged_checkpoint_or_another_scene_by_name() {
 fn a_resealed_checkpoint_with_a_broken_field_exits_1_naming_it() {
     let dir = scratch("reseal");
     let ck = dir.join("a.ck");
-    let go = |args: &[&str]| {
-        dem_run()
-            .arg(SCENE)
-            .args(["--end-time", "0.006", "-q"])
-            .args(args)
-            .output()
-            .unwrap()
-    };
+    let go = |args: &[&str]| run_to("0.006", args);
     ok(&go(&[
         "--checkpoint",
         ck.to_str().unwrap(),
